@@ -1,8 +1,8 @@
 // imutester-cli ports: the serial ports the system knows.
+#include "BoardLink.h"
 #include "Command.h"
 
 #include "cli/ArgParser.h"
-#include "io/InputError.h"
 #include "io/JsonWriter.h"
 #include "serial/Ports.h"
 
@@ -23,9 +23,7 @@ int runPorts(CommandContext& context) {
             << args.usage();
         return kExitOk;
     }
-    if (!args.positional().empty()) {
-        throw io::InputError("unexpected argument '" + args.positional().front() + "'");
-    }
+    rejectPositional(args);
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
     const std::vector<serial::PortInfo> ports = serial::listPorts();
     if (format == "json") {

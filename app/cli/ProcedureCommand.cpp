@@ -1,5 +1,6 @@
 // imutester-cli procedure: the seed paper's applicability procedure, headless, on a board that
 // takes commands (RATE and POSE: the simulator rotates itself).
+#include "BoardLink.h"
 #include "Command.h"
 #include "Version.h"
 
@@ -8,12 +9,10 @@
 #include "procedure/ProcedureAnalysis.h"
 #include "procedure/ProcedureDriver.h"
 #include "procedure/ProcedureReport.h"
-#include "recording/RecordingError.h"
 #include "serial/AcquisitionSession.h"
 
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <ostream>
@@ -22,12 +21,6 @@
 
 namespace imutester::cli {
 namespace {
-
-volatile std::sig_atomic_t g_interrupted = 0;
-
-void onInterrupt(int) {
-    g_interrupted = 1;
-}
 
 std::size_t countOption(const ArgParser& args, const std::string& name, std::int64_t fallback,
                         std::int64_t minimum, std::int64_t maximum) {
@@ -81,17 +74,10 @@ int runProcedure(CommandContext& context) {
                     << args.usage();
         return kExitOk;
     }
-    if (!args.positional().empty()) {
-        throw io::InputError("unexpected argument '" + args.positional().front() + "'");
-    }
-    const auto port = args.value("port");
-    const auto output = args.value("output");
-    if (!port) {
-        throw io::InputError("--port is required (imutester-cli ports lists them)");
-    }
-    if (!output) {
-        throw io::InputError("--output is required (the report folder)");
-    }
+    rejectPositional(args);
+    serial::SessionSettings settings;
+    readBoardLink(args, settings);
+    const std::string output = requiredValue(args, "output", "the report folder");
     const auto f1 = args.number("f1");
     if (!f1) {
         throw io::InputError("--f1 is required (the first sample frequency in Hz)");
@@ -106,7 +92,7 @@ int runProcedure(CommandContext& context) {
     driver.staticPoints = countOption(args, "points", 16000, 16000, 100'000'000);
     driver.posePoints = countOption(args, "pose-points", 300, 32, 10'000'000);
     driver.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
-    driver.port = *port;
+    driver.port = settings.port.port;
     driver.appVersion = kVersion;
     procedure::AnalysisSettings analysis;
     analysis.dm = static_cast<std::int64_t>(countOption(args, "dm", 1, 1, 1'000'000));
@@ -118,10 +104,9 @@ int runProcedure(CommandContext& context) {
                              std::to_string(largest));
     }
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
-    const double giveUp = args.positiveNumberOr("give-up", 30.0);
 
     std::error_code error;
-    const std::filesystem::path folder(*output);
+    const std::filesystem::path folder(output);
     std::filesystem::create_directories(folder / "recordings", error);
     if (error) {
         context.err << "imutester-cli procedure: cannot create " << (folder / "recordings").string()
@@ -130,36 +115,23 @@ int runProcedure(CommandContext& context) {
     }
     driver.recordingsFolder = (folder / "recordings").string();
 
-    serial::SessionSettings settings;
-    settings.port.port = *port;
-    const std::int64_t baud = args.integerOr("baud", 115200);
-    if (baud < 50 || baud > 20'000'000) {
-        throw io::InputError("--baud: " + std::to_string(baud) + " is not a baud rate");
-    }
-    settings.port.baud = static_cast<int>(baud);
     settings.recordingPath = (folder / "session.csv").string();
     settings.appVersion = kVersion;
-    settings.reconnect.giveUpAfter =
-        std::chrono::milliseconds(static_cast<std::int64_t>(giveUp * 1000.0));
     // The board may power up polling fast; the first rate is set before any sample is kept.
     char rate[64];
     std::snprintf(rate, sizeof rate, "RATE %g", driver.f1Hz);
     settings.startupCommands = {rate};
 
-    std::signal(SIGINT, onInterrupt);
-    std::signal(SIGTERM, onInterrupt);
+    catchInterrupts();
     const auto wallStart = std::chrono::steady_clock::now();
     serial::AcquisitionSession session(settings);
-    try {
-        session.start();
-    } catch (const recording::RecordingError& e) {
-        context.err << "imutester-cli procedure: " << e.what() << '\n';
+    if (!startSession(session, "procedure", context.err)) {
         return kExitFailure;
     }
     procedure::ProcedureDriver run(session, driver);
     auto lastReport = wallStart;
     while (!run.finished()) {
-        if (g_interrupted != 0) {
+        if (interrupted()) {
             run.abort("interrupted");
             break;
         }
@@ -178,7 +150,8 @@ int runProcedure(CommandContext& context) {
     session.stop();
     const procedure::DriverStatus status = run.status();
     if (status.step == procedure::DriverStep::Failed) {
-        context.err << "imutester-cli procedure: " << *port << ": " << status.error << '\n';
+        context.err << "imutester-cli procedure: " << settings.port.port << ": " << status.error
+                    << '\n';
         return kExitFailure;
     }
     const procedure::ProcedureResult result =

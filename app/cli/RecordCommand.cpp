@@ -1,16 +1,15 @@
 // imutester-cli record: acquire from a board into a crash-safe CSV recording.
+#include "BoardLink.h"
 #include "Command.h"
 #include "Version.h"
 
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
-#include "recording/RecordingError.h"
 #include "serial/AcquisitionSession.h"
 #include "serial/Ports.h"
 
 #include <chrono>
-#include <csignal>
 #include <ostream>
 #include <thread>
 
@@ -18,12 +17,6 @@
 
 namespace imutester::cli {
 namespace {
-
-volatile std::sig_atomic_t g_interrupted = 0;
-
-void onInterrupt(int) {
-    g_interrupted = 1;
-}
 
 double cpuSeconds() {
     rusage usage{};
@@ -97,34 +90,17 @@ int runRecord(CommandContext& context) {
                     << args.usage();
         return kExitOk;
     }
-    if (!args.positional().empty()) {
-        throw io::InputError("unexpected argument '" + args.positional().front() + "'");
-    }
-    const auto port = args.value("port");
-    const auto output = args.value("output");
-    if (!port) {
-        throw io::InputError("--port is required (imutester-cli ports lists them)");
-    }
-    if (!output) {
-        throw io::InputError("--output is required");
-    }
-    const std::string format = args.choiceOr("format", {"text", "json"}, "text");
+    rejectPositional(args);
     serial::SessionSettings settings;
-    settings.port.port = *port;
-    const std::int64_t baud = args.integerOr("baud", 115200);
-    if (baud < 50 || baud > 20'000'000) {
-        throw io::InputError("--baud: " + std::to_string(baud) + " is not a baud rate");
-    }
-    settings.port.baud = static_cast<int>(baud);
-    settings.recordingPath = *output;
+    readBoardLink(args, settings);
+    const std::string output = requiredValue(args, "output", "the CSV recording to write");
+    const std::string format = args.choiceOr("format", {"text", "json"}, "text");
+    settings.recordingPath = output;
     settings.appVersion = kVersion;
     settings.stopAfterDeviceSeconds = args.numberOr("duration", 0.0);
     if (settings.stopAfterDeviceSeconds < 0.0) {
         throw io::InputError("--duration must not be negative");
     }
-    const double giveUp = args.positiveNumberOr("give-up", 30.0);
-    settings.reconnect.giveUpAfter =
-        std::chrono::milliseconds(static_cast<std::int64_t>(giveUp * 1000.0));
     if (args.choiceOr("protocol", {"v1", "generic"}, "v1") == "generic") {
         settings.format = protocol::StreamFormat::Generic;
         settings.generic = genericConfig(args);
@@ -144,18 +120,14 @@ int runRecord(CommandContext& context) {
         }
     }
 
-    std::signal(SIGINT, onInterrupt);
-    std::signal(SIGTERM, onInterrupt);
+    catchInterrupts();
     const double cpuStart = cpuSeconds();
     const auto wallStart = std::chrono::steady_clock::now();
     serial::AcquisitionSession session(settings);
-    try {
-        session.start();
-    } catch (const recording::RecordingError& e) {
-        context.err << "imutester-cli record: " << e.what() << '\n';
+    if (!startSession(session, "record", context.err)) {
         return kExitFailure;
     }
-    while (!session.finished() && g_interrupted == 0) {
+    while (!session.finished() && !interrupted()) {
         std::this_thread::sleep_for(std::chrono::milliseconds(50));
     }
     session.stop();
@@ -188,7 +160,7 @@ int runRecord(CommandContext& context) {
         json.endObject();
         context.out << json.str() << '\n';
     } else {
-        context.out << "rows " << c.recordedRows << " to " << *output << "\nmalformed lines "
+        context.out << "rows " << c.recordedRows << " to " << output << "\nmalformed lines "
                     << c.decoder.malformed.total();
         for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
             if (c.decoder.malformed.byKind[k] != 0) {
@@ -206,7 +178,7 @@ int runRecord(CommandContext& context) {
                     << c.configurationChanges
                     << " time(s) during the recording; each change is marked by a '# config:' "
                        "line in "
-                    << *output << '\n';
+                    << output << '\n';
     }
     if (reason == serial::StopReason::GaveUp) {
         context.err << "imutester-cli record: stopped: " << session.lastError() << '\n';
