@@ -4,8 +4,10 @@
 #include "Simulations.h"
 
 #include "io/InputError.h"
+#include "io/JsonWriter.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 #include <ostream>
 
@@ -69,6 +71,36 @@ bool registerSimulation(const SimulationSpec& spec) {
 
 const std::vector<SimulationSpec>& registeredSimulations() {
     return simulations();
+}
+
+std::string simulatedTable(std::string header, const std::vector<std::string>& names,
+                           const std::vector<std::vector<double>>& columns, double rateHz) {
+    std::string text = std::move(header);
+    const bool timed = rateHz > 0.0;
+    if (timed) {
+        text += "# rate_hz: " + io::JsonWriter::number(rateHz) + "\nseq,t_us,";
+    }
+    for (std::size_t a = 0; a < names.size(); ++a) {
+        text += (a > 0 ? "," : "");
+        text += names[a];
+    }
+    text += '\n';
+    const std::size_t rows = columns.empty() ? 0 : columns.front().size();
+    text.reserve(text.size() + rows * (timed ? 16 : 0) + rows * columns.size() * 20);
+    for (std::size_t i = 0; i < rows; ++i) {
+        if (timed) {
+            text += std::to_string(i);
+            text += ',';
+            text += std::to_string(std::llround(static_cast<double>(i) * 1e6 / rateHz));
+            text += ',';
+        }
+        for (std::size_t a = 0; a < columns.size(); ++a) {
+            text += (a > 0 ? "," : "");
+            text += io::JsonWriter::number(columns[a][i]);
+        }
+        text += '\n';
+    }
+    return text;
 }
 
 } // namespace imutester::cli

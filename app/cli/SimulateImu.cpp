@@ -79,8 +79,9 @@ int runSimulateImu(CommandContext& context, const std::vector<std::string>& argv
     const char* column = sensor == noise::Sensor::Gyroscope       ? "gx"
                          : sensor == noise::Sensor::Accelerometer ? "ax"
                                                                   : "mx";
-    const auto y = noise::simulateImuNoise(c, rate, static_cast<std::size_t>(samples),
-                                           static_cast<std::uint64_t>(seed), options);
+    std::vector<std::vector<double>> y;
+    y.push_back(noise::simulateImuNoise(c, rate, static_cast<std::size_t>(samples),
+                                        static_cast<std::uint64_t>(seed), options));
 
     const auto n = [](double v) { return io::JsonWriter::number(v); };
     std::string text = "# simulate imu: N " + n(c.N) + ", B " + n(c.B) + ", K " + n(c.K) + ", Q " +
@@ -88,19 +89,8 @@ int runSimulateImu(CommandContext& context, const std::vector<std::string>& argv
                        std::to_string(seed) + "\n";
     text += "# units: ";
     text += noise::rateUnitName(noise::defaultUnit(sensor));
-    text += "\n# rate_hz: " + n(rate) + "\nseq,t_us,";
-    text += column;
     text += '\n';
-    text.reserve(text.size() + y.size() * 36);
-    for (std::size_t i = 0; i < y.size(); ++i) {
-        text += std::to_string(i);
-        text += ',';
-        text += std::to_string(std::llround(static_cast<double>(i) * 1e6 / rate));
-        text += ',';
-        text += n(y[i]);
-        text += '\n';
-    }
-    emit(args, context.out, text);
+    emit(args, context.out, simulatedTable(std::move(text), {column}, y, rate));
     return kExitOk;
 }
 

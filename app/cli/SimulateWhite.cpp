@@ -132,28 +132,7 @@ int runSimulateWhite(CommandContext& context, const std::vector<std::string>& ar
         ", phase " + io::JsonWriter::number(s.phase) + ", quantum " +
         io::JsonWriter::number(s.quantum) + ", offset " + io::JsonWriter::number(s.offset) +
         ", axes " + std::to_string(s.axes) + ", seed " + std::to_string(s.seed) + "\n";
-    if (timed) {
-        text += "# rate_hz: " + io::JsonWriter::number(rate) + "\nseq,t_us,";
-    }
-    for (std::size_t a = 0; a < names.size(); ++a) {
-        text += (a > 0 ? "," : "");
-        text += names[a];
-    }
-    text += '\n';
-    for (std::size_t i = 0; i < s.samples; ++i) {
-        if (timed) {
-            text += std::to_string(i);
-            text += ',';
-            text += std::to_string(std::llround(static_cast<double>(i) * 1e6 / rate));
-            text += ',';
-        }
-        for (std::size_t a = 0; a < s.axes; ++a) {
-            text += (a > 0 ? "," : "");
-            text += io::JsonWriter::number(data[a][i]);
-        }
-        text += '\n';
-    }
-    emit(args, context.out, text);
+    emit(args, context.out, simulatedTable(std::move(text), names, data, rate));
     return kExitOk;
 }
 

@@ -19,6 +19,13 @@ struct SimulationSpec {
 };
 
 bool registerSimulation(const SimulationSpec& spec);
+
+// The simulations' CSV text: header (comment lines, each ending in '\n'); with rateHz > 0 a
+// "# rate_hz" line and the seq and t_us columns; then one column per name, the values in their
+// shortest exact form (io::JsonWriter::number).
+[[nodiscard]] std::string simulatedTable(std::string header, const std::vector<std::string>& names,
+                                         const std::vector<std::vector<double>>& columns,
+                                         double rateHz);
 [[nodiscard]] const std::vector<SimulationSpec>& registeredSimulations();
 
 } // namespace imutester::cli
