@@ -42,6 +42,8 @@ double recordingScale(const io::TextTable& table, Sensor sensor) {
     return scale && *scale > 0.0 ? *scale : 0.0;
 }
 
+} // namespace
+
 const char* physicalUnit(Sensor sensor) noexcept {
     switch (sensor) {
     case Sensor::Accelerometer:
@@ -56,7 +58,19 @@ const char* physicalUnit(Sensor sensor) noexcept {
     return "";
 }
 
-} // namespace
+double countScale(Sensor sensor, const protocol::ScaleFactors& scale) noexcept {
+    switch (sensor) {
+    case Sensor::Accelerometer:
+        return scale.accelGPerLsb;
+    case Sensor::Gyroscope:
+        return scale.gyroDpsPerLsb;
+    case Sensor::Magnetometer:
+        return scale.magGaussPerLsb;
+    case Sensor::Other:
+        break;
+    }
+    return 1.0;
+}
 
 const Channel* DataSet::channel(const std::string& name) const noexcept {
     for (const Channel& c : channels) {

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "io/TextTable.h"
+#include "protocol/ScaleFactors.h"
 
 #include <memory>
 #include <optional>
@@ -52,5 +53,9 @@ struct DataSet {
 [[nodiscard]] DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping);
 // The sensor and physical unit a recording column name stands for.
 [[nodiscard]] Sensor sensorOf(const std::string& column) noexcept;
+// The unit of a sensor's values once scaled: "g", "deg/s", "gauss"; "" for Other.
+[[nodiscard]] const char* physicalUnit(Sensor sensor) noexcept;
+// The physical value of one raw count of a sensor's axes on the board (1 for Other).
+[[nodiscard]] double countScale(Sensor sensor, const protocol::ScaleFactors& scale) noexcept;
 
 } // namespace imutester::ui

@@ -9,35 +9,8 @@
 namespace imutester::ui {
 namespace {
 
-double scaleOf(Sensor sensor, const protocol::ScaleFactors& s) noexcept {
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        return s.accelGPerLsb;
-    case Sensor::Gyroscope:
-        return s.gyroDpsPerLsb;
-    case Sensor::Magnetometer:
-        return s.magGaussPerLsb;
-    case Sensor::Other:
-        break;
-    }
-    return 1.0;
-}
-
 const char* unitOf(Sensor sensor, bool physical) noexcept {
-    if (!physical) {
-        return "counts";
-    }
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        return "g";
-    case Sensor::Gyroscope:
-        return "deg/s";
-    case Sensor::Magnetometer:
-        return "gauss";
-    case Sensor::Other:
-        break;
-    }
-    return "";
+    return physical ? physicalUnit(sensor) : "counts";
 }
 
 bool sameSettings(const AllanSettings& a, const AllanSettings& b) {
@@ -112,7 +85,7 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
         const Sensor sensor = sensorOf(e.channel);
         r.unit = unitOf(sensor, request.physicalUnits);
         r.deviation = e.deviation->result();
-        const double scale = request.physicalUnits ? scaleOf(sensor, request.scale) : 1.0;
+        const double scale = request.physicalUnits ? countScale(sensor, request.scale) : 1.0;
         for (allan::DeviationPoint& p : r.deviation.points) {
             p.dev *= scale;
             p.devLow *= scale;
@@ -133,7 +106,7 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
         for (std::size_t c = 0; c < engines_.size(); ++c) {
             const Engine& e = engines_[c];
             const double scale =
-                request.physicalUnits ? scaleOf(sensorOf(e.channel), request.scale) : 1.0;
+                request.physicalUnits ? countScale(sensorOf(e.channel), request.scale) : 1.0;
             rate.resize(total);
             for (std::size_t i = 0; i < total; ++i) {
                 rate[i] = history_[e.axis][i] * scale;
@@ -162,7 +135,7 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
             const std::size_t first = sensor == Sensor::Accelerometer ? 0
                                       : sensor == Sensor::Gyroscope   ? 3
                                                                       : 6;
-            const double scale = request.physicalUnits ? scaleOf(sensor, request.scale) : 1.0;
+            const double scale = request.physicalUnits ? countScale(sensor, request.scale) : 1.0;
             std::vector<std::span<const double>> spans;
             for (std::size_t k = 0; k < 3; ++k) {
                 axes[k].resize(n);

@@ -28,23 +28,14 @@ void TimeSeriesBuffer::resetForBoard(const protocol::ScaleFactors& scale) {
     for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
         const std::string name(protocol::kAxisNames[k]);
         const Sensor sensor = sensorOf(name);
-        const double s = sensor == Sensor::Accelerometer ? scale.accelGPerLsb
-                         : sensor == Sensor::Gyroscope   ? scale.gyroDpsPerLsb
-                                                         : scale.magGaussPerLsb;
-        addColumn(name,
-                  sensor == Sensor::Accelerometer ? "g"
-                  : sensor == Sensor::Gyroscope   ? "deg/s"
-                                                  : "gauss",
-                  sensor, s);
+        addColumn(name, physicalUnit(sensor), sensor, countScale(sensor, scale));
     }
     addColumn("|B|", "gauss", Sensor::Magnetometer, scale.magGaussPerLsb);
 }
 
 void TimeSeriesBuffer::setBoardScale(const protocol::ScaleFactors& scale) {
     for (Column& c : columns_) {
-        c.scale = c.sensor == Sensor::Accelerometer ? scale.accelGPerLsb
-                  : c.sensor == Sensor::Gyroscope   ? scale.gyroDpsPerLsb
-                                                    : scale.magGaussPerLsb;
+        c.scale = countScale(c.sensor, scale);
     }
 }
 
