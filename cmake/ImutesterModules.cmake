@@ -28,8 +28,10 @@ macro(imutester_define_qttest)
   endif()
 endmacro()
 
-# Compile definitions every test suite shares (and the precompiled headers built for them).
+# Include folder and compile definitions every test suite shares (and the precompiled headers
+# built for them).
 function(imutester_test_definitions target)
+  target_include_directories(${target} PRIVATE ${PROJECT_SOURCE_DIR}/tests) # support/*.h
   target_compile_definitions(${target} PRIVATE
     IMUTESTER_TEST_DATA="${PROJECT_SOURCE_DIR}/tests/data"
     IMUTESTER_BIN_DIR="${PROJECT_BINARY_DIR}/bin")

@@ -1,27 +1,17 @@
 // imutester-cli adev and bench end to end: output formats, agreement with Stable32, and the
 // one-line errors with exit status 2 for bad input.
+#include "support/CliRun.h"
+
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
 
 namespace {
 
-struct Run {
-    int status = -1;
-    QByteArray out;
-    QByteArray err;
-};
-
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(IMUTESTER_BIN_DIR "/imutester-cli", args);
-    p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, p.readAllStandardOutput(),
-            p.readAllStandardError()};
-}
+using imutester::test::CliRun;
+using imutester::test::runCli;
 
 const QString kPhaseDat = IMUTESTER_TEST_DATA "/stable32/PHASE.DAT";
 
@@ -56,8 +46,8 @@ void TestCliAdev::initTestCase() {
 
 // Stable32 1.60, phase_dat_oadev_octave.txt, AF 1 and 64: sigma 2.9223e-01, 3.6237e-02.
 void TestCliAdev::jsonMatchesStable32() {
-    const Run r =
-        cli({"adev", kPhaseDat, "--data", "phase", "--stat", "oadev", "--format", "json"});
+    const CliRun r =
+        runCli({"adev", kPhaseDat, "--data", "phase", "--stat", "oadev", "--format", "json"});
     QCOMPARE(r.status, 0);
     QJsonParseError error;
     const QJsonObject o = QJsonDocument::fromJson(r.out, &error).object();
@@ -80,8 +70,8 @@ void TestCliAdev::jsonMatchesStable32() {
 }
 
 void TestCliAdev::csvHasHeaderAndRows() {
-    const Run r =
-        cli({"adev", kPhaseDat, "--data", "phase", "--stat", "mdev", "--taus", "list:1,2,3"});
+    const CliRun r =
+        runCli({"adev", kPhaseDat, "--data", "phase", "--stat", "mdev", "--taus", "list:1,2,3"});
     QCOMPARE(r.status, 0);
     const QList<QByteArray> lines = r.out.trimmed().split('\n');
     QCOMPARE(lines.size(), 4);
@@ -96,12 +86,12 @@ void TestCliAdev::columnByNameAndRateFromOption() {
         text += QByteArray::number(i) + ',' + QByteArray::number((i * 7919) % 13 - 6) + '\n';
     }
     const QString path = write("rec.csv", text);
-    const Run fromHeader = cli({"adev", path, "--column", "gx", "--format", "json"});
+    const CliRun fromHeader = runCli({"adev", path, "--column", "gx", "--format", "json"});
     QCOMPARE(fromHeader.status, 0);
     const QJsonObject h = QJsonDocument::fromJson(fromHeader.out).object();
     QCOMPARE(h["tau0"].toDouble(), 0.02);
-    const Run fromOption =
-        cli({"adev", path, "--column", "2", "--rate", "100", "--format", "json"});
+    const CliRun fromOption =
+        runCli({"adev", path, "--column", "2", "--rate", "100", "--format", "json"});
     QCOMPARE(fromOption.status, 0);
     const QJsonObject o = QJsonDocument::fromJson(fromOption.out).object();
     QCOMPARE(o["tau0"].toDouble(), 0.01);
@@ -114,7 +104,8 @@ void TestCliAdev::columnByNameAndRateFromOption() {
 
 void TestCliAdev::outputFile() {
     const QString out = dir_.filePath("out.json");
-    const Run r = cli({"adev", kPhaseDat, "--data", "phase", "--format", "json", "--output", out});
+    const CliRun r =
+        runCli({"adev", kPhaseDat, "--data", "phase", "--format", "json", "--output", out});
     QCOMPARE(r.status, 0);
     QVERIFY(r.out.isEmpty());
     QFile f(out);
@@ -158,7 +149,7 @@ void TestCliAdev::badInput_data() {
 void TestCliAdev::badInput() {
     QFETCH(QStringList, args);
     QFETCH(QString, message);
-    const Run r = cli(args);
+    const CliRun r = runCli(args);
     QCOMPARE(r.status, 2);
     QVERIFY(r.out.isEmpty());
     const QString err = QString::fromUtf8(r.err);
@@ -167,7 +158,7 @@ void TestCliAdev::badInput() {
 }
 
 void TestCliAdev::benchReportsTiming() {
-    const Run r = cli({"bench", "--samples", "20000", "--repeat", "1", "--format", "json"});
+    const CliRun r = runCli({"bench", "--samples", "20000", "--repeat", "1", "--format", "json"});
     QCOMPARE(r.status, 0);
     const QJsonObject o = QJsonDocument::fromJson(r.out).object();
     QCOMPARE(o["samples"].toInt(), 20000);

@@ -1,32 +1,18 @@
 // imutester-cli fit and simulate imu end to end: the JSON layout of issue #4, recordings in raw
 // counts, the Kalibr file, and one-line errors with exit status 2.
+#include "support/CliRun.h"
+
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QProcess>
 #include <QTemporaryDir>
 #include <QtTest>
 
 #include <cmath>
 
-namespace {
-
-struct Run {
-    int status = -1;
-    QByteArray out;
-    QByteArray err;
-};
-
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(IMUTESTER_BIN_DIR "/imutester-cli", args);
-    p.waitForFinished(120000);
-    return {p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1, p.readAllStandardOutput(),
-            p.readAllStandardError()};
-}
-
-} // namespace
+using imutester::test::CliRun;
+using imutester::test::runCli;
 
 class TestFitCommand : public QObject {
     Q_OBJECT
@@ -36,10 +22,10 @@ private slots:
 
     void simulatedGyroJson() {
         const QString file = dir_.filePath("gyro.csv");
-        const Run sim = cli({"simulate", "imu", "--samples", "200000", "--rate", "100", "--N",
-                             "0.03", "--K", "5e-3", "--seed", "5", "--output", file});
+        const CliRun sim = runCli({"simulate", "imu", "--samples", "200000", "--rate", "100", "--N",
+                                   "0.03", "--K", "5e-3", "--seed", "5", "--output", file});
         QCOMPARE(sim.status, 0);
-        const Run fit = cli({"fit", file, "--column", "gx", "--format", "json"});
+        const CliRun fit = runCli({"fit", file, "--column", "gx", "--format", "json"});
         QVERIFY2(fit.status == 0, fit.err.constData());
         const QJsonObject o = QJsonDocument::fromJson(fit.out).object();
         QCOMPARE(o["sensor"].toString(), QString("gyro"));
@@ -69,8 +55,8 @@ private slots:
     void recordingInCountsWithKalibr() {
         // A board recording in raw counts: the header's LSB sizes turn them into deg/s and g.
         const QString gyro = dir_.filePath("g.csv");
-        QCOMPARE(cli({"simulate", "imu", "--samples", "100000", "--rate", "100", "--N", "5",
-                      "--seed", "1", "--output", gyro})
+        QCOMPARE(runCli({"simulate", "imu", "--samples", "100000", "--rate", "100", "--N", "5",
+                         "--seed", "1", "--output", gyro})
                      .status,
                  0);
         QFile in(gyro);
@@ -97,8 +83,8 @@ private slots:
         out.write(text);
         out.close();
         const QString yaml = dir_.filePath("imu.yaml");
-        const Run fit = cli({"fit", rec, "--column", "gx", "--format", "json", "--kalibr", yaml,
-                             "--accel-column", "ax"});
+        const CliRun fit = runCli({"fit", rec, "--column", "gx", "--format", "json", "--kalibr",
+                                   yaml, "--accel-column", "ax"});
         QVERIFY2(fit.status == 0, fit.err.constData());
         const QJsonObject o = QJsonDocument::fromJson(fit.out).object();
         QCOMPARE(o["units"].toString(), QString("deg/s"));
@@ -145,7 +131,7 @@ private slots:
         QVERIFY(f.open(QIODevice::WriteOnly));
         f.write(content);
         f.close();
-        const Run r = cli(QStringList{"fit", path} + options);
+        const CliRun r = runCli(QStringList{"fit", path} + options);
         QCOMPARE(r.status, 2);
         const QString err = QString::fromUtf8(r.err).trimmed();
         QVERIFY2(err.contains(message) && !err.contains('\n') && !err.contains("nan"),

@@ -1,12 +1,12 @@
 // Integration tests of imutester-cli repeats, dedup and simulate white (issue #3), run as a
 // user runs them and judged on their JSON, files and exit statuses.
 #include "random/RandomSource.h"
+#include "support/CliRun.h"
 
 #include <QFile>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
-#include <QProcess>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -14,27 +14,10 @@
 
 namespace {
 
-struct Run {
-    int status = -1;
-    QByteArray out;
-    QByteArray err;
-};
+using imutester::test::CliRun;
+using imutester::test::runCli;
 
-Run cli(const QStringList& args) {
-    QProcess p;
-    p.start(QStringLiteral(IMUTESTER_BIN_DIR "/imutester-cli"), args);
-    Run r;
-    if (!p.waitForFinished(60000)) {
-        p.kill();
-        return r;
-    }
-    r.status = p.exitStatus() == QProcess::NormalExit ? p.exitCode() : -1;
-    r.out = p.readAllStandardOutput();
-    r.err = p.readAllStandardError();
-    return r;
-}
-
-QJsonObject json(const Run& r) {
+QJsonObject json(const CliRun& r) {
     QJsonParseError error;
     const QJsonDocument doc = QJsonDocument::fromJson(r.out, &error);
     if (error.error != QJsonParseError::NoError || !doc.isObject()) {
@@ -97,9 +80,9 @@ private slots:
         const QString c = dir_.filePath("c.csv");
         const QStringList common = {"simulate",   "white", "--samples", "500",
                                     "--power-db", "1",     "--repeat",  "3"};
-        QCOMPARE(cli(common + QStringList{"--seed", "9", "--output", a}).status, 0);
-        QCOMPARE(cli(common + QStringList{"--seed", "9", "--output", b}).status, 0);
-        QCOMPARE(cli(common + QStringList{"--seed", "10", "--output", c}).status, 0);
+        QCOMPARE(runCli(common + QStringList{"--seed", "9", "--output", a}).status, 0);
+        QCOMPARE(runCli(common + QStringList{"--seed", "9", "--output", b}).status, 0);
+        QCOMPARE(runCli(common + QStringList{"--seed", "10", "--output", c}).status, 0);
         const QByteArray textA = readFile(a);
         QCOMPARE(textA, readFile(b));
         QVERIFY(textA != readFile(c));
@@ -117,12 +100,12 @@ private slots:
     void repeatsFindsTheRatio() {
         QFETCH(double, ratio);
         const QString file = dir_.filePath(QString("held%1.csv").arg(ratio));
-        QCOMPARE(cli({"simulate", "white", "--samples", "20000", "--sigma", "20", "--quantum", "1",
-                      "--ratio", QString::number(ratio), "--axes", "3", "--seed", "4", "--rate",
-                      "75", "--output", file})
+        QCOMPARE(runCli({"simulate", "white", "--samples", "20000", "--sigma", "20", "--quantum",
+                         "1", "--ratio", QString::number(ratio), "--axes", "3", "--seed", "4",
+                         "--rate", "75", "--output", file})
                      .status,
                  0);
-        const Run r = cli({"repeats", file, "--columns", "x,y,z", "--format", "json"});
+        const CliRun r = runCli({"repeats", file, "--columns", "x,y,z", "--format", "json"});
         QCOMPARE(r.status, 0);
         const QJsonObject o = json(r);
         QVERIFY2(std::abs(o["refresh_ratio"].toDouble() / ratio - 1.0) < 0.02, r.out.constData());
@@ -156,18 +139,18 @@ private slots:
     // 0.3 LSB of noise, quantised, one refresh per poll: most readings repeat, none is stale.
     void repeatsNoFalseVerdict() {
         const QString file = dir_.filePath("quiet.csv");
-        QCOMPARE(cli({"simulate", "white", "--samples", "30000", "--sigma", "0.3", "--quantum", "1",
-                      "--offset", "0.25", "--axes", "3", "--seed", "12", "--output", file})
+        QCOMPARE(runCli({"simulate", "white", "--samples", "30000", "--sigma", "0.3", "--quantum",
+                         "1", "--offset", "0.25", "--axes", "3", "--seed", "12", "--output", file})
                      .status,
                  0);
-        const Run r = cli({"repeats", file, "--format", "json", "--rate", "75"});
+        const CliRun r = runCli({"repeats", file, "--format", "json", "--rate", "75"});
         QCOMPARE(r.status, 0);
         const QJsonObject o = json(r);
         QCOMPARE(o["oversampled"].toBool(), false);
         QVERIFY(o["channels"].toArray()[0].toObject()["repeat_fraction"].toDouble() > 0.6);
         QVERIFY(std::abs(o["refresh_ratio"].toDouble() - 1.0) < 0.05);
         // The text form says so too.
-        const Run text = cli({"repeats", file, "--rate", "75"});
+        const CliRun text = runCli({"repeats", file, "--rate", "75"});
         QCOMPARE(text.status, 0);
         QVERIFY(text.out.contains("verdict: not oversampled"));
     }
@@ -178,19 +161,19 @@ private slots:
     void boardRecordingMagnetometer() {
         const QString file = dir_.filePath("board.csv");
         QVERIFY(writeFile(file, boardRecording(15000)));
-        const Run mag = cli({"repeats", file, "--columns", "mx,my,mz", "--format", "json"});
+        const CliRun mag = runCli({"repeats", file, "--columns", "mx,my,mz", "--format", "json"});
         QCOMPARE(mag.status, 0);
         const QJsonObject m = json(mag);
         QVERIFY(m["oversampled"].toBool());
         QVERIFY2(std::abs(m["refresh_ratio"].toDouble() / 5.0 - 1.0) < 0.02, mag.out.constData());
         QVERIFY(std::abs(m["refresh_rate_hz"].toDouble() / 15.0 - 1.0) < 0.02);
         QVERIFY(std::abs(m["polling_rate_hz"].toDouble() - 75.0) < 1e-3);
-        const Run acc = cli({"repeats", file, "--columns", "ax,ay,az", "--format", "json"});
+        const CliRun acc = runCli({"repeats", file, "--columns", "ax,ay,az", "--format", "json"});
         QCOMPARE(acc.status, 0);
         QCOMPARE(json(acc)["oversampled"].toBool(), false);
 
         const QString out = dir_.filePath("board-dedup.csv");
-        const Run d = cli({"dedup", file, "--columns", "mx,my,mz", "--output", out});
+        const CliRun d = runCli({"dedup", file, "--columns", "mx,my,mz", "--output", out});
         QCOMPARE(d.status, 0);
         QVERIFY2(d.out.contains("new sample period 0.0666"), d.out.constData());
         const QByteArray text = readFile(out);
@@ -201,14 +184,14 @@ private slots:
         // few whose three axes all repeat by chance (about 1 expected at 4 LSB of noise).
         const auto rows = text.count('\n') - text.count('#') - 1;
         QVERIFY2(rows <= 3001 && rows >= 2996, qPrintable(QString::number(rows)));
-        const Run again = cli({"repeats", out, "--format", "json"});
+        const CliRun again = runCli({"repeats", out, "--format", "json"});
         QCOMPARE(again.status, 0);
         const QJsonObject a = json(again);
         QCOMPARE(a["oversampled"].toBool(), false);
         QVERIFY(std::abs(a["polling_rate_hz"].toDouble() - 15.0) < 0.01);
         // adev reads the new rate from the header (the polling period came from device times
         // rounded to 1 us, hence the tolerance).
-        const Run adev = cli({"adev", out, "--column", "mx", "--format", "json"});
+        const CliRun adev = runCli({"adev", out, "--column", "mx", "--format", "json"});
         QCOMPARE(adev.status, 0);
         const QJsonObject first = json(adev)["points"].toArray()[0].toObject();
         QVERIFY(std::abs(first["tau"].toDouble() * 15.0 - 1.0) < 1e-6);
@@ -249,7 +232,7 @@ private slots:
         for (QString& a : args) {
             a.replace("@", dir_.path());
         }
-        const Run r = cli(args);
+        const CliRun r = runCli(args);
         QCOMPARE(r.status, 2);
         QCOMPARE(r.err.count('\n'), 1);
         QVERIFY2(r.err.contains(message.toUtf8()), r.err.constData());

@@ -11,6 +11,7 @@
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
 #include "sim/Board.h"
+#include "support/ScriptedTransport.h"
 
 #include <QtTest>
 
@@ -57,34 +58,6 @@ std::string bannerOf(const sim::BoardConfig& config) {
     return out;
 }
 
-// Plays back bytes in small pieces, then hangs up (the port vanishes) or goes quiet.
-class ScriptedTransport final : public Transport {
-public:
-    ScriptedTransport(std::string bytes, bool hangUp)
-        : bytes_(std::move(bytes))
-        , hangUp_(hangUp) {}
-    std::size_t read(std::span<char> buffer, std::chrono::milliseconds timeout) override {
-        if (offset_ == bytes_.size()) {
-            if (hangUp_) {
-                throw SerialError(SerialErrorKind::Vanished, "lost scripted port: unplugged");
-            }
-            std::this_thread::sleep_for(timeout);
-            return 0;
-        }
-        const std::size_t n = std::min({buffer.size(), bytes_.size() - offset_, std::size_t{37}});
-        std::memcpy(buffer.data(), bytes_.data() + offset_, n);
-        offset_ += n;
-        return n;
-    }
-    void write(std::string_view, std::chrono::milliseconds) override {}
-    std::string description() const override { return "scripted port"; }
-
-private:
-    std::string bytes_;
-    std::size_t offset_ = 0;
-    bool hangUp_;
-};
-
 // Opens the scripted boards in turn; after the last one the port is gone for good.
 TransportFactory boardsInTurn(std::vector<std::pair<std::string, bool>> boards) {
     auto shared = std::make_shared<std::vector<std::pair<std::string, bool>>>(std::move(boards));
@@ -94,7 +67,7 @@ TransportFactory boardsInTurn(std::vector<std::pair<std::string, bool>> boards) 
             throw SerialError(SerialErrorKind::NotFound, "no such port");
         }
         const auto& [bytes, hangUp] = (*shared)[(*next)++];
-        return std::make_unique<ScriptedTransport>(bytes, hangUp);
+        return std::make_unique<test::ScriptedTransport>(bytes, hangUp);
     };
 }
 

@@ -3,6 +3,7 @@
 #include "serial/AcquisitionSession.h"
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
+#include "support/ScriptedTransport.h"
 
 #include <QtTest>
 
@@ -29,35 +30,6 @@ std::string lines(std::uint32_t first, std::uint32_t count) {
     }
     return out;
 }
-
-// Plays back bytes in small pieces, then either hangs up or goes quiet.
-class FakeTransport final : public Transport {
-public:
-    FakeTransport(std::string bytes, bool hangUp)
-        : bytes_(std::move(bytes))
-        , hangUp_(hangUp) {}
-    std::size_t read(std::span<char> buffer, std::chrono::milliseconds timeout) override {
-        if (offset_ == bytes_.size()) {
-            if (hangUp_) {
-                throw SerialError(SerialErrorKind::Vanished, "lost fake: unplugged");
-            }
-            std::this_thread::sleep_for(timeout);
-            return 0;
-        }
-        const std::size_t n = std::min({buffer.size(), bytes_.size() - offset_, std::size_t{37}});
-        std::memcpy(buffer.data(), bytes_.data() + offset_, n);
-        offset_ += n;
-        return n;
-    }
-    void write(std::string_view bytes, std::chrono::milliseconds) override { written += bytes; }
-    std::string description() const override { return "fake"; }
-    std::string written;
-
-private:
-    std::string bytes_;
-    std::size_t offset_ = 0;
-    bool hangUp_;
-};
 
 bool waitFor(const std::function<bool()>& condition, std::chrono::milliseconds limit = 10s) {
     const auto end = std::chrono::steady_clock::now() + limit;
@@ -152,12 +124,12 @@ void TestAcquisitionSession::unplugReconnectsAndMarksTheGap() {
     TransportFactory factory = [&](const PortSettings&) -> std::unique_ptr<Transport> {
         const int call = calls++;
         if (call == 0) {
-            return std::make_unique<FakeTransport>(lines(0, 100), true);
+            return std::make_unique<test::ScriptedTransport>(lines(0, 100), true);
         }
         if (call == 1) {
             throw SerialError(SerialErrorKind::NotFound, "cannot open fake: still unplugged");
         }
-        return std::make_unique<FakeTransport>(lines(150, 50), false);
+        return std::make_unique<test::ScriptedTransport>(lines(150, 50), false);
     };
     SessionSettings settings;
     settings.port.port = "fake";
@@ -218,7 +190,7 @@ void TestAcquisitionSession::diskFullStopsCleanly() {
     settings.port.port = "fake";
     settings.recordingPath = "/dev/full";
     AcquisitionSession session(settings, [](const PortSettings&) -> std::unique_ptr<Transport> {
-        return std::make_unique<FakeTransport>(lines(0, 100), false);
+        return std::make_unique<test::ScriptedTransport>(lines(0, 100), false);
     });
     session.start();
     QVERIFY(waitFor([&] { return session.finished(); }));
@@ -234,7 +206,7 @@ void TestAcquisitionSession::pauseKeepsRecording() {
     settings.port.port = "fake";
     settings.recordingPath = dir_.filePath("pause.csv").toStdString();
     AcquisitionSession session(settings, [](const PortSettings&) -> std::unique_ptr<Transport> {
-        return std::make_unique<FakeTransport>(lines(0, 500), false);
+        return std::make_unique<test::ScriptedTransport>(lines(0, 500), false);
     });
     session.setPaused(true);
     session.start();
