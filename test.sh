@@ -14,6 +14,9 @@ set -euo pipefail
 root="$(cd "$(dirname "$0")" && pwd)"
 "$root/scripts/install-deps.sh"
 jobs="$(nproc)"
+# Suites run one more at a time than there are cores: the long ones mostly wait on the simulated
+# board's clock (their COST starts them first, PROCESSORS keeps the busy soak test's cores free).
+suites=$(( jobs + 1 ))
 start=$(date +%s)
 elapsed() { echo "$(( $(date +%s) - start )) s"; }
 
@@ -65,7 +68,7 @@ if [ "${IMUTESTER_QUICK:-0}" != "1" ]; then
   stage2_pid=$last_pid
 fi
 
-if ! (cd "$root/build" && ctest --output-on-failure --parallel "$jobs" --timeout 600) |
+if ! (cd "$root/build" && ctest --output-on-failure --parallel "$suites" --timeout 600) |
     tee "$summary"; then
   closing_line
   exit 1
@@ -88,7 +91,8 @@ in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-2
 stage3_pid=$last_pid
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-(cd "$root/build-asan" && ctest --output-on-failure --parallel "$jobs" --timeout 900 --label-exclude packaging)
+(cd "$root/build-asan" && ctest --output-on-failure --parallel "$suites" --timeout 900 \
+  --label-exclude packaging)
 echo "== stage 2 done after $(elapsed)"
 
 echo "== stage 3: fuzzing"

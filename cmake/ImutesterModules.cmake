@@ -37,10 +37,13 @@ function(imutester_test_definitions target)
     IMUTESTER_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 endfunction()
 
-# imutester_add_test(NAME LABEL unit|integration|gui LIBS target... [SOURCES extra...]):
-# one Qt Test suite per unit, NAME.cpp in the calling folder.
+# imutester_add_test(NAME LABEL unit|integration|gui LIBS target... [SOURCES extra...]
+#                    [TIMEOUT s] [COST s] [PROCESSORS n]):
+# one Qt Test suite per unit, NAME.cpp in the calling folder. COST, the suite's seconds in the
+# release build, makes ctest start the long suites first even without its timing history (a clean
+# clone); PROCESSORS, the cores a suite keeps busy, keeps ctest from running others beside it.
 function(imutester_add_test name)
-  cmake_parse_arguments(T "" "LABEL;TIMEOUT" "LIBS;SOURCES" ${ARGN})
+  cmake_parse_arguments(T "" "LABEL;TIMEOUT;COST;PROCESSORS" "LIBS;SOURCES" ${ARGN})
   if("imutester_ui" IN_LIST T_LIBS AND NOT IMUTESTER_BUILD_GUI)
     return() # a suite of the GUI library, which this build leaves out
   endif()
@@ -72,7 +75,14 @@ function(imutester_add_test name)
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
+  if(NOT T_COST)
+    set(T_COST 1)
+  endif()
+  if(NOT T_PROCESSORS)
+    set(T_PROCESSORS 1)
+  endif()
   set_tests_properties(${name} PROPERTIES LABELS "${T_LABEL}" TIMEOUT ${T_TIMEOUT}
+                                          COST ${T_COST} PROCESSORS ${T_PROCESSORS}
                                           ENVIRONMENT "QT_QPA_PLATFORM=offscreen")
 endfunction()
 

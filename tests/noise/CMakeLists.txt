@@ -1,6 +1,6 @@
 imutester_add_test(tst_imu_noise_simulator LABEL unit LIBS imutester_noise imutester_allan)
 imutester_add_test(tst_allan_covariance LABEL unit LIBS imutester_noise imutester_allan)
-imutester_add_test(tst_noise_model_fit LABEL unit LIBS imutester_noise imutester_allan)
+imutester_add_test(tst_noise_model_fit LABEL unit COST 16 LIBS imutester_noise imutester_allan)
 imutester_add_test(tst_slope_readings LABEL unit LIBS imutester_noise imutester_allan)
 imutester_add_test(tst_noise_units LABEL unit LIBS imutester_noise)
 imutester_add_test(tst_kalibr_writer LABEL unit LIBS imutester_noise)

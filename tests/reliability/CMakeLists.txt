@@ -1,7 +1,7 @@
 # Soak and fault suites of issue #8 (docs/reliability.md): the full acquisition pipeline for a
 # long simulated run, and each fault a link, a disk or a file can throw at it.
-imutester_add_test(tst_soak LABEL integration TIMEOUT 400
+imutester_add_test(tst_soak LABEL integration TIMEOUT 400 COST 30 PROCESSORS 2
                    LIBS imutester_serial imutester_streaming imutester_io)
-imutester_add_test(tst_faults LABEL integration TIMEOUT 300
+imutester_add_test(tst_faults LABEL integration TIMEOUT 300 COST 10
                    LIBS imutester_serial imutester_io)
 add_dependencies(tst_faults imutester-cli imutester-sim)
