@@ -115,11 +115,14 @@ Sensor sensorOf(const std::string& column) noexcept {
 ColumnMapping defaultMapping(const io::TextTable& table) {
     ColumnMapping mapping;
     mapping.sampleRateHz = headerSampleRate(table).value_or(1.0);
+    // The device's counter and clock are not measurements (kept when there is nothing else).
     for (const std::string& name : table.fileColumns) {
-        if (isImutesterRecording(table) && (name == "seq" || name == "t_us")) {
-            continue;
+        if (!io::isCounterOrClock(name)) {
+            mapping.columns.push_back(name);
         }
-        mapping.columns.push_back(name);
+    }
+    if (mapping.columns.empty()) {
+        mapping.columns = table.fileColumns;
     }
     return mapping;
 }

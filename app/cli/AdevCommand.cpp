@@ -54,18 +54,19 @@ std::string formatJson(const allan::DeviationResult& r) {
 
 int run(CommandContext& context) {
     ArgParser args(
-        "adev", {{"column", true, "NAME|INDEX", "column to analyse (default: the first)"},
-                 {"rate", true, "HZ", "sample rate (default: from the file's header, else 1 Hz)"},
-                 {"tau0", true, "S", "sample period, instead of --rate"},
-                 {"data", true, "rate|phase", "rate samples (default) or phase samples"},
-                 {"stat", true, "NAME", "adev, oadev (default), mdev, tdev, hdev, ohdev, totdev"},
-                 {"taus", true, "GRID", "octave (default), decade, all, log:K, list:M1,M2,..."},
-                 {"range", true, "stable32|full", "how far generated grids go (default stable32)"},
-                 {"confidence", true, "P", "two-sided confidence of the interval (default 0.683)"},
-                 {"format", true, "csv|json", "output format (default csv)"},
-                 {"output", true, "PATH", "write to PATH instead of standard output"},
-                 {"threads", true, "N", "worker threads (default: all cores)"},
-                 {"help", false, "", "show this help"}});
+        "adev",
+        {{"column", true, "NAME|INDEX", "column to analyse (default: the first after seq, t_us)"},
+         {"rate", true, "HZ", "sample rate (default: from the file's header, else 1 Hz)"},
+         {"tau0", true, "S", "sample period, instead of --rate"},
+         {"data", true, "rate|phase", "rate samples (default) or phase samples"},
+         {"stat", true, "NAME", "adev, oadev (default), mdev, tdev, hdev, ohdev, totdev"},
+         {"taus", true, "GRID", "octave (default), decade, all, log:K, list:M1,M2,..."},
+         {"range", true, "stable32|full", "how far generated grids go (default stable32)"},
+         {"confidence", true, "P", "two-sided confidence of the interval (default 0.683)"},
+         {"format", true, "csv|json", "output format (default csv)"},
+         {"output", true, "PATH", "write to PATH instead of standard output"},
+         {"threads", true, "N", "worker threads (default: all cores)"},
+         {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {
         return kExitOk;
@@ -93,7 +94,10 @@ int run(CommandContext& context) {
     options.threads = static_cast<unsigned>(threads);
 
     io::TextTableOptions load;
-    load.columns = {args.valueOr("column", "1")};
+    if (const auto column = args.value("column")) {
+        load.columns = {*column};
+    }
+    load.firstMeasurementOnly = true; // a recording's seq and t_us are not what is measured
     const io::TextTable table = io::loadTextTable(args.positional()[0], load);
     reportWarnings(table, context.err);
     const double tau0 = samplePeriod(args, &table);

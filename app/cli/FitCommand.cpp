@@ -117,8 +117,7 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
         index = table.indexOf(column);
     } else {
         // Default: the first column that is not the device's counter or clock.
-        while (index + 1 < table.names.size() &&
-               (table.names[index] == "seq" || table.names[index] == "t_us")) {
+        while (index + 1 < table.names.size() && io::isCounterOrClock(table.names[index])) {
             ++index;
         }
     }

@@ -195,7 +195,13 @@ private:
     }
 
     void selectColumns() {
-        if (options_.columns.empty()) {
+        if (options_.columns.empty() && options_.firstMeasurementOnly) {
+            std::size_t k = 0;
+            while (k < width_ && isCounterOrClock(table_.fileColumns[k])) {
+                ++k;
+            }
+            selected_.push_back(k < width_ ? k : 0);
+        } else if (options_.columns.empty()) {
             for (std::size_t k = 0; k < width_; ++k) {
                 selected_.push_back(k);
             }
@@ -340,6 +346,10 @@ TextTable parseTextTable(std::string_view text, const std::string& sourceName,
         text.remove_prefix(end + 1);
     }
     return builder.finish();
+}
+
+bool isCounterOrClock(std::string_view name) noexcept {
+    return name == "seq" || name == "t_us";
 }
 
 TextTable loadTextTable(const std::string& path, const TextTableOptions& options) {

@@ -10,8 +10,15 @@ namespace imutester::io {
 // Which columns to keep while loading; a selector is a column name from the header row or a
 // 1-based column number. Empty: every column.
 struct TextTableOptions {
-    std::vector<std::string> columns;
+    std::vector<std::string> columns; // names or 1-based numbers; empty: every column
+    // With no columns given, load only the first measurement: the first column that is not the
+    // device's counter or clock ("seq", "t_us", as IMUTester recordings and simulations name
+    // them), or the first column when there is no other.
+    bool firstMeasurementOnly = false;
 };
+
+// Whether a column name is the device's sample counter or clock rather than a measurement.
+[[nodiscard]] bool isCounterOrClock(std::string_view name) noexcept;
 
 // A comment line met after the data began (a recording marks gaps this way), with the number of
 // data rows read before it.

@@ -100,6 +100,16 @@ void TestCliAdev::columnByNameAndRateFromOption() {
     // Same data, same deviations whatever the rate (rate samples: tau0 only labels tau).
     QCOMPARE(o["points"].toArray()[1].toObject()["dev"].toDouble(),
              h["points"].toArray()[1].toObject()["dev"].toDouble());
+    // Without --column: gx, the first column after the device's counter, not seq (whose
+    // deviation, a ramp's, is 1/sqrt(2) at every tau).
+    const CliRun byDefault = runCli({"adev", path, "--format", "json"});
+    QCOMPARE(byDefault.status, 0);
+    const QJsonArray points = QJsonDocument::fromJson(byDefault.out).object()["points"].toArray();
+    QCOMPARE(points.size(), h["points"].toArray().size());
+    for (int i = 0; i < points.size(); ++i) {
+        QCOMPARE(points[i].toObject()["dev"].toDouble(),
+                 h["points"].toArray()[i].toObject()["dev"].toDouble());
+    }
 }
 
 void TestCliAdev::outputFile() {

@@ -14,6 +14,7 @@ private slots:
     void delimiters();
     void headerAndComments();
     void columnSelection();
+    void firstMeasurementSkipsCounterAndClock();
     void truncatedLastRowIsDroppedWithWarning();
     void recordingCutInsideTheLastNumber_data();
     void recordingCutInsideTheLastNumber();
@@ -78,6 +79,27 @@ void TestTextTable::columnSelection() {
     }
     options.columns = {"4"};
     QVERIFY_THROWS_EXCEPTION(InputError, (void)parseTextTable("1,2,3\n", "x", options));
+}
+
+// adev's default column: a recording's seq and t_us are not what was measured.
+void TestTextTable::firstMeasurementSkipsCounterAndClock() {
+    TextTableOptions options;
+    options.firstMeasurementOnly = true;
+    const TextTable rec =
+        parseTextTable("seq,t_us,gx,gy\n1,10,5,6\n2,20,7,8\n", "rec.csv", options);
+    QCOMPARE(rec.names, (std::vector<std::string>{"gx"}));
+    QCOMPARE(rec.columns.size(), std::size_t(1));
+    QCOMPARE(rec.columns[0], (std::vector<double>{5, 7}));
+    QCOMPARE(rec.fileColumns.size(), std::size_t(4));
+    // Nothing but the counter and clock: the first column. No header row: the first column.
+    QCOMPARE(parseTextTable("seq,t_us\n1,10\n", "x", options).names,
+             (std::vector<std::string>{"seq"}));
+    QCOMPARE(parseTextTable("4,5\n6,7\n", "x", options).columns[0], (std::vector<double>{4, 6}));
+    // Named columns win.
+    options.columns = {"t_us"};
+    QCOMPARE(parseTextTable("seq,t_us,gx\n1,10,5\n", "x", options).names,
+             (std::vector<std::string>{"t_us"}));
+    QVERIFY(isCounterOrClock("seq") && isCounterOrClock("t_us") && !isCounterOrClock("gx"));
 }
 
 // A recording cut by a crash ends mid-row: the row is dropped, the rest loads (issue #5).
