@@ -74,6 +74,20 @@ TimeSeriesView::TimeSeriesView(QWidget* parent)
     plot_->setNoAntialiasingOnDrag(true);
     plot_->setPlottingHint(QCP::phFastPolylines, true);
     plot_->setAutoAddPlottableToLegend(false); // each sensor's axes have their own legend
+    // Nothing is drawn on the overlay layer here (no selection rectangle): without its own paint
+    // buffer a replot clears and composes one full-size buffer instead of two.
+    if (QCPLayer* overlay = plot_->layer(QStringLiteral("overlay"))) {
+        overlay->setMode(QCPLayer::lmLogical);
+    }
+    // The traces are decimated to one min/max pair per pixel column: when the layout gives the
+    // plot another width (the window shown for the first time, resized, or an export at another
+    // size), decimate again, or a recording opened before the window was laid out stays drawn
+    // at the 100 columns of an unsized plot.
+    connect(plot_, &QCustomPlot::afterLayout, this, [this] {
+        if (!rects_.empty() && rects_.front()->width() != decimatedPixels_) {
+            redraw();
+        }
+    });
     layout->addWidget(plot_, 1);
 
     connect(window_combo_, &QComboBox::currentIndexChanged, this,
@@ -252,7 +266,8 @@ void TimeSeriesView::redraw() {
             t1 = std::max(buffer_->lastTime(), 1e-3);
         }
     }
-    const int pixels = std::max(100, rects_.front()->width());
+    decimatedPixels_ = rects_.front()->width();
+    const int pixels = std::max(100, decimatedPixels_);
     std::vector<std::pair<double, double>> yRange(
         rects_.size(),
         {std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()});

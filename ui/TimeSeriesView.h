@@ -83,6 +83,7 @@ private:
     bool drawing_ = false; // range changes made by redraw() itself are not the user's
     double window_ = 30.0;
     double lastRefreshMs_ = 0.0;
+    int decimatedPixels_ = 0; // the plot width the traces were last decimated for
 };
 
 } // namespace imutester::ui

@@ -2,6 +2,7 @@
 #include "AllanView.h"
 #include "ConnectionBar.h"
 #include "MainWindow.h"
+#include "TimeSeriesView.h"
 
 #include "allan/Deviation.h"
 #include "io/TextTable.h"
@@ -11,6 +12,7 @@
 #include <QApplication>
 #include <QComboBox>
 #include <QDialog>
+#include <QFile>
 #include <QFileInfo>
 #include <QJsonArray>
 #include <QJsonDocument>
@@ -20,6 +22,7 @@
 #include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
+#include <QTemporaryDir>
 #include <QTest>
 #include <QTimer>
 #include <QUrl>
@@ -39,6 +42,7 @@ private slots:
     void sameAllanPointsAsTheCli();
     void noiseTermsTable();
     void dropOpensTheFileAndRemembersIt();
+    void longFileIsDecimatedForTheLaidOutWidth();
 };
 
 namespace {
@@ -267,6 +271,47 @@ void TestMainWindow::missingFileShowsOneError() {
     QCOMPARE(failed.count(), 1);
     QVERIFY(window.errorText().contains(QStringLiteral("/nonexistent/recording.csv")));
     QVERIFY(window.dataSet() == nullptr);
+}
+
+// A file of a simulation (seq, t_us, gx; not a board recording) opened before the window is laid
+// out: the proposed channels leave the counter and clock out, and once the plot has its width
+// the trace holds one min/max pair per pixel column, not the 100 of an unsized plot.
+void TestMainWindow::longFileIsDecimatedForTheLaidOutWidth() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("sim.csv"));
+    {
+        QFile f(path);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        QByteArray text = "# simulate imu: test\n# rate_hz: 1000\nseq,t_us,gx\n";
+        for (int i = 0; i < 50000; ++i) {
+            text += QByteArray::number(i) + ',' + QByteArray::number(i * 1000) + ',' +
+                    QByteArray::number((i * 7919) % 101 - 50) + '\n';
+        }
+        f.write(text);
+    }
+    ui::MainWindow window;
+    window.resize(1400, 900);
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    window.openFile(path, ui::ColumnMapping{{}, 0.0, true}); // blanks: as the file proposes
+    window.show();
+    QVERIFY(opened.wait(10000));
+    ui::AllanView* view = window.allanView();
+    QVERIFY(
+        QTest::qWaitFor([&] { return !view->busy() && !view->result().channels.empty(); }, 20000));
+    QCOMPARE(view->result().channels.size(), std::size_t(1));
+    QCOMPARE(view->result().channels[0].name, std::string("gx"));
+    ui::TimeSeriesView* series = window.timeSeriesView();
+    QVERIFY(series->drawnPoints(QStringLiteral("seq")) < 0);
+    QCPAxisRect* rect = series->plot()->axisRect(0);
+    QVERIFY(QTest::qWaitFor([&] { return rect->width() > 300; }, 5000));
+    const int width = rect->width();
+    // 50000 rows on a few hundred columns: two points a column (an empty column adds none).
+    QVERIFY(QTest::qWaitFor(
+        [&] {
+            const int n = series->drawnPoints(QStringLiteral("gx"));
+            return n >= 2 * width - 4 && n <= 2 * width + 2;
+        },
+        5000));
 }
 
 QTEST_MAIN(TestMainWindow)
