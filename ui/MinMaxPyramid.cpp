@@ -53,25 +53,41 @@ std::pair<float, float> MinMaxPyramid::range(std::span<const float> series, std:
                                              std::size_t end) const noexcept {
     float lo = series[begin];
     float hi = series[begin];
-    std::size_t i = begin;
-    while (i < end) {
-        // The largest aligned block starting at i that ends within the range.
-        std::size_t level = 0; // 0: a single sample
-        std::size_t span = 1;
-        while (level < levels_.size() && (i % (span << kShift)) == 0 &&
-               i + (span << kShift) <= end) {
-            span <<= kShift;
-            ++level;
-        }
-        if (level == 0) {
+    const auto samples = [&](std::size_t a, std::size_t b) {
+        for (std::size_t i = a; i < b; ++i) {
             lo = std::min(lo, series[i]);
             hi = std::max(hi, series[i]);
-        } else {
-            const std::pair<float, float>& b = levels_[level - 1][i / span];
-            lo = std::min(lo, b.first);
-            hi = std::max(hi, b.second);
         }
-        i += span;
+    };
+    const auto blocks = [&](const std::vector<std::pair<float, float>>& level, std::size_t a,
+                            std::size_t b) {
+        for (std::size_t i = a; i < b; ++i) {
+            lo = std::min(lo, level[i].first);
+            hi = std::max(hi, level[i].second);
+        }
+    };
+    // Bottom up: at each level the pieces before the first and after the last whole block of the
+    // level above (fewer than 16 each), then the whole blocks one level up. Every block used
+    // lies inside [begin, end), so none is the partial last block of its level.
+    std::size_t a = (begin + kFanOut - 1) >> kShift; // the whole level-1 blocks: [a, b)
+    std::size_t b = end >> kShift;
+    if (a >= b) {
+        samples(begin, end);
+        return {lo, hi};
+    }
+    samples(begin, a << kShift);
+    samples(b << kShift, end);
+    for (std::size_t level = 0; level < levels_.size(); ++level) {
+        const std::size_t upA = (a + kFanOut - 1) >> kShift;
+        const std::size_t upB = b >> kShift;
+        if (level + 1 == levels_.size() || upA >= upB) {
+            blocks(levels_[level], a, b);
+            break;
+        }
+        blocks(levels_[level], a, upA << kShift);
+        blocks(levels_[level], upB << kShift, b);
+        a = upA;
+        b = upB;
     }
     return {lo, hi};
 }

@@ -154,6 +154,8 @@ void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixe
         buckets_.bounds.push_back(end);
     }
     const std::vector<std::size_t>& bounds = buckets_.bounds;
+    bool first = true;
+    double last = 0.0; // where the line left the previous column
     for (std::size_t b = 0; b + 1 < bounds.size(); ++b) {
         const std::size_t i = bounds[b];
         const std::size_t j = bounds[b + 1];
@@ -162,13 +164,21 @@ void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixe
         }
         const auto [lo, hi] = c.pyramid.range(c.values, i, j);
         const double t = time_[i];
-        // Keep the order the extremes occur in, roughly: first value's side first.
-        if (c.values[i] > (lo + hi) / 2) {
+        // Each column is drawn from the extreme nearer to where the line left the previous one
+        // (the first column: from its first value's side). The step between columns stays
+        // short, so a column of noise is painted once, not up to three times: the raster of
+        // dense traces is what a replot spends most of its time on.
+        const bool hiFirst =
+            first ? c.values[i] > (lo + hi) / 2 : std::abs(hi - last) < std::abs(lo - last);
+        first = false;
+        if (hiFirst) {
             out.append(QCPGraphData(t, hi * factor));
             out.append(QCPGraphData(t, lo * factor));
+            last = lo;
         } else {
             out.append(QCPGraphData(t, lo * factor));
             out.append(QCPGraphData(t, hi * factor));
+            last = hi;
         }
     }
 }

@@ -23,6 +23,7 @@ void TestTimeSeriesBuffer::pyramidEqualsScan_data() {
     QTest::newRow("16") << 16;
     QTest::newRow("257") << 257;
     QTest::newRow("70001") << 70001;
+    QTest::newRow("16^5 + 1") << 1048577; // five levels
 }
 
 void TestTimeSeriesBuffer::pyramidEqualsScan() {
@@ -56,6 +57,20 @@ void TestTimeSeriesBuffer::pyramidEqualsScan() {
         QCOMPARE(lo, *mn);
         QCOMPARE(hi, *mx);
     }
+    // Every short range (up to three blocks) around block boundaries, and the whole series.
+    for (std::size_t a = 0; a < values.size(); a += a < 600 ? 1 : 4093) {
+        for (std::size_t b = a + 1; b <= std::min(values.size(), a + 48); ++b) {
+            const auto [lo, hi] = pyramid.range(values, a, b);
+            const auto [mn, mx] =
+                std::minmax_element(values.begin() + static_cast<std::ptrdiff_t>(a),
+                                    values.begin() + static_cast<std::ptrdiff_t>(b));
+            QVERIFY2(lo == *mn && hi == *mx, qPrintable(QString("[%1, %2)").arg(a).arg(b)));
+        }
+    }
+    const auto [lo, hi] = pyramid.range(values, 0, values.size());
+    const auto [mn, mx] = std::minmax_element(values.begin(), values.end());
+    QCOMPARE(lo, *mn);
+    QCOMPARE(hi, *mx);
 }
 
 void TestTimeSeriesBuffer::decimationKeepsExtremes() {

@@ -2,7 +2,8 @@
 //  1. replot time of the stacked time series with one hour of 1 kHz data in view (and 10 s);
 //  2. end-to-end latency from a line written to a pseudo-terminal to the replot that shows it;
 //  3. rows lost while the window is resized continuously and the GUI thread stalls.
-// Runs on the offscreen platform unless QT_QPA_PLATFORM says otherwise.
+// Runs on the offscreen platform unless QT_QPA_PLATFORM says otherwise. Arguments name the parts
+// to run (replot, latency, resize); none runs all three.
 #include "ConnectionBar.h"
 #include "MainWindow.h"
 #include "TimeSeriesBuffer.h"
@@ -21,12 +22,12 @@
 #include <qcustomplot.h>
 
 #include <algorithm>
-#include <random>
 #include <atomic>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fcntl.h>
+#include <random>
 #include <thread>
 #include <unistd.h>
 #include <vector>
@@ -217,8 +218,19 @@ int main(int argc, char* argv[]) {
     QApplication app(argc, argv);
     QStandardPaths::setTestModeEnabled(true);
     QTemporaryDir dir;
-    benchReplot();
-    benchLatency(dir.path());
-    benchResize(dir.path());
+    // bench_desktop [replot] [latency] [resize]: the parts named, or all of them.
+    const QStringList parts = QCoreApplication::arguments().mid(1);
+    const auto wanted = [&](const char* part) {
+        return parts.isEmpty() || parts.contains(QLatin1String(part));
+    };
+    if (wanted("replot")) {
+        benchReplot();
+    }
+    if (wanted("latency")) {
+        benchLatency(dir.path());
+    }
+    if (wanted("resize")) {
+        benchResize(dir.path());
+    }
     return 0;
 }
