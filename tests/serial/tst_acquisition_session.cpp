@@ -8,6 +8,7 @@
 #include <QtTest>
 
 #include <atomic>
+#include <cmath>
 #include <cstring>
 #include <mutex>
 #include <thread>
@@ -104,7 +105,11 @@ void TestAcquisitionSession::simulatedBoardForADurationOfDeviceTime() {
     QCOMPARE(c.decoder.malformed.total(), std::uint64_t{0});
     QCOMPARE(c.decoder.gaps, std::uint64_t{0});
     QCOMPARE(c.connects, std::uint64_t{1});
-    QCOMPARE(c.decoder.rateHz(), pollHz == 75.0 ? 1e6 / (1e6 * 1499 / 75 / 1499) : 1000.0);
+    // From the device's counter and whole-microsecond clock over the lines decoded, which may run
+    // a line or two past the recording's end when the machine is busy: within 1 us over the span
+    // (>= 3 s), far below what a miscounted sample would give (1/1500 at 75 Hz).
+    QVERIFY2(std::abs(c.decoder.rateHz() - pollHz) <= 1e-6 * pollHz,
+             qPrintable(QString::number(c.decoder.rateHz(), 'g', 17)));
     QCOMPARE(taken.size(), std::size_t(rows));
     QCOMPARE(taken.back().seq, std::uint64_t(rows - 1));
     QVERIFY(session.board().has_value());
