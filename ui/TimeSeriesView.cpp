@@ -79,10 +79,10 @@ TimeSeriesView::TimeSeriesView(QWidget* parent)
     if (QCPLayer* overlay = plot_->layer(QStringLiteral("overlay"))) {
         overlay->setMode(QCPLayer::lmLogical);
     }
-    // The traces are decimated to one min/max pair per pixel column: when the layout gives the
-    // plot another width (the window shown for the first time, resized, or an export at another
-    // size), decimate again, or a recording opened before the window was laid out stays drawn
-    // at the 100 columns of an unsized plot.
+    // The traces are decimated to one min/max pair per pixel column: when a replot's layout gives
+    // the plot another width (the window shown for the first time, or resized), decimate again,
+    // or a recording opened before the window was laid out stays drawn at the 100 columns of an
+    // unsized plot.
     connect(plot_, &QCustomPlot::afterLayout, this, [this] {
         if (!rects_.empty() && rects_.front()->width() != decimatedPixels_) {
             redraw();
