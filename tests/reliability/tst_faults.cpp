@@ -12,6 +12,7 @@
 #include "serial/SimulatedTransport.h"
 #include "sim/Board.h"
 #include "support/ScriptedTransport.h"
+#include "support/WaitFor.h"
 
 #include <QtTest>
 
@@ -71,16 +72,8 @@ TransportFactory boardsInTurn(std::vector<std::pair<std::string, bool>> boards) 
     };
 }
 
-bool waitFor(const std::function<bool()>& condition, std::chrono::milliseconds limit = 20s) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (!condition()) {
-        if (std::chrono::steady_clock::now() > end) {
-            return false;
-        }
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
-}
+// How long a suite waits for a session to get somewhere.
+constexpr std::chrono::milliseconds kWait = 20s;
 
 std::string readFile(const std::string& path) {
     std::ifstream in(path, std::ios::binary);
@@ -136,7 +129,7 @@ void TestFaults::portVanishesMidLineAndTheBoardComesBack() {
         states.emplace_back(s, message);
     });
     session.start();
-    QVERIFY(waitFor([&] { return session.counters().recordedRows == 800; }));
+    QVERIFY(test::waitFor([&] { return session.counters().recordedRows == 800; }, kWait));
     session.stop();
 
     const SessionCounters c = session.counters();
@@ -215,7 +208,7 @@ void TestFaults::boardBackWithAnotherBanner() {
     boards.emplace_back(secondBanner.toStdString() + lines(0, 300, stepUs), false);
     AcquisitionSession session(settingsFor(path), boardsInTurn(std::move(boards)));
     session.start();
-    QVERIFY(waitFor([&] { return session.counters().recordedRows == 700; }));
+    QVERIFY(test::waitFor([&] { return session.counters().recordedRows == 700; }, kWait));
     session.stop();
 
     const SessionCounters c = session.counters();
@@ -358,7 +351,7 @@ void TestFaults::recordingDiskFills() {
         QVERIFY(::setrlimit(RLIMIT_FSIZE, &limited) == 0);
     }
     session.start();
-    const bool ended = waitFor([&] { return session.finished(); });
+    const bool ended = test::waitFor([&] { return session.finished(); }, kWait);
     session.stop();
     QVERIFY(::setrlimit(RLIMIT_FSIZE, &saved) == 0);
     std::signal(SIGXFSZ, SIG_DFL);
@@ -391,7 +384,7 @@ void TestFaults::recordingTruncatedAtManyOffsets() {
         settings.stopAfterDeviceSeconds = 2.0;
         AcquisitionSession session(settings, simulatedTransportFactory({}, 50.0));
         session.start();
-        QVERIFY(waitFor([&] { return session.finished(); }));
+        QVERIFY(test::waitFor([&] { return session.finished(); }, kWait));
         session.stop();
     }
     const std::string bytes = readFile(original);

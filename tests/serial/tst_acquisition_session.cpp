@@ -4,6 +4,7 @@
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
 #include "support/ScriptedTransport.h"
+#include "support/WaitFor.h"
 
 #include <QtTest>
 
@@ -32,16 +33,8 @@ std::string lines(std::uint32_t first, std::uint32_t count) {
     return out;
 }
 
-bool waitFor(const std::function<bool()>& condition, std::chrono::milliseconds limit = 10s) {
-    const auto end = std::chrono::steady_clock::now() + limit;
-    while (!condition()) {
-        if (std::chrono::steady_clock::now() > end) {
-            return false;
-        }
-        std::this_thread::sleep_for(5ms);
-    }
-    return true;
-}
+// How long a suite waits for a session to get somewhere.
+constexpr std::chrono::milliseconds kWait = 10s;
 
 } // namespace
 
@@ -89,11 +82,13 @@ void TestAcquisitionSession::simulatedBoardForADurationOfDeviceTime() {
     session.start();
     std::vector<protocol::Sample> taken;
     std::vector<protocol::Sample> buffer(256);
-    QVERIFY(waitFor([&] {
-        taken.insert(taken.end(), buffer.begin(),
-                     buffer.begin() + static_cast<std::ptrdiff_t>(session.takeSamples(buffer)));
-        return session.finished();
-    }));
+    QVERIFY(test::waitFor(
+        [&] {
+            taken.insert(taken.end(), buffer.begin(),
+                         buffer.begin() + static_cast<std::ptrdiff_t>(session.takeSamples(buffer)));
+            return session.finished();
+        },
+        kWait));
     session.stop();
     while (const std::size_t n = session.takeSamples(buffer)) {
         taken.insert(taken.end(), buffer.begin(), buffer.begin() + static_cast<std::ptrdiff_t>(n));
@@ -148,7 +143,7 @@ void TestAcquisitionSession::unplugReconnectsAndMarksTheGap() {
         states.push_back(s);
     });
     session.start();
-    QVERIFY(waitFor([&] { return session.counters().recordedRows == 150; }));
+    QVERIFY(test::waitFor([&] { return session.counters().recordedRows == 150; }, kWait));
     session.stop();
     const SessionCounters c = session.counters();
     QCOMPARE(c.connects, std::uint64_t{2});
@@ -181,7 +176,7 @@ void TestAcquisitionSession::firstOpenFailureIsReportedOnce() {
         throw SerialError::fromErrno(p.port, "open", EACCES);
     });
     session.start();
-    QVERIFY(waitFor([&] { return session.finished(); }));
+    QVERIFY(test::waitFor([&] { return session.finished(); }, kWait));
     session.stop();
     QCOMPARE(calls, 1);
     QCOMPARE(session.state(), SessionState::Failed);
@@ -198,7 +193,7 @@ void TestAcquisitionSession::diskFullStopsCleanly() {
         return std::make_unique<test::ScriptedTransport>(lines(0, 100), false);
     });
     session.start();
-    QVERIFY(waitFor([&] { return session.finished(); }));
+    QVERIFY(test::waitFor([&] { return session.finished(); }, kWait));
     session.stop();
     QCOMPARE(session.state(), SessionState::Failed);
     QCOMPARE(session.stopReason(), StopReason::RecordingError);
@@ -215,7 +210,7 @@ void TestAcquisitionSession::pauseKeepsRecording() {
     });
     session.setPaused(true);
     session.start();
-    QVERIFY(waitFor([&] { return session.counters().recordedRows == 500; }));
+    QVERIFY(test::waitFor([&] { return session.counters().recordedRows == 500; }, kWait));
     session.stop();
     std::vector<protocol::Sample> buffer(1000);
     QCOMPARE(session.takeSamples(buffer), std::size_t{0});
@@ -232,7 +227,7 @@ void TestAcquisitionSession::commandsReachTheBoard() {
     settings.stopAfterDeviceSeconds = 4.0;
     AcquisitionSession session(settings, simulatedTransportFactory(board, 20.0));
     session.start();
-    QVERIFY(waitFor([&] { return session.finished(); }));
+    QVERIFY(test::waitFor([&] { return session.finished(); }, kWait));
     session.stop();
     // The first poll or two may still be at 1 kHz; after RATE 75 the device clock says 75 Hz.
     const io::TextTable t = io::loadTextTable(settings.recordingPath);
