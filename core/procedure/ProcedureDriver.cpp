@@ -28,6 +28,11 @@ std::string twoDigits(std::size_t value) {
     return text;
 }
 
+// The end of a recording's file name: "_f2_30Hz.csv" for the second frequency, 30 Hz.
+std::string recordingSuffix(std::size_t frequency, const std::string& hz) {
+    return "_f" + std::to_string(frequency + 1) + "_" + hz + "Hz.csv";
+}
+
 } // namespace
 
 const char* driverStepName(DriverStep step) noexcept {
@@ -212,12 +217,7 @@ void ProcedureDriver::enterTask() {
     case DriverStep::RecordingStill: {
         currentSeries() = {};
         prompt_ = "Keep the magnetometer still: recording at " + f + " Hz (step 1).";
-        std::string name = "still_f";
-        name += std::to_string(t.frequency + 1);
-        name += '_';
-        name += f;
-        name += "Hz.csv";
-        openRecorder(name);
+        openRecorder("still" + recordingSuffix(t.frequency, f));
         break;
     }
     case DriverStep::Rotating:
@@ -248,14 +248,7 @@ void ProcedureDriver::enterTask() {
     case DriverStep::RecordingPose: {
         currentSeries() = {};
         prompt_ = "Keep still: recording pose " + std::to_string(t.pose + 1) + " at " + f + " Hz.";
-        std::string name = "pose";
-        name += twoDigits(t.pose + 1);
-        name += "_f";
-        name += std::to_string(t.frequency + 1);
-        name += '_';
-        name += f;
-        name += "Hz.csv";
-        openRecorder(name);
+        openRecorder("pose" + twoDigits(t.pose + 1) + recordingSuffix(t.frequency, f));
         break;
     }
     default:
