@@ -5,10 +5,12 @@
 #include "io/InputError.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <utility>
 
 namespace imutester::allan {
 namespace {
@@ -18,8 +20,8 @@ using Index = std::size_t;
 // Terms are summed in fixed blocks and the block sums added in order, so a result does not
 // depend on the number of threads or on which core ran which block.
 constexpr Index kBlock = 4096;
-// Overlapping estimators with 3m below this many samples share one sweep over the data (their
-// three taps stay in L2); larger factors get a sweep each.
+// Jobs whose taps at one block read at most this many samples between them share one sweep over
+// the data (what they read stays in L2; see planTiles); the others get a sweep each.
 constexpr Index kTiledSpan = 24576;
 // Below this many terms in all, threads cost more than they bring.
 constexpr Index kParallelWork = 1 << 20;
@@ -128,94 +130,208 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
     return s;
 }
 
-// MDEV's terms (SP 1065 eq. 14): z_j = sum_{i=j}^{j+m-1} (x[i+2m] - 2x[i+m] + x[i]), summed as
-// z_j^2 over j in [begin, end). z_begin is summed directly, later ones by the running update
-// z_{j+1} = z_j + d_{j+m} - d_j; callers restart every segment so rounding cannot build up.
-double sumModifiedTerms(const double* x, Index m, Index begin, Index end) {
-    const auto d = [x, m](Index i) { return (x[i + 2 * m] - 2.0 * x[i + m]) + x[i]; };
-    double z = 0.0;
-    for (Index i = begin; i < begin + m; ++i) {
-        z += d(i);
-    }
-    double total = 0.0;
-    Index j = begin;
-    while (j < end) {
-        const Index stop = std::min(end, j + kBlock);
-        double s = 0.0;
-        for (; j < stop; ++j) {
-            s += z * z;
-            if (j + 1 < end) {
-                z += d(j + m) - d(j);
-            }
-        }
-        total += s;
-    }
-    return total;
+// Inclusive prefix sums of the four lanes: (a, a+b, a+b+c, a+b+c+d).
+[[gnu::always_inline]] inline void prefix4(Vec4& v) noexcept {
+    const Vec4 zero = {};
+    v += __builtin_shufflevector(v, zero, 4, 0, 1, 2);
+    v += __builtin_shufflevector(v, zero, 4, 4, 0, 1);
 }
 
-// TOTDEV's terms at the two ends, where a tap falls outside the data and the series is extended
-// by odd reflection: x*(-j) = 2x(0) - x(j), x*(N-1+j) = 2x(N-1) - x(N-1-j) (SP 1065 eq. 25).
-double sumTotalEdges(std::span<const double> x, Index m) {
-    const Index n = x.size();
-    const auto ext = [&](std::int64_t i) {
-        if (i < 0) {
-            return 2.0 * x[0] - x[static_cast<Index>(-i)];
+// Adds the last lane of v to every lane of to (by reference, as load4).
+[[gnu::always_inline]] inline void addLast(Vec4& to, const Vec4& v) noexcept {
+    to += __builtin_shufflevector(v, v, 3, 3, 3, 3);
+}
+
+// Sum over i in [begin, end) of x[i+2m] - 2 x[i+m] + x[i], not squared: MDEV's first term.
+[[gnu::always_inline]] inline double sumOfSecondDifferences(const double* x, Index m, Index begin,
+                                                            Index end) noexcept {
+    const double* a = x;
+    const double* b = x + m;
+    const double* c = x + 2 * m;
+    Vec4 s[4] = {};
+    Index i = begin;
+    for (; i + kLanes <= end; i += kLanes) {
+        for (Index j = 0; j < 4; ++j) {
+            const Index k = i + 4 * j;
+            Vec4 va, vb, vc;
+            load4(va, a + k);
+            load4(vb, b + k);
+            load4(vc, c + k);
+            s[j] += (vc - 2.0 * vb) + va;
         }
-        if (i > static_cast<std::int64_t>(n - 1)) {
-            return 2.0 * x[n - 1] - x[2 * (n - 1) - static_cast<Index>(i)];
-        }
-        return x[static_cast<Index>(i)];
-    };
-    double s = 0.0;
-    // Centre i in [1, N-2]; the middle part, m <= i <= N-1-m, is OADEV's sum.
-    for (Index i = 1; i < m && i <= n - 2; ++i) {
-        const auto c = static_cast<std::int64_t>(i);
-        const double d = (ext(c - static_cast<std::int64_t>(m)) - 2.0 * x[i]) +
-                         ext(c + static_cast<std::int64_t>(m));
-        s += d * d;
     }
-    for (Index i = std::max<Index>(n - m, m); i <= n - 2; ++i) {
-        const auto c = static_cast<std::int64_t>(i);
-        const double d = (ext(c - static_cast<std::int64_t>(m)) - 2.0 * x[i]) +
-                         ext(c + static_cast<std::int64_t>(m));
-        s += d * d;
+    double tail[kLanes] = {};
+    for (Index k = 0; i < end; ++i, ++k) {
+        tail[k] = (c[i] - 2.0 * b[i]) + a[i];
+    }
+    return combineLanes(s, tail);
+}
+
+// MDEV's terms (SP 1065 eq. 14): z_j = sum_{i=j}^{j+m-1} (x[i+2m] - 2x[i+m] + x[i]), summed as
+// z_j^2 over j in [begin, end). With S the prefix sum of the phase (S[k] = x[0] + ... + x[k-1]),
+// z_j = S[j+3m] - 3 S[j+2m] + 3 S[j+m] - S[j]: OHDEV's third difference one integration up. The
+// block's first term z_begin is its local origin, summed directly; the others are z_begin plus a
+// prefix sum of w_i = z_{i+1} - z_i = x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i]. Taking these
+// differences of the phase itself, not of S, keeps every partial sum near the size of the terms:
+// S of a long series is 1e10 times larger, and its roundings would swamp z at small m. The prefix
+// sums run sixteen at a time in vector registers (in-lane shifts, then one carry add per sixteen
+// terms), so no term waits on the one before it. Every clone adds the same numbers in the same
+// order, as the other kernels do.
+[[gnu::target_clones("avx2", "default")]] double sumModifiedTerms(const double* x, Index m,
+                                                                  Index begin, Index end) {
+    const double z0 = sumOfSecondDifferences(x, m, begin, begin + m);
+    const double* a = x;
+    const double* b = x + m;
+    const double* c = x + 2 * m;
+    const double* d = x + 3 * m;
+    Vec4 s[4] = {};
+    Vec4 carry = {z0, z0, z0, z0}; // z_i at the group's first w_i
+    // Group i..i+15 of w gives the terms z_{i+1}..z_{i+16}; w_i is read for i <= end - 2.
+    Index i = begin;
+    for (; i + kLanes + 1 <= end; i += kLanes) {
+        Vec4 p[4];
+        for (Index j = 0; j < 4; ++j) {
+            const Index k = i + 4 * j;
+            Vec4 va, vb, vc, vd;
+            load4(va, a + k);
+            load4(vb, b + k);
+            load4(vc, c + k);
+            load4(vd, d + k);
+            p[j] = (vd - va) - 3.0 * (vc - vb);
+            prefix4(p[j]);
+        }
+        addLast(p[1], p[0]);
+        addLast(p[2], p[1]);
+        addLast(p[3], p[2]);
+        for (Index j = 0; j < 4; ++j) {
+            const Vec4 z = carry + p[j];
+            s[j] += z * z;
+        }
+        addLast(carry, p[3]);
+    }
+    double tail[kLanes] = {};
+    double z = carry[0];
+    for (Index k = 0; i + 1 < end; ++i, ++k) {
+        z += (d[i] - a[i]) - 3.0 * (c[i] - b[i]);
+        tail[k] = z * z;
+    }
+    return combineLanes(s, tail) + z0 * z0;
+}
+
+// TOTDEV extends the series by odd reflection at both ends, x*(-j) = 2x(0) - x(j) and
+// x*(N-1+j) = 2x(N-1) - x(N-1-j) (SP 1065 eq. 25): a fixed index map, read here as reversed
+// loads instead of a reflected copy of the series. Terms with centre i in [begin, end) within
+// [1, m), where the first tap falls before the start.
+[[gnu::target_clones("avx2", "default")]] double sumReflectedStartTerms(const double* x, Index m,
+                                                                        Index begin, Index end) {
+    const Vec4 twice0 = {2.0 * x[0], 2.0 * x[0], 2.0 * x[0], 2.0 * x[0]};
+    Vec4 s[4] = {};
+    Index i = begin;
+    for (; i + kLanes <= end; i += kLanes) {
+        for (Index j = 0; j < 4; ++j) {
+            const Index k = i + 4 * j;
+            Vec4 mirrored, centre, ahead;
+            load4(mirrored, x + (m - k - 3)); // x(m-k-3) .. x(m-k)
+            mirrored = __builtin_shufflevector(mirrored, mirrored, 3, 2, 1, 0);
+            load4(centre, x + k);
+            load4(ahead, x + k + m);
+            const Vec4 d = ((twice0 - mirrored) - 2.0 * centre) + ahead;
+            s[j] += d * d;
+        }
+    }
+    double tail[kLanes] = {};
+    for (Index k = 0; i < end; ++i, ++k) {
+        const double d = ((2.0 * x[0] - x[m - i]) - 2.0 * x[i]) + x[i + m];
+        tail[k] = d * d;
+    }
+    return combineLanes(s, tail);
+}
+
+// The same at the far end: centres i in [begin, end) within [N-m, N-2], where the last tap
+// x*(i+m) = 2x(N-1) - x(2N-2-i-m) falls past it.
+[[gnu::target_clones("avx2", "default")]] double
+sumReflectedEndTerms(const double* x, Index n, Index m, Index begin, Index end) {
+    const double last2 = 2.0 * x[n - 1];
+    const Vec4 twiceLast = {last2, last2, last2, last2};
+    Vec4 s[4] = {};
+    Index i = begin;
+    for (; i + kLanes <= end; i += kLanes) {
+        for (Index j = 0; j < 4; ++j) {
+            const Index k = i + 4 * j;
+            Vec4 behind, centre, mirrored;
+            load4(behind, x + k - m);
+            load4(centre, x + k);
+            load4(mirrored, x + (2 * n - 5 - k - m)); // x(2N-2-(k+3)-m) .. x(2N-2-k-m)
+            mirrored = __builtin_shufflevector(mirrored, mirrored, 3, 2, 1, 0);
+            const Vec4 d = (behind - 2.0 * centre) + (twiceLast - mirrored);
+            s[j] += d * d;
+        }
+    }
+    double tail[kLanes] = {};
+    for (Index k = 0; i < end; ++i, ++k) {
+        const double d = (x[i - m] - 2.0 * x[i]) + (last2 - x[2 * n - 2 - i - m]);
+        tail[k] = d * d;
+    }
+    return combineLanes(s, tail);
+}
+
+// TOTDEV's terms t in [begin, end), centre i = t + 1: the reflected start, OADEV's middle
+// (m <= i <= N-1-m), the reflected end, added in that order. m <= (N-1)/2 (largestValidFactor),
+// so no term reflects both taps.
+double sumTotalTerms(const double* x, Index n, Index m, Index begin, Index end) {
+    const Index first = begin + 1;
+    const Index last = end + 1;
+    const Index middle = std::clamp(m, first, last);
+    const Index tail = std::clamp(n - m, middle, last);
+    double s = 0.0;
+    if (first < middle) {
+        s += sumReflectedStartTerms(x, m, first, middle);
+    }
+    if (middle < tail) {
+        s += sumSecondDifferences(x, m, middle - m, tail - m);
+    }
+    if (tail < last) {
+        s += sumReflectedEndTerms(x, n, m, tail, last);
     }
     return s;
 }
 
-enum class Kernel { Second, Third, StridedSecond, StridedThird, Modified };
+enum class Kernel { Second, Third, StridedSecond, StridedThird, Modified, Total };
 
 struct Job {
     std::int64_t m = 0;
     Kernel kernel = Kernel::Second;
-    Index terms = 0;       // terms the kernel sums (for TOTDEV: the middle part only)
+    const double* x = nullptr;
+    Index n = 0; // phase points
+    Index terms = 0;
     Index blockLength = 0; // terms per block
     Index blocks = 0;
-    bool tiled = false;
     std::vector<double> sums; // one per block
 };
 
-double runKernel(const Job& job, const double* x, Index begin, Index end) {
+double runKernel(const Job& job, Index begin, Index end) {
     const auto m = static_cast<Index>(job.m);
     switch (job.kernel) {
     case Kernel::Second:
-        return sumSecondDifferences(x, m, begin, end);
+        return sumSecondDifferences(job.x, m, begin, end);
     case Kernel::Third:
-        return sumThirdDifferences(x, m, begin, end);
+        return sumThirdDifferences(job.x, m, begin, end);
     case Kernel::StridedSecond:
-        return sumStridedSecondDifferences(x, m, begin, end);
+        return sumStridedSecondDifferences(job.x, m, begin, end);
     case Kernel::StridedThird:
-        return sumStridedThirdDifferences(x, m, begin, end);
+        return sumStridedThirdDifferences(job.x, m, begin, end);
     case Kernel::Modified:
-        return sumModifiedTerms(x, m, begin, end);
+        return sumModifiedTerms(job.x, m, begin, end);
+    case Kernel::Total:
+        return sumTotalTerms(job.x, job.n, m, begin, end);
     }
     return 0.0;
 }
 
-void runBlock(Job& job, const double* x, Index block) {
+void runBlock(Job& job, Index block) {
     const Index begin = block * job.blockLength;
     const Index end = std::min(job.terms, begin + job.blockLength);
-    job.sums[block] = runKernel(job, x, begin, end);
+    job.sums[block] = runKernel(job, begin, end);
 }
 
 // Number of terms of the full estimate ("n" as Stable32 reports it).
@@ -238,17 +354,20 @@ std::int64_t termCount(Statistic statistic, std::int64_t m, std::int64_t n) {
     return 0;
 }
 
-Job planJob(Statistic statistic, std::int64_t m, Index phasePoints) {
+Job planJob(Statistic statistic, std::int64_t m, const double* x, Index phasePoints) {
     Job job;
     job.m = m;
-    const auto n = static_cast<std::int64_t>(phasePoints);
+    job.x = x;
+    job.n = phasePoints;
     switch (statistic) {
     case Statistic::Adev:
         job.kernel = Kernel::StridedSecond;
         break;
     case Statistic::Oadev:
-    case Statistic::Totdev:
         job.kernel = Kernel::Second;
+        break;
+    case Statistic::Totdev:
+        job.kernel = Kernel::Total;
         break;
     case Statistic::Mdev:
     case Statistic::Tdev:
@@ -261,50 +380,110 @@ Job planJob(Statistic statistic, std::int64_t m, Index phasePoints) {
         job.kernel = Kernel::Third;
         break;
     }
-    job.terms =
-        static_cast<Index>(statistic == Statistic::Totdev ? n - 2 * m : termCount(statistic, m, n));
+    job.terms = static_cast<Index>(termCount(statistic, m, static_cast<std::int64_t>(phasePoints)));
     job.blockLength = kBlock;
     if (job.kernel == Kernel::Modified) {
-        // Segments long against m keep the direct start-up sum of each cheap.
+        // Blocks long against m keep the direct sum of each block's first term cheap.
         const Index wanted = 64 * static_cast<Index>(m);
         job.blockLength = std::max<Index>(kBlock, (wanted + kBlock - 1) / kBlock * kBlock);
     }
     job.blocks = (job.terms + job.blockLength - 1) / job.blockLength;
-    job.tiled = (job.kernel == Kernel::Second || job.kernel == Kernel::Third) &&
-                3 * static_cast<Index>(m) <= kTiledSpan;
     job.sums.assign(job.blocks, 0.0);
     return job;
 }
 
-// Thread t of count: the tiled jobs sweep together, block-major; the others one after another,
-// each split evenly between the threads.
-void runShare(std::vector<Job>& jobs, const double* x, unsigned t, unsigned count) {
-    Index tiledBlocks = 0;
-    for (const Job& job : jobs) {
-        if (job.tiled) {
-            tiledBlocks = std::max(tiledBlocks, job.blocks);
+// Samples one block of a job reads beyond its first tap: its taps' span, plus the block.
+Index tapSpan(const Job& job) {
+    const auto m = static_cast<Index>(job.m);
+    return (job.kernel == Kernel::Modified || job.kernel == Kernel::Third ? 3 * m : 2 * m) +
+           job.blockLength;
+}
+
+// Consecutive jobs swept together, block by block, so that what one job's block reads is still
+// in L2 for the next job's: jobs [first, last).
+struct Tile {
+    Index first = 0;
+    Index last = 0;
+    Index blocks = 0;
+    Index cost = 0; // terms of one block over all its jobs, for the order of the sweep
+};
+
+// A tile's jobs share a kernel and a block length; their taps at one block must fit kTiledSpan
+// together. Small factors share one tile (their windows overlap); for the "all" grids, runs of
+// neighbouring large factors do (each tap's windows overlap), where octave factors get a tile
+// each. The strided kernels touch one sample in m and are never tiled.
+std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
+    std::vector<Tile> tiles;
+    for (Index j = 0; j < jobs.size();) {
+        const Job& head = jobs[j];
+        const bool overlapping =
+            head.kernel != Kernel::StridedSecond && head.kernel != Kernel::StridedThird;
+        const Index taps = head.kernel == Kernel::Modified || head.kernel == Kernel::Third ? 4 : 3;
+        Tile tile{j, j + 1, head.blocks, head.blockLength};
+        while (overlapping && tile.last < jobs.size()) {
+            const Job& next = jobs[tile.last];
+            if (next.kernel != head.kernel || next.blockLength != head.blockLength ||
+                next.m < head.m) {
+                break;
+            }
+            const auto spread = static_cast<Index>(next.m - head.m);
+            const Index joint = taps * head.blockLength + taps * (taps - 1) / 2 * spread;
+            if (std::min(tapSpan(next), joint) > kTiledSpan) {
+                break;
+            }
+            tile.blocks = std::max(tile.blocks, next.blocks);
+            tile.cost += next.blockLength;
+            ++tile.last;
         }
+        tiles.push_back(tile);
+        j = tile.last;
     }
-    const Index first = tiledBlocks * t / count;
-    const Index last = tiledBlocks * (t + 1) / count;
-    for (Index block = first; block < last; ++block) {
-        for (Job& job : jobs) {
-            if (job.tiled && block < job.blocks) {
-                runBlock(job, x, block);
+    // The dearest blocks first, so that the threads finish together.
+    std::stable_sort(tiles.begin(), tiles.end(),
+                     [](const Tile& a, const Tile& b) { return a.cost > b.cost; });
+    return tiles;
+}
+
+// The sweep's work items, (tile, block), handed out one at a time from a shared counter: a thread
+// that the machine preempts does fewer blocks instead of holding the others up at the join (on a
+// loaded 2-core machine a fixed half each made the slower thread's time the result's). Each
+// block's sum lands in its own slot, so results do not depend on which thread ran it.
+class Sweep {
+public:
+    Sweep(std::vector<Job>& jobs, std::vector<Tile> tiles)
+        : jobs_(jobs)
+        , tiles_(std::move(tiles)) {
+        starts_.reserve(tiles_.size() + 1);
+        Index items = 0;
+        for (const Tile& tile : tiles_) {
+            starts_.push_back(items);
+            items += tile.blocks;
+        }
+        starts_.push_back(items);
+    }
+
+    void work() {
+        const Index items = starts_.back();
+        for (Index item = next_.fetch_add(1, std::memory_order_relaxed); item < items;
+             item = next_.fetch_add(1, std::memory_order_relaxed)) {
+            const auto t = static_cast<Index>(
+                std::upper_bound(starts_.begin(), starts_.end(), item) - starts_.begin() - 1);
+            const Tile& tile = tiles_[t];
+            const Index block = item - starts_[t];
+            for (Index j = tile.first; j < tile.last; ++j) {
+                if (block < jobs_[j].blocks) {
+                    runBlock(jobs_[j], block);
+                }
             }
         }
     }
-    for (Job& job : jobs) {
-        if (job.tiled) {
-            continue;
-        }
-        const Index b0 = job.blocks * t / count;
-        const Index b1 = job.blocks * (t + 1) / count;
-        for (Index block = b0; block < b1; ++block) {
-            runBlock(job, x, block);
-        }
-    }
-}
+
+private:
+    std::vector<Job>& jobs_;
+    std::vector<Tile> tiles_;
+    std::vector<Index> starts_;
+    std::atomic<Index> next_{0};
+};
 
 unsigned threadCount(unsigned requested, Index work) {
     if (work < kParallelWork) {
@@ -322,28 +501,31 @@ std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic
     const std::span<const double> x = series.x();
     const Index n = x.size();
     const std::int64_t valid = largestValidFactor(statistic, n);
-    std::vector<Job> jobs;
-    jobs.reserve(factors.size());
-    Index work = 0;
     for (const std::int64_t m : factors) {
         if (m < 1 || m > valid) {
             throw std::invalid_argument("averaging factor " + std::to_string(m) + " outside 1.." +
                                         std::to_string(valid) + " for " +
                                         std::string(statisticName(statistic)));
         }
-        jobs.push_back(planJob(statistic, m, n));
+    }
+    std::vector<Job> jobs;
+    jobs.reserve(factors.size());
+    Index work = 0;
+    for (const std::int64_t m : factors) {
+        jobs.push_back(planJob(statistic, m, x.data(), n));
         work += jobs.back().terms;
     }
     const unsigned count = threadCount(threads, work);
+    Sweep sweep(jobs, planTiles(jobs));
     if (count == 1) {
-        runShare(jobs, x.data(), 0, 1);
+        sweep.work();
     } else {
         std::vector<std::thread> workers;
         workers.reserve(count - 1);
         for (unsigned t = 1; t < count; ++t) {
-            workers.emplace_back([&jobs, &x, t, count] { runShare(jobs, x.data(), t, count); });
+            workers.emplace_back([&sweep] { sweep.work(); });
         }
-        runShare(jobs, x.data(), 0, count);
+        sweep.work();
         for (std::thread& w : workers) {
             w.join();
         }
@@ -355,9 +537,6 @@ std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic
         double sum = 0.0;
         for (const double s : job.sums) {
             sum += s;
-        }
-        if (statistic == Statistic::Totdev) {
-            sum += sumTotalEdges(x, static_cast<Index>(job.m));
         }
         VariancePoint p;
         p.m = job.m;

@@ -1,0 +1,231 @@
+// The engine's MDEV, TDEV and TOTDEV sweeps (prefix sums of the phase's third difference, the
+// reflected ends read through an index map, blocks handed to threads as they come; issue #14)
+// against SP 1065's formulas written out plainly here, term by term, in long double:
+//  - at every factor of an "all" grid on short random series, up to the largest factor with a
+//    term (GridRange::Full), which crosses every kernel boundary of a short run;
+//  - at factors across the blocks and vector groups of a 20 000-point series;
+//  - on a 1e7-point phase series with a large frequency offset (phase up to 5e6 sample periods
+//    while its second differences are about 1), where sums of the phase itself would lose
+//    digits.
+#include "allan/Deviation.h"
+
+#include <QtTest>
+
+#include <cmath>
+#include <random>
+
+using namespace imutester::allan;
+
+namespace {
+
+// Phase points of a random series: white FM plus random-walk FM (so the phase curves) plus a
+// frequency offset.
+std::vector<double> randomPhase(std::size_t n, double offset, std::uint64_t seed) {
+    std::mt19937_64 rng(seed);
+    std::normal_distribution<double> normal(0.0, 1.0);
+    std::vector<double> x(n);
+    double y = 0.0, phase = 0.0;
+    for (double& v : x) {
+        v = phase;
+        y += 0.01 * normal(rng);
+        phase += offset + y + normal(rng);
+    }
+    return x;
+}
+
+// SP 1065 eq. (14): Mod sigma^2(tau) = 1 / (2 m^2 tau^2 (N-3m+1)) sum_{j=1}^{N-3m+1}
+// [ sum_{i=j}^{j+m-1} (x_{i+2m} - 2 x_{i+m} + x_i) ]^2, each inner sum taken in full.
+long double directMvar(const std::vector<double>& x, std::int64_t m, double tau0) {
+    const auto n = static_cast<std::int64_t>(x.size());
+    const auto at = [&](std::int64_t i) { return static_cast<long double>(x[std::size_t(i)]); };
+    long double sum = 0.0L;
+    for (std::int64_t j = 0; j + 3 * m <= n; ++j) {
+        long double z = 0.0L;
+        for (std::int64_t i = j; i < j + m; ++i) {
+            z += at(i + 2 * m) - 2 * at(i + m) + at(i);
+        }
+        sum += z * z;
+    }
+    const long double tau = static_cast<long double>(m) * tau0;
+    return sum / (2.0L * m * m * tau * tau * static_cast<long double>(n - 3 * m + 1));
+}
+
+// SP 1065 eq. (25): Tot sigma^2(tau) = 1 / (2 tau^2 (N-2)) sum_{i=2}^{N-1}
+// (x*_{i-m} - 2 x*_i + x*_{i+m})^2 over the series extended by odd reflection at both ends,
+// x*_{1-j} = 2 x_1 - x_{1+j} and x*_{N+j} = 2 x_N - x_{N-j} (1-based, as SP 1065 writes it).
+long double directTotvar(const std::vector<double>& x, std::int64_t m, double tau0) {
+    const auto n = static_cast<std::int64_t>(x.size());
+    const auto at = [&](std::int64_t i) { return static_cast<long double>(x[std::size_t(i)]); };
+    const auto reflected = [&](std::int64_t i) { // 0-based: x*(-j) = 2x(0) - x(j)
+        if (i < 0) {
+            return 2 * at(0) - at(-i);
+        }
+        if (i > n - 1) {
+            return 2 * at(n - 1) - at(2 * (n - 1) - i);
+        }
+        return at(i);
+    };
+    long double sum = 0.0L;
+    for (std::int64_t i = 1; i <= n - 2; ++i) {
+        const long double d = reflected(i - m) - 2 * at(i) + reflected(i + m);
+        sum += d * d;
+    }
+    const long double tau = static_cast<long double>(m) * tau0;
+    return sum / (2.0L * tau * tau * static_cast<long double>(n - 2));
+}
+
+// The variance the engine reports through its public result (dev squared).
+double expectedDev(Statistic s, const std::vector<double>& x, std::int64_t m, double tau0) {
+    switch (s) {
+    case Statistic::Mdev:
+        return std::sqrt(static_cast<double>(directMvar(x, m, tau0)));
+    case Statistic::Tdev: { // SP 1065 eq. (15): TVAR = tau^2 / 3 MVAR
+        const long double tau = static_cast<long double>(m) * tau0;
+        return std::sqrt(static_cast<double>(tau * tau / 3.0L * directMvar(x, m, tau0)));
+    }
+    case Statistic::Totdev:
+        return std::sqrt(static_cast<double>(directTotvar(x, m, tau0)));
+    default:
+        return 0.0;
+    }
+}
+
+DeviationResult engine(const std::vector<double>& phase, Statistic s, const AveragingGrid& grid,
+                       double tau0, GridRange range = GridRange::Stable32, unsigned threads = 0) {
+    DeviationOptions options;
+    options.statistic = s;
+    options.confidence = 0.0;
+    options.threads = threads;
+    return computeDeviation(phase, DataKind::Phase, tau0, grid, options, range);
+}
+
+AveragingGrid listGrid(std::initializer_list<std::int64_t> factors) {
+    AveragingGrid grid;
+    grid.kind = AveragingGrid::Kind::List;
+    grid.factors = factors;
+    return grid;
+}
+
+void compare(const DeviationResult& r, Statistic s, const std::vector<double>& x, double tau0,
+             double tolerance) {
+    for (const DeviationPoint& p : r.points) {
+        const double expected = expectedDev(s, x, p.m, tau0);
+        QVERIFY2(std::fabs(p.dev - expected) <= tolerance * expected,
+                 qPrintable(QString("%1 m=%2: got %3, SP 1065 gives %4")
+                                .arg(statisticName(s).data())
+                                .arg(p.m)
+                                .arg(p.dev, 0, 'g', 17)
+                                .arg(expected, 0, 'g', 17)));
+    }
+}
+
+} // namespace
+
+class TestSweeps : public QObject {
+    Q_OBJECT
+private slots:
+    void everyFactorOfAnAllGrid_data();
+    void everyFactorOfAnAllGrid();
+    void acrossBlocks_data();
+    void acrossBlocks();
+    void longSeriesKeepsDigits();
+};
+
+void TestSweeps::everyFactorOfAnAllGrid_data() {
+    QTest::addColumn<int>("stat");
+    QTest::addColumn<int>("points");
+    for (const Statistic s : {Statistic::Mdev, Statistic::Tdev, Statistic::Totdev}) {
+        for (const int n : {7, 64, 1201}) {
+            QTest::addRow("%s N=%d", statisticName(s).data(), n) << static_cast<int>(s) << n;
+        }
+    }
+}
+
+// Every m from 1 to the last with a term: N/3 for MDEV and TDEV (one term), (N-1)/2 for TOTDEV
+// (where a term's reflected tap reaches the other end of the series).
+void TestSweeps::everyFactorOfAnAllGrid() {
+    QFETCH(int, stat);
+    QFETCH(int, points);
+    const auto s = static_cast<Statistic>(stat);
+    const double tau0 = 0.25;
+    const std::vector<double> x = randomPhase(static_cast<std::size_t>(points), 0.3, 11);
+    AveragingGrid all;
+    all.kind = AveragingGrid::Kind::All;
+    const DeviationResult r = engine(x, s, all, tau0, GridRange::Full);
+    QCOMPARE(static_cast<std::int64_t>(r.points.size()),
+             largestValidFactor(s, static_cast<std::size_t>(points)));
+    compare(r, s, x, tau0, 1e-13);
+}
+
+void TestSweeps::acrossBlocks_data() {
+    QTest::addColumn<int>("stat");
+    for (const Statistic s : {Statistic::Mdev, Statistic::Tdev, Statistic::Totdev}) {
+        QTest::newRow(statisticName(s).data()) << static_cast<int>(s);
+    }
+}
+
+// 20 000 points: MDEV's blocks are 4096 terms up to m = 64 and 64 m beyond (each starting from
+// its own directly summed first term); TOTDEV's reflected ends run 16 terms to a vector group
+// and the rest one by one. Factors either side of those lengths, on one and on two threads.
+void TestSweeps::acrossBlocks() {
+    QFETCH(int, stat);
+    const auto s = static_cast<Statistic>(stat);
+    const std::vector<double> x = randomPhase(20000, 2.0, 5);
+    const AveragingGrid grid = listGrid({1, 2, 3, 15, 16, 17, 33, 64, 65, 100, 129, 4095, 4097});
+    const DeviationResult one = engine(x, s, grid, 1.0, GridRange::Stable32, 1);
+    const DeviationResult two = engine(x, s, grid, 1.0, GridRange::Stable32, 2);
+    QCOMPARE(one.points.size(), grid.factors.size());
+    compare(one, s, x, 1.0, 1e-13);
+    for (std::size_t i = 0; i < one.points.size(); ++i) {
+        QCOMPARE(one.points[i].dev, two.points[i].dev); // bit for bit
+    }
+}
+
+// 1e7 phase points drifting at half a sample period per sample: the phase reaches 5e6 while
+// MDEV's terms at m = 1 are about 2. MDEV's reference here sums each term's first value in full
+// and then updates it exactly as SP 1065's inner sum moves by one (z_{j+1} = z_j + d_{j+m} -
+// d_j), in long double (64-bit mantissa) from one end to the other; TOTDEV's is its plain sum.
+// The engine agrees to 1e-12 relative at every factor checked, small and large.
+void TestSweeps::longSeriesKeepsDigits() {
+    const std::vector<double> x = randomPhase(10'000'000, 0.5, 3);
+    const auto n = static_cast<std::int64_t>(x.size());
+    const auto at = [&](std::int64_t i) { return static_cast<long double>(x[std::size_t(i)]); };
+    const AveragingGrid grid = listGrid({1, 2, 7, 1000, 65536, 1 << 20});
+    const DeviationResult mdev = engine(x, Statistic::Mdev, grid, 1.0);
+    QCOMPARE(mdev.points.size(), grid.factors.size());
+    for (const DeviationPoint& p : mdev.points) {
+        const std::int64_t m = p.m;
+        const auto d = [&](std::int64_t i) { return at(i + 2 * m) - 2 * at(i + m) + at(i); };
+        long double z = 0.0L;
+        for (std::int64_t i = 0; i < m; ++i) {
+            z += d(i);
+        }
+        long double sum = 0.0L;
+        const std::int64_t terms = n - 3 * m + 1;
+        for (std::int64_t j = 0; j < terms; ++j) {
+            sum += z * z;
+            if (j + 1 < terms) {
+                z += d(j + m) - d(j);
+            }
+        }
+        const double expected = std::sqrt(
+            static_cast<double>(sum / (2.0L * m * m * static_cast<long double>(m) * m * terms)));
+        QVERIFY2(std::fabs(p.dev - expected) <= 1e-12 * expected,
+                 qPrintable(QString("mdev m=%1: got %2, reference %3")
+                                .arg(m)
+                                .arg(p.dev, 0, 'g', 17)
+                                .arg(expected, 0, 'g', 17)));
+    }
+    const DeviationResult totdev = engine(x, Statistic::Totdev, listGrid({1, 1000, 1 << 20}), 1.0);
+    for (const DeviationPoint& p : totdev.points) {
+        const double expected = std::sqrt(static_cast<double>(directTotvar(x, p.m, 1.0)));
+        QVERIFY2(std::fabs(p.dev - expected) <= 1e-12 * expected,
+                 qPrintable(QString("totdev m=%1: got %2, reference %3")
+                                .arg(p.m)
+                                .arg(p.dev, 0, 'g', 17)
+                                .arg(expected, 0, 'g', 17)));
+    }
+}
+
+QTEST_APPLESS_MAIN(TestSweeps)
+#include "tst_sweeps.moc"
