@@ -4,8 +4,10 @@
 
 #include <cerrno>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <ostream>
+#include <span>
 #include <stdexcept>
 
 namespace imutester::cli {
@@ -58,6 +60,21 @@ bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::o
     }
     out << "Usage: imutester-cli " << synopsis << "\n\nOptions:\n" << args.usage();
     return true;
+}
+
+store::ImportedTable importFile(const std::string& path) {
+    constexpr std::uintmax_t kCacheBytes = std::uintmax_t{16} << 20;
+    store::ImportOptions options;
+    std::error_code ec;
+    const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
+    options.useCache = !ec && bytes >= kCacheBytes;
+    return store::importTable(path, options);
+}
+
+std::vector<double> readColumn(const store::ImportedTable& table, std::size_t column) {
+    std::vector<double> values(table.store->rows());
+    table.store->read<double>(column, 0, std::span<double>(values));
+    return values;
 }
 
 void reportWarnings(const io::TextTable& table, std::ostream& err) {

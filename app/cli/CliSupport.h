@@ -2,7 +2,9 @@
 
 #include "cli/ArgParser.h"
 #include "io/TextTable.h"
+#include "store/TableImport.h"
 
+#include <cstddef>
 #include <iosfwd>
 #include <string>
 #include <vector>
@@ -20,6 +22,14 @@ void emit(const ArgParser& args, std::ostream& out, const std::string& text);
 
 // "--help" handling shared by the commands: prints usage and returns true when asked for.
 bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::ostream& out);
+
+// Opens a data file through the store importer (store::importTable: parsed once, in parallel,
+// with io::loadTextTable's messages). Files from 16 MiB on are cached in the default cache
+// folder, so opening them again is immediate; smaller ones leave nothing on disk.
+[[nodiscard]] store::ImportedTable importFile(const std::string& path);
+
+// One column of an imported table, as doubles.
+[[nodiscard]] std::vector<double> readColumn(const store::ImportedTable& table, std::size_t column);
 
 // Prints the loader's warnings (a truncated last row, ...) to err, one line each.
 void reportWarnings(const io::TextTable& table, std::ostream& err);

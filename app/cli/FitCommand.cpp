@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <optional>
 #include <ostream>
+#include <span>
 
 namespace imutester::cli {
 namespace {
@@ -71,7 +72,8 @@ double headerNumber(const io::TextTable& table, const std::string& key) {
 }
 
 // The sample period: --rate/--tau0, else the device timestamps (t_us), else the header.
-void choosePeriod(const ArgParser& args, const io::TextTable& table, Channel& ch) {
+void choosePeriod(const ArgParser& args, const store::ImportedTable& imported, Channel& ch) {
+    const io::TextTable& table = imported.table;
     if (args.has("rate") || args.has("tau0")) {
         ch.tau0 = samplePeriod(args, &table);
         ch.periodSource = args.has("rate") ? "--rate" : "--tau0";
@@ -79,15 +81,20 @@ void choosePeriod(const ArgParser& args, const io::TextTable& table, Channel& ch
     }
     const auto t = std::find(table.names.begin(), table.names.end(), "t_us");
     if (t != table.names.end() && table.rows >= 2) {
-        const auto& us = table.columns[static_cast<std::size_t>(t - table.names.begin())];
-        const double span = us.back() - us.front();
+        // Only the first and the last time stamp: the column is not read whole.
+        const auto column = static_cast<std::size_t>(t - table.names.begin());
+        double first = 0.0;
+        double last = 0.0;
+        imported.store->read<double>(column, 0, std::span<double>(&first, 1));
+        imported.store->read<double>(column, table.rows - 1, std::span<double>(&last, 1));
+        const double span = last - first;
         if (!(span > 0.0)) {
             throw io::InputError(table.source, 0, 0,
                                  "t_us does not increase: give the rate with --rate HZ");
         }
         // The mean period over the whole recording, from the device's clock (gaps, if any,
         // are the recording's to report; the fit assumes evenly spaced samples).
-        ch.tau0 = span * 1e-6 / static_cast<double>(us.size() - 1);
+        ch.tau0 = span * 1e-6 / static_cast<double>(table.rows - 1);
         ch.periodSource = "t_us timestamps";
         return;
     }
@@ -109,7 +116,9 @@ void choosePeriod(const ArgParser& args, const io::TextTable& table, Channel& ch
 Channel loadChannel(const ArgParser& args, const std::string& path, const std::string& column,
                     const std::string& sensorOption, const std::string& unitOption,
                     const std::string& scaleOption, std::ostream& err) {
-    const io::TextTable table = io::loadTextTable(path);
+    // Through the store: only the column fitted is read into memory.
+    const store::ImportedTable imported = importFile(path);
+    const io::TextTable& table = imported.table;
     Channel ch;
     ch.file = table.source;
     std::size_t index = 0;
@@ -122,7 +131,7 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
         }
     }
     ch.column = table.names[index];
-    ch.samples = table.columns[index];
+    ch.samples = readColumn(imported, index);
 
     std::optional<noise::Sensor> sensor;
     if (args.has(sensorOption)) {
@@ -184,7 +193,7 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
             v *= ch.scale;
         }
     }
-    choosePeriod(args, table, ch);
+    choosePeriod(args, imported, ch);
     reportWarnings(table, err);
     return ch;
 }

@@ -1,1 +1,1 @@
-imutester_core_module(store)
+imutester_core_module(store DEPS imutester_io Threads::Threads)
