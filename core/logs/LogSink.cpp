@@ -1,0 +1,284 @@
+#include "logs/LogSink.h"
+
+#include "io/InputError.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace imutester::logs {
+namespace {
+
+int indexOf(const std::vector<std::string>& names, std::string_view name) {
+    const auto it = std::find(names.begin(), names.end(), name);
+    return it == names.end() ? -1 : static_cast<int>(it - names.begin());
+}
+
+std::string topicList(const std::vector<TopicInfo>& topics) {
+    if (topics.empty()) {
+        return "none";
+    }
+    std::string text;
+    for (const TopicInfo& t : topics) {
+        if (!text.empty()) {
+            text += ", ";
+        }
+        text += t.name + " (" + (t.type.empty() ? "?" : t.type) + ", " +
+                std::to_string(t.messages) + " messages)";
+    }
+    return text;
+}
+
+} // namespace
+
+LogSink::LogSink(std::string source, LogFormat format, const ReadOptions* read)
+    : source_(std::move(source))
+    , format_(format)
+    , read_(read) {}
+
+std::size_t LogSink::declare(const std::string& topic, const std::string& type,
+                             std::shared_ptr<const MessageLayout> layout) {
+    if (const auto it = byName_.find(topic); it != byName_.end()) {
+        Topic& t = topics_[it->second];
+        if (!t.layout && layout) {
+            t.layout = std::move(layout);
+            t.info.type = type;
+            select(t);
+        } else if (t.layout && layout && type != t.info.type) {
+            warn("topic " + topic + " is declared as " + t.info.type + " and as " + type +
+                 "; the messages are read as " + t.info.type);
+        }
+        return it->second;
+    }
+    Topic t;
+    t.info.name = topic;
+    t.info.type = type;
+    t.layout = std::move(layout);
+    topics_.push_back(std::move(t));
+    byName_[topic] = topics_.size() - 1;
+    select(topics_.back());
+    return topics_.size() - 1;
+}
+
+// Resolves the time fields and, for the selected topic, the columns.
+void LogSink::select(Topic& t) {
+    if (!t.layout) {
+        return;
+    }
+    const std::vector<std::string>& names = t.layout->names();
+    t.info.fields.clear();
+    t.info.axes.clear();
+    for (const std::string& n : names) {
+        t.info.fields.push_back(n);
+        const FieldMeaning m = fieldMeaning(t.info.type, n);
+        if (!m.axis.empty()) {
+            t.info.axes.push_back(m.axis);
+        }
+    }
+    t.timeUs = format_ == LogFormat::ULog ? indexOf(names, "timestamp") : -1;
+    t.stampSec = indexOf(names, "header.stamp.secs");
+    t.stampNsec = indexOf(names, "header.stamp.nsecs");
+    if (t.stampSec < 0) {
+        t.stampSec = indexOf(names, "header.stamp.sec");
+        t.stampNsec = indexOf(names, "header.stamp.nanosec");
+    }
+    if (read_ == nullptr || t.info.name != read_->topic || selected_) {
+        return;
+    }
+    selected_ = static_cast<std::size_t>(&t - topics_.data());
+    auto pick = [&](std::size_t k) {
+        picked_.push_back(k);
+        const FieldMeaning m = fieldMeaning(t.info.type, names[k]);
+        pickedInfo_.push_back({names[k], m.unit, m.axis});
+    };
+    if (!read_->columns.empty()) {
+        for (const std::string& selector : read_->columns) {
+            int k = indexOf(names, selector);
+            for (std::size_t j = 0; k < 0 && j < names.size(); ++j) {
+                if (fieldMeaning(t.info.type, names[j]).axis == selector) {
+                    k = static_cast<int>(j);
+                }
+            }
+            if (k < 0) {
+                std::string have;
+                for (const std::string& n : names) {
+                    if (isDefaultColumn(n)) {
+                        have += (have.empty() ? "" : ", ") + n;
+                    }
+                }
+                throw io::InputError(source_, 0, 0,
+                                     "topic " + t.info.name + " has no field or axis '" + selector +
+                                         "'; its fields: " + have);
+            }
+            pick(static_cast<std::size_t>(k));
+        }
+    } else {
+        // The standard axes in gx..mz order, else every default field.
+        for (const char* axis : {"gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz"}) {
+            for (std::size_t j = 0; j < names.size(); ++j) {
+                if (fieldMeaning(t.info.type, names[j]).axis == axis) {
+                    pick(j);
+                    break;
+                }
+            }
+        }
+        for (std::size_t j = 0; picked_.empty() && j < names.size(); ++j) {
+            if (isDefaultColumn(names[j])) {
+                pick(j);
+            }
+        }
+        for (std::size_t j = 0; picked_.size() < 1 && j < names.size(); ++j) {
+            pick(j);
+        }
+    }
+    columns_.assign(picked_.size(), {});
+}
+
+bool LogSink::wants(std::size_t handle) const noexcept {
+    return read_ == nullptr || (selected_ && *selected_ == handle);
+}
+
+void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
+                      std::span<const std::uint8_t> payload) {
+    Topic& t = topics_[handle];
+    if (!t.layout || !wants(handle)) {
+        // No definition, or not the topic being read: counted with the log's times only.
+        t.info.firstNs = t.seen ? std::min(t.info.firstNs, logTimeNs) : logTimeNs;
+        t.info.lastNs = t.seen ? std::max(t.info.lastNs, logTimeNs) : logTimeNs;
+        t.seen = true;
+        ++t.info.messages;
+    }
+    if (!wants(handle) || !t.layout) {
+        lastAnyNs_ = std::max(lastAnyNs_, logTimeNs);
+        return;
+    }
+    scratch_.resize(t.layout->names().size());
+    if (!t.layout->decode(payload, scratch_)) {
+        ++t.info.undecoded;
+        return;
+    }
+    std::int64_t ns = logTimeNs;
+    bool fromStamp = false;
+    if (t.timeUs >= 0) {
+        const double us = scratch_[static_cast<std::size_t>(t.timeUs)];
+        if (!(us >= 0.0 && us < 9.2e15)) {
+            ++t.info.undecoded;
+            return;
+        }
+        ns = static_cast<std::int64_t>(us) * 1000;
+    } else if (t.stampSec >= 0 && t.stampNsec >= 0) {
+        const double sec = scratch_[static_cast<std::size_t>(t.stampSec)];
+        const double nsec = scratch_[static_cast<std::size_t>(t.stampNsec)];
+        if ((sec != 0.0 || nsec != 0.0) && std::fabs(sec) < 9.2e9) {
+            ns = static_cast<std::int64_t>(sec) * 1000000000 + static_cast<std::int64_t>(nsec);
+            fromStamp = true;
+        } else {
+            ++stampFallbacks_;
+        }
+    }
+    if (!t.seen) {
+        t.info.firstNs = t.info.lastNs = ns;
+        t.seen = true;
+    }
+    t.info.firstNs = std::min(t.info.firstNs, ns);
+    t.info.lastNs = std::max(t.info.lastNs, ns);
+    ++t.info.messages;
+    lastAnyNs_ = std::max(lastAnyNs_, ns);
+    anyMessage_ = true;
+    if (read_ == nullptr) {
+        return;
+    }
+    if (timeSource_.empty()) {
+        timeSource_ = t.timeUs >= 0 ? "ULog timestamp field (us)"
+                      : fromStamp   ? "header.stamp"
+                                    : "log time (the messages carry no header.stamp)";
+    }
+    for (const std::size_t k : picked_) {
+        if (!std::isfinite(scratch_[k])) {
+            ++nonFinite_;
+            return;
+        }
+    }
+    timesNs_.push_back(ns);
+    for (std::size_t k = 0; k < picked_.size(); ++k) {
+        columns_[k].push_back(scratch_[picked_[k]]);
+    }
+}
+
+void LogSink::dropout(std::int64_t durationNs, const std::string& reason) {
+    if (read_ != nullptr) {
+        gapsNs_.emplace_back(lastAnyNs_, durationNs);
+        gapReasons_.push_back(reason);
+    }
+}
+
+void LogSink::warn(const std::string& text) {
+    // A damaged log could repeat the same complaint per message: keep the list readable.
+    if (warnings_.size() < 50) {
+        warnings_.push_back(text);
+    } else if (warnings_.size() == 50) {
+        warnings_.push_back("more warnings left out");
+    }
+}
+
+LogContents LogSink::contents() const {
+    LogContents c;
+    c.source = source_;
+    c.format = format_;
+    for (const Topic& t : topics_) {
+        c.topics.push_back(t.info);
+        if (t.info.undecoded > 0) {
+            c.warnings.push_back(t.info.name + ": " + std::to_string(t.info.undecoded) +
+                                 " messages did not decode with their definition (skipped)");
+        }
+    }
+    c.warnings.insert(c.warnings.end(), warnings_.begin(), warnings_.end());
+    return c;
+}
+
+LogTable LogSink::table() const {
+    const LogContents c = contents();
+    if (!selected_) {
+        const bool named = read_ != nullptr && byName_.count(read_->topic) > 0;
+        throw io::InputError(source_, 0, 0,
+                             named ? "topic " + read_->topic +
+                                         " has no definition this reader "
+                                         "can decode"
+                                   : "no topic '" + (read_ ? read_->topic : std::string()) +
+                                         "' in the log; it has: " + topicList(c.topics));
+    }
+    const Topic& t = topics_[*selected_];
+    if (timesNs_.empty()) {
+        throw io::InputError(source_, 0, 0,
+                             "topic " + t.info.name + " has no message that decodes (" +
+                                 std::to_string(t.info.undecoded) + " did not)");
+    }
+    LogTable table;
+    table.source = source_;
+    table.format = format_;
+    table.topic = t.info.name;
+    table.type = t.info.type;
+    table.timeSource = timeSource_;
+    table.originNs = timesNs_.front();
+    table.time.reserve(timesNs_.size());
+    for (const std::int64_t ns : timesNs_) {
+        table.time.push_back(static_cast<double>(ns - table.originNs) * 1e-9);
+    }
+    table.info = pickedInfo_;
+    table.columns = columns_;
+    for (std::size_t k = 0; k < gapsNs_.size(); ++k) {
+        table.gaps.push_back({static_cast<double>(gapsNs_[k].first - table.originNs) * 1e-9,
+                              static_cast<double>(gapsNs_[k].second) * 1e-9, gapReasons_[k]});
+    }
+    table.warnings = c.warnings;
+    if (nonFinite_ > 0) {
+        table.warnings.push_back(std::to_string(nonFinite_) +
+                                 " messages with a NaN or infinite value skipped");
+    }
+    if (stampFallbacks_ > 0 && timeSource_ == "header.stamp") {
+        table.warnings.push_back(std::to_string(stampFallbacks_) +
+                                 " messages have a zero header.stamp; their log time is used");
+    }
+    return table;
+}
+
+} // namespace imutester::logs
