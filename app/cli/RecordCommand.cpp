@@ -6,6 +6,7 @@
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
+#include "protocol/BoardStatus.h"
 #include "serial/AcquisitionSession.h"
 #include "serial/Ports.h"
 
@@ -172,6 +173,12 @@ int runRecord(CommandContext& context) {
         context.out << "\ngaps " << c.decoder.gaps << " (" << c.decoder.missing
                     << " samples missing)\nrate " << c.decoder.rateHz()
                     << " Hz (device counter and timestamp)\ncpu " << cpuPercent << " %\n";
+    }
+    if (const auto board = session.board()) {
+        for (const std::string& problem : protocol::missingSensors(*board)) {
+            context.err << "imutester-cli record: warning: the board reports its " << problem
+                        << '\n';
+        }
     }
     if (c.configurationChanges > 0) {
         context.err << "imutester-cli record: warning: the board's configuration changed "

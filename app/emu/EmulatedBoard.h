@@ -1,0 +1,82 @@
+#pragma once
+// The IMUTester board emulated at the instruction level: an ATmega328P at 16 MHz (simavr) running
+// the firmware's ELF, the GY-80's chips (Gy80Chips.h) on its TWI bus, its USART0 as a byte pipe.
+
+#include "Gy80Chips.h"
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+struct avr_t;
+struct avr_irq_t;
+
+namespace imutester::emu {
+
+struct BoardOptions {
+    std::string firmware; // the ELF
+    bool accel = true;    // which chips are on the bus
+    bool gyro = true;
+    bool mag = true;
+    std::uint32_t baud = 0; // 0: the firmware's default; else written to EEPROM byte 0
+    std::uint64_t seed = 1;
+};
+
+// What the bus did, for the figures in docs/protocol.md.
+struct BusCounters {
+    std::uint64_t transactions = 0;   // START .. STOP
+    std::uint64_t bytes = 0;          // address and data bytes
+    std::uint64_t busyCycles = 0;     // cycles between START and STOP, summed
+    std::uint64_t accelDataReads = 0; // polls of the accelerometer's data registers
+};
+
+// Not thread-safe: one owner runs it and feeds it.
+class EmulatedBoard {
+public:
+    // Throws std::runtime_error naming the file when the ELF cannot be loaded.
+    explicit EmulatedBoard(const BoardOptions& options);
+    ~EmulatedBoard();
+    EmulatedBoard(const EmulatedBoard&) = delete;
+    EmulatedBoard& operator=(const EmulatedBoard&) = delete;
+
+    // Runs until the cycle counter reaches cycle; throws when the firmware crashed or stopped.
+    void runUntil(std::uint64_t cycle);
+    [[nodiscard]] std::uint64_t cycle() const noexcept;
+    [[nodiscard]] double seconds() const noexcept;
+    static constexpr std::uint32_t kFrequency = 16'000'000;
+
+    // Bytes the firmware sent since the last call.
+    [[nodiscard]] std::string takeOutput();
+    // Bytes for the firmware's receiver (delivered as its UART accepts them).
+    void send(const std::string& bytes);
+    [[nodiscard]] const BusCounters& bus() const noexcept { return bus_; }
+
+private:
+    static void onUartByte(avr_irq_t* irq, std::uint32_t value, void* self);
+    static void onUartXon(avr_irq_t* irq, std::uint32_t value, void* self);
+    static void onUartXoff(avr_irq_t* irq, std::uint32_t value, void* self);
+    static void onTwi(avr_irq_t* irq, std::uint32_t value, void* self);
+    static std::uint64_t onStretch(avr_t* avr, std::uint64_t when, void* self);
+    void feed();
+    void fixUartFrame();
+    void twi(std::uint32_t value);
+
+    avr_t* avr_ = nullptr;
+    void* twiPeripheral_ = nullptr;  // simavr's TWI (the parameter of its status timer)
+    void* uart_ = nullptr;           // simavr's USART0 (avr_uart_t)
+    std::uint64_t byteEndCycle_ = 0; // when the byte on the bus ends at the bit rate
+    avr_irq_t* twiIrqs_ = nullptr;   // ours: [0] replies to the master, [1] its messages
+    avr_irq_t* uartInput_ = nullptr;
+    std::vector<std::unique_ptr<I2cChip>> chips_;
+    I2cChip* selected_ = nullptr;
+    std::uint64_t startCycle_ = 0;
+    bool inTransaction_ = false;
+    BusCounters bus_;
+    std::string output_;
+    std::string input_;
+    std::size_t inputAt_ = 0;
+    bool xoff_ = false;
+};
+
+} // namespace imutester::emu

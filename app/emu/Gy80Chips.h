@@ -1,0 +1,109 @@
+#pragma once
+// Register-level models of the GY-80's three chips on an I2C bus, for the emulated board
+// (imutester-emu). Each converts at the output data rate its registers select, with noise, and
+// holds the last conversion in its output registers between conversions, as the real chips do.
+// No simulator types here: the bus glue (EmulatedBoard) calls start/write/read/stop.
+
+#include <array>
+#include <cstdint>
+#include <functional>
+#include <random>
+
+namespace imutester::emu {
+
+// The emulated time in seconds (the microcontroller's cycle count over its clock).
+using Clock = std::function<double()>;
+
+// One I2C slave: a register file and a register pointer.
+class I2cChip {
+public:
+    virtual ~I2cChip() = default;
+    [[nodiscard]] virtual std::uint8_t address() const noexcept = 0; // 7-bit
+    // A START (or repeated START) addressed to this chip; read is the R/W bit.
+    void start(bool read);
+    // A byte the master writes: the first after SLA+W sets the pointer, the rest registers.
+    void write(std::uint8_t byte);
+    // The byte the master reads next.
+    [[nodiscard]] std::uint8_t read();
+    void stop() noexcept { firstWrite_ = false; }
+
+protected:
+    explicit I2cChip(std::uint64_t seed)
+        : rng_(seed) {}
+    // Where the pointer goes after register reg was read or written.
+    [[nodiscard]] virtual std::uint8_t nextPointer(std::uint8_t reg) const = 0;
+    // Called at SLA+R: latch a fresh conversion if one is due.
+    virtual void update() = 0;
+    virtual void written(std::uint8_t reg, std::uint8_t value) = 0;
+    [[nodiscard]] double gaussian() { return normal_(rng_); }
+
+    std::array<std::uint8_t, 64> regs_{};
+    std::uint8_t pointer_ = 0;
+    bool autoIncrement_ = true;
+
+private:
+    bool firstWrite_ = false;
+    std::mt19937_64 rng_;
+    std::normal_distribution<double> normal_{0.0, 1.0};
+};
+
+// Conversion bookkeeping shared by the three chips: index of the conversion due at time t.
+struct Conversions {
+    double epochS = 0.0;    // when the current rate took effect
+    double odrHz = 0.0;     // 0: not converting
+    std::int64_t last = -1; // the conversion the output registers hold
+    // True when a conversion newer than the one held is due at t (and takes it).
+    bool due(double t);
+};
+
+// ADXL345 at 0x53: DEVID 0xE5, BW_RATE 0x2C, POWER_CTL 0x2D, DATA_FORMAT 0x31, data 0x32..0x37.
+class Adxl345 final : public I2cChip {
+public:
+    Adxl345(Clock clock, std::uint64_t seed);
+    [[nodiscard]] std::uint8_t address() const noexcept override { return 0x53; }
+    [[nodiscard]] double odrHz() const noexcept;
+
+private:
+    [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
+    void update() override;
+    void written(std::uint8_t reg, std::uint8_t value) override;
+    Clock clock_;
+    Conversions conversions_;
+    std::array<double, 3> offsetG_{};
+};
+
+// L3G4200D at 0x69: WHO_AM_I 0xD3, CTRL_REG1 0x20, CTRL_REG4 0x23, data 0x28..0x2D; the
+// sub-address's bit 7 asks for auto-increment.
+class L3g4200d final : public I2cChip {
+public:
+    L3g4200d(Clock clock, std::uint64_t seed);
+    [[nodiscard]] std::uint8_t address() const noexcept override { return 0x69; }
+    [[nodiscard]] double odrHz() const noexcept;
+
+private:
+    [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
+    void update() override;
+    void written(std::uint8_t reg, std::uint8_t value) override;
+    Clock clock_;
+    Conversions conversions_;
+    std::array<double, 3> offsetDps_{};
+};
+
+// HMC5883L at 0x1E: CRA 0x00, CRB 0x01, mode 0x02, data 0x03..0x08 (X, Z, Y big-endian),
+// status 0x09, identification 0x0A..0x0C "H43". Reading past 0x08 returns the pointer to 0x03.
+class Hmc5883l final : public I2cChip {
+public:
+    Hmc5883l(Clock clock, std::uint64_t seed);
+    [[nodiscard]] std::uint8_t address() const noexcept override { return 0x1E; }
+    [[nodiscard]] double odrHz() const noexcept;
+
+private:
+    [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
+    void update() override;
+    void written(std::uint8_t reg, std::uint8_t value) override;
+    void convert();
+    Clock clock_;
+    Conversions conversions_;
+};
+
+} // namespace imutester::emu

@@ -1,0 +1,259 @@
+// imutester-emu: the IMUTester firmware on an emulated ATmega328P with the GY-80's chips on its
+// I2C bus, its serial port on a pseudo-terminal (docs/protocol.md, "Emulated board").
+#include "EmulatedBoard.h"
+
+#include "cli/ArgParser.h"
+#include "io/InputError.h"
+
+#include <algorithm>
+#include <cerrno>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+#include <stdexcept>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fcntl.h>
+#include <poll.h>
+#include <termios.h>
+#include <unistd.h>
+
+#ifndef IMUTESTER_FIRMWARE_ELF
+#define IMUTESTER_FIRMWARE_ELF ""
+#endif
+
+namespace {
+
+using namespace imutester;
+using Clock = std::chrono::steady_clock;
+
+volatile std::sig_atomic_t g_stop = 0;
+
+void onSignal(int) {
+    g_stop = 1;
+}
+
+// Output the host has not taken yet, beyond which the emulation waits for it: the emulated
+// board never loses a byte because the host is slow, so its figures are the firmware's own.
+constexpr std::size_t kMaxPendingBytes = 16 * 1024;
+// Emulated time between looks at the pseudo-terminal: 1 ms.
+constexpr std::uint64_t kSliceCycles = emu::EmulatedBoard::kFrequency / 1000;
+
+cli::ArgParser makeParser() {
+    return cli::ArgParser(
+        "imutester-emu",
+        {{"link", true, "PATH", "also make PATH a symbolic link to the pseudo-terminal"},
+         {"firmware", true, "ELF", "the firmware to run (default: the one this build made)"},
+         {"without", true, "accel|gyro|mag,...", "leave these chips off the bus"},
+         {"baud", true, "B", "115200, 250000, 500000 or 1000000 (default: the firmware's)"},
+         {"seed", true, "K", "noise seed (default 1)"},
+         {"speed", true, "FACTOR",
+          "emulated time FACTOR times the wall clock; 0: as fast as "
+          "it goes (default 1)"},
+         {"duration", true, "S", "stop after S seconds of emulated time (default: run on)"},
+         {"stats", false, "", "print emulation speed and I2C bus figures on exit"},
+         {"help", false, "", "show this help"}});
+}
+
+int openMaster(std::string& slavePath) {
+    const int master = ::posix_openpt(O_RDWR | O_NOCTTY);
+    if (master < 0 || ::grantpt(master) != 0 || ::unlockpt(master) != 0) {
+        throw std::runtime_error(std::string("cannot create a pseudo-terminal: ") +
+                                 std::strerror(errno));
+    }
+    slavePath = ::ptsname(master);
+    // Raw from the start (no echo of host commands); opening and closing the slave once makes
+    // the master report POLLHUP until a host opens it.
+    const int slave = ::open(slavePath.c_str(), O_RDWR | O_NOCTTY);
+    if (slave >= 0) {
+        termios tio{};
+        if (::tcgetattr(slave, &tio) == 0) {
+            ::cfmakeraw(&tio);
+            ::tcsetattr(slave, TCSANOW, &tio);
+        }
+        ::close(slave);
+    }
+    ::fcntl(master, F_SETFL, ::fcntl(master, F_GETFL) | O_NONBLOCK);
+    return master;
+}
+
+void writeSome(int master, std::string& pending) {
+    std::size_t done = 0;
+    while (done < pending.size()) {
+        const ssize_t n = ::write(master, pending.data() + done, pending.size() - done);
+        if (n <= 0) {
+            break;
+        }
+        done += static_cast<std::size_t>(n);
+    }
+    pending.erase(0, done);
+}
+
+emu::BoardOptions boardOptions(const cli::ArgParser& args) {
+    emu::BoardOptions options;
+    options.firmware = args.valueOr("firmware", IMUTESTER_FIRMWARE_ELF);
+    if (options.firmware.empty()) {
+        throw io::InputError("--firmware ELF is needed (this build made no firmware)");
+    }
+    for (const std::string& chip : args.listOr("without", {})) {
+        if (chip == "accel") {
+            options.accel = false;
+        } else if (chip == "gyro") {
+            options.gyro = false;
+        } else if (chip == "mag") {
+            options.mag = false;
+        } else {
+            throw io::InputError("--without: unknown chip '" + chip + "' (accel, gyro, mag)");
+        }
+    }
+    const std::int64_t baud = args.integerOr("baud", 0);
+    if (baud != 0 && baud != 115200 && baud != 250000 && baud != 500000 && baud != 1000000) {
+        throw io::InputError("--baud must be 115200, 250000, 500000 or 1000000, not " +
+                             std::to_string(baud));
+    }
+    options.baud = static_cast<std::uint32_t>(baud);
+    options.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
+    return options;
+}
+
+int run(int argc, char** argv) {
+    cli::ArgParser args = makeParser();
+    args.parse(std::vector<std::string>(argv + 1, argv + argc));
+    if (args.has("help")) {
+        std::cout << "Usage: imutester-emu [OPTIONS]\n\nThe IMUTester firmware on an emulated "
+                     "ATmega328P (simavr) with register models of the\nGY-80's ADXL345, "
+                     "L3G4200D and HMC5883L on its I2C bus, its serial port on a\n"
+                     "pseudo-terminal (prints its path). The board powers up when a host first "
+                     "opens\nthe port.\n\n"
+                  << args.usage();
+        return 0;
+    }
+    if (!args.positional().empty()) {
+        throw io::InputError("unexpected argument '" + args.positional().front() + "'");
+    }
+    const double speed = args.numberOr("speed", 1.0);
+    if (!(speed >= 0.0)) {
+        throw io::InputError("--speed must not be negative");
+    }
+    const double duration = args.numberOr("duration", 0.0);
+    const std::string link = args.valueOr("link", "");
+    emu::EmulatedBoard board(boardOptions(args));
+
+    std::signal(SIGINT, onSignal);
+    std::signal(SIGTERM, onSignal);
+    std::signal(SIGPIPE, SIG_IGN);
+    std::string slavePath;
+    const int master = openMaster(slavePath);
+    if (!link.empty()) {
+        ::unlink(link.c_str());
+        if (::symlink(slavePath.c_str(), link.c_str()) != 0) {
+            throw std::runtime_error("cannot create link " + link + ": " + std::strerror(errno));
+        }
+    }
+    std::cout << slavePath << std::endl;
+
+    const std::uint64_t endCycle =
+        duration > 0.0 ? static_cast<std::uint64_t>(duration * emu::EmulatedBoard::kFrequency)
+                       : ~std::uint64_t{0};
+    bool poweredUp = false;
+    bool hostOpen = false;
+    Clock::time_point start;
+    std::string pending;
+    std::uint64_t sent = 0;
+    std::uint64_t lost = 0;
+    char input[512];
+    while (g_stop == 0 && board.cycle() < endCycle) {
+        pollfd p{master, POLLIN, 0};
+        ::poll(&p, 1, poweredUp ? 0 : 10);
+        hostOpen = (p.revents & POLLHUP) == 0;
+        if (hostOpen && !poweredUp) {
+            poweredUp = true; // powered by USB: the firmware starts when the host opens the port
+            start = Clock::now();
+        }
+        if (!poweredUp) {
+            continue;
+        }
+        if (hostOpen && (p.revents & POLLIN) != 0) {
+            const ssize_t n = ::read(master, input, sizeof input);
+            if (n > 0) {
+                board.send(std::string(input, static_cast<std::size_t>(n)));
+            }
+        }
+        board.runUntil(std::min(board.cycle() + kSliceCycles, endCycle));
+        const std::string out = board.takeOutput();
+        if (hostOpen) {
+            pending += out;
+            sent += out.size();
+            writeSome(master, pending);
+            // Backpressure: wait for the host rather than run ahead of it.
+            while (pending.size() > kMaxPendingBytes && g_stop == 0) {
+                pollfd w{master, POLLOUT, 0};
+                ::poll(&w, 1, 10);
+                if ((w.revents & POLLHUP) != 0) {
+                    break;
+                }
+                writeSome(master, pending);
+            }
+        } else {
+            lost += out.size() + pending.size(); // no host: the lines go nowhere
+            pending.clear();
+        }
+        if (speed > 0.0) {
+            const auto due = start + std::chrono::duration_cast<Clock::duration>(
+                                         std::chrono::duration<double>(board.seconds() / speed));
+            if (due > Clock::now()) {
+                std::this_thread::sleep_until(due);
+            }
+        }
+    }
+    const auto drainUntil = Clock::now() + std::chrono::seconds(2);
+    while (!pending.empty() && hostOpen && Clock::now() < drainUntil) {
+        writeSome(master, pending);
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    }
+    if (hostOpen) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(300)); // let the host read
+    }
+    const double wall = poweredUp ? std::chrono::duration<double>(Clock::now() - start).count() : 0;
+    std::cerr << "imutester-emu: " << board.seconds() << " s emulated, " << sent << " bytes sent, "
+              << lost << " not sent (no host)\n";
+    if (args.has("stats")) {
+        const emu::BusCounters& bus = board.bus();
+        const double perPoll = bus.accelDataReads > 0
+                                   ? 1e6 * static_cast<double>(bus.busyCycles) /
+                                         static_cast<double>(bus.accelDataReads) /
+                                         emu::EmulatedBoard::kFrequency
+                                   : 0.0;
+        const double bytesPerPoll =
+            bus.accelDataReads > 0
+                ? static_cast<double>(bus.bytes) / static_cast<double>(bus.accelDataReads)
+                : 0.0;
+        std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
+                  << " x real time (" << wall << " s wall); I2C " << bus.transactions
+                  << " transactions, " << bytesPerPoll << " bytes and " << perPoll
+                  << " us of bus time per poll\n";
+    }
+    if (!link.empty()) {
+        ::unlink(link.c_str());
+    }
+    ::close(master);
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char** argv) {
+    try {
+        return run(argc, argv);
+    } catch (const io::InputError& e) {
+        std::cerr << "imutester-emu: " << e.what() << '\n';
+        return 2;
+    } catch (const std::exception& e) {
+        std::cerr << "imutester-emu: " << e.what() << '\n';
+        return 1;
+    }
+}

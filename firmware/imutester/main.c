@@ -1,0 +1,127 @@
+// IMUTester firmware: an ATmega328P at 16 MHz (Arduino Uno or Nano) with a GY-80 on I2C, speaking
+// IMUTester line protocol v1 (docs/protocol.md). Polls on Timer1, never on delay(): poll k
+// happens at exactly k / rate, and the counter advances by one per poll slot, so a poll that
+// could not be made (the previous one still running) or a line that did not fit the serial
+// buffer leaves a visible hole in the sequence.
+#include "config.h"
+#include "poll_timer.h"
+#include "protocol.h"
+#include "sensors.h"
+#include "twi.h"
+#include "uart.h"
+
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <avr/pgmspace.h>
+#include <avr/sleep.h>
+
+// Room for the banner (about 370 bytes with every chip missing) and for any reply.
+static char reply_storage[400];
+static char data_storage[160]; // a data line (at most 82 bytes) or a status line
+static char command[64];
+
+static void send_banner_and_status(const board_settings* s) {
+    line_buffer b;
+    line_begin(&b, reply_storage, sizeof reply_storage);
+    protocol_banner(&b, s);
+    uart_write_blocking(b.text, b.length);
+    line_begin(&b, reply_storage, sizeof reply_storage);
+    protocol_status(&b);
+    uart_write_blocking(b.text, b.length);
+}
+
+static void send_data(uint32_t seq, uint32_t t_us) {
+    line_buffer b;
+    line_begin(&b, data_storage, sizeof data_storage);
+    line_char(&b, 'D');
+    line_char(&b, ',');
+    line_unsigned(&b, seq);
+    line_char(&b, ',');
+    line_unsigned(&b, t_us);
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        for (uint8_t a = 0; a < 3; ++a) {
+            line_char(&b, ',');
+            line_signed(&b, sensors[k].counts[a]);
+        }
+    }
+    line_finish(&b);
+    // A full buffer drops the whole line, never part of it: the host sees one missing seq.
+    (void)uart_try_write(b.text, b.length);
+}
+
+int main(void) {
+    board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ};
+    uart_init(settings.baud);
+    twi_init();
+    sei();
+    {
+        line_buffer b;
+        line_begin(&b, reply_storage, sizeof reply_storage);
+        line_text_P(&b, PSTR("# IMUTester firmware " FW_VERSION " starting"));
+        line_end(&b);
+        uart_write_blocking(b.text, b.length);
+    }
+    sensors_init();
+    send_banner_and_status(&settings);
+    poll_timer_init(settings.poll_mhz);
+
+    uint32_t done = 0; // poll slots handled
+    uint8_t command_length = 0;
+    bool command_overflow = false;
+    bool reply_waiting = false; // a reply that did not fit the transmit ring yet
+    line_buffer reply;
+    set_sleep_mode(SLEEP_MODE_IDLE);
+    for (;;) {
+        uint32_t slots, t_us;
+        poll_timer_latest(&slots, &t_us);
+        if (slots != done) {
+            // Only the newest slot is polled: slots missed while busy are holes in seq.
+            done = slots;
+            if (sensors_read() != 0) {
+                line_buffer b;
+                line_begin(&b, data_storage, sizeof data_storage);
+                protocol_status(&b);
+                (void)uart_try_write(b.text, b.length);
+            }
+            send_data(slots - 1, t_us);
+        }
+        if (reply_waiting && uart_try_write(reply.text, reply.length)) {
+            reply_waiting = false;
+        }
+        // One command at a time: the next is read once the previous reply is queued.
+        while (!reply_waiting && uart_rx_pending()) {
+            const char c = (char)uart_read();
+            if (c != '\n' && c != '\r') {
+                if (command_length + 1U < sizeof command) {
+                    command[command_length++] = c;
+                } else {
+                    command_overflow = true;
+                }
+                continue;
+            }
+            command[command_length] = '\0';
+            line_begin(&reply, reply_storage, sizeof reply_storage);
+            if (command_overflow) {
+                line_text_P(&reply, PSTR("ERR,command too long"));
+                line_finish(&reply);
+            } else {
+                protocol_command(command, &settings, &reply);
+            }
+            command_length = 0;
+            command_overflow = false;
+            if (reply.length > 0 && !uart_try_write(reply.text, reply.length)) {
+                reply_waiting = true;
+            }
+        }
+        // Sleep until the next interrupt (timer, serial, I2C) unless work is already waiting.
+        cli();
+        poll_timer_latest(&slots, &t_us);
+        if (slots == done && !uart_rx_pending() && !reply_waiting) {
+            sleep_enable();
+            sei();
+            sleep_cpu();
+            sleep_disable();
+        }
+        sei();
+    }
+}

@@ -1,0 +1,91 @@
+#include "poll_timer.h"
+
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <util/atomic.h>
+
+#define TICKS_PER_SECOND_X1000 2000000000UL // half microseconds per second, times 1000
+
+static volatile uint64_t elapsed_ticks; // ticks before the current timer chunk began
+static volatile uint32_t chunk;         // ticks of the current chunk (OCR1A + 1)
+static volatile uint32_t remaining;     // ticks to the next poll, this chunk included
+static volatile uint32_t polls;
+static volatile uint64_t poll_ticks; // time of the latest poll
+// The period (ticks) as whole part and fraction (numerator over rate_mhz).
+static volatile uint32_t period_whole;
+static volatile uint32_t period_fraction;
+static volatile uint32_t period_denominator;
+static volatile uint32_t fraction_sum;
+
+static void set_period(uint32_t rate_mhz) {
+    period_whole = TICKS_PER_SECOND_X1000 / rate_mhz;
+    period_fraction = TICKS_PER_SECOND_X1000 % rate_mhz;
+    period_denominator = rate_mhz;
+    fraction_sum = 0;
+}
+
+static uint32_t next_period(void) {
+    uint32_t p = period_whole;
+    fraction_sum += period_fraction;
+    if (fraction_sum >= period_denominator) {
+        fraction_sum -= period_denominator;
+        ++p;
+    }
+    return p;
+}
+
+// A chunk of at most 60000 ticks (OCR1A is 16 bits); never leaves a tail too short to set up.
+static uint32_t next_chunk(uint32_t left) {
+    if (left <= 60000UL) {
+        return left;
+    }
+    if (left < 100000UL) {
+        return left / 2;
+    }
+    return 50000UL;
+}
+
+void poll_timer_init(uint32_t rate_mhz) {
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        set_period(rate_mhz);
+        elapsed_ticks = 0;
+        polls = 0;
+        poll_ticks = 0;
+        remaining = next_period();
+        chunk = next_chunk(remaining);
+        TCCR1A = 0;
+        TCNT1 = 0;
+        OCR1A = (uint16_t)(chunk - 1);
+        TIMSK1 = _BV(OCIE1A);
+        TCCR1B = _BV(WGM12) | _BV(CS11); // CTC on OCR1A, clk/8
+    }
+}
+
+void poll_timer_set_rate(uint32_t rate_mhz) {
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        set_period(rate_mhz);
+    }
+}
+
+void poll_timer_latest(uint32_t* count, uint32_t* t_us) {
+    uint64_t t;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        *count = polls;
+        t = poll_ticks;
+    }
+    *t_us = (uint32_t)(t >> 1);
+}
+
+ISR(TIMER1_COMPA_vect) {
+    // The counter restarted at 0 on this match: the next chunk is already running, and OCR1A is
+    // rewritten long before it can reach the new value (the shortest chunk is 100 us).
+    elapsed_ticks += chunk;
+    remaining -= chunk;
+    if (remaining == 0) {
+        ++polls;
+        poll_ticks = elapsed_ticks;
+        remaining = next_period();
+    }
+    chunk = next_chunk(remaining);
+    OCR1A = (uint16_t)(chunk - 1);
+}

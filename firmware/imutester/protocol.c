@@ -1,0 +1,294 @@
+#include "protocol.h"
+
+#include "config.h"
+#include "poll_timer.h"
+#include "sensors.h"
+
+#include <avr/pgmspace.h>
+#include <stdlib.h>
+#include <string.h>
+
+void line_begin(line_buffer* b, char* storage, uint16_t capacity) {
+    b->text = storage;
+    b->length = 0;
+    b->capacity = capacity;
+}
+
+void line_char(line_buffer* b, char c) {
+    if (b->length + 5 < b->capacity) { // room is kept for "*HH\n"
+        b->text[b->length++] = c;
+    }
+}
+
+void line_text(line_buffer* b, const char* s) {
+    while (*s != '\0') {
+        line_char(b, *s++);
+    }
+}
+
+void line_text_P(line_buffer* b, const char* s) {
+    for (char c = (char)pgm_read_byte(s); c != '\0'; c = (char)pgm_read_byte(++s)) {
+        line_char(b, c);
+    }
+}
+
+void line_unsigned(line_buffer* b, uint32_t v) {
+    char digits[10];
+    uint8_t n = 0;
+    do {
+        digits[n++] = (char)('0' + v % 10);
+        v /= 10;
+    } while (v != 0);
+    while (n > 0) {
+        line_char(b, digits[--n]);
+    }
+}
+
+void line_signed(line_buffer* b, int32_t v) {
+    if (v < 0) {
+        line_char(b, '-');
+        line_unsigned(b, (uint32_t)(-(v + 1)) + 1U);
+    } else {
+        line_unsigned(b, (uint32_t)v);
+    }
+}
+
+void line_millihertz(line_buffer* b, uint32_t mhz) {
+    line_unsigned(b, mhz / 1000);
+    uint16_t fraction = (uint16_t)(mhz % 1000);
+    if (fraction != 0) {
+        line_char(b, '.');
+        for (uint16_t place = 100; fraction != 0; place /= 10) {
+            line_char(b, (char)('0' + fraction / place));
+            fraction %= place;
+        }
+    }
+}
+
+static const char hex[] = "0123456789ABCDEF";
+
+void line_finish(line_buffer* b) {
+    uint8_t sum = 0;
+    for (uint16_t i = 0; i < b->length; ++i) {
+        sum ^= (uint8_t)b->text[i];
+    }
+    b->text[b->length++] = '*';
+    b->text[b->length++] = hex[sum >> 4];
+    b->text[b->length++] = hex[sum & 0x0F];
+    b->text[b->length++] = '\n';
+}
+
+void line_end(line_buffer* b) {
+    b->text[b->length++] = '\n';
+}
+
+static void key(line_buffer* b, const char* prefix, const char* name, const char* value) {
+    line_char(b, ',');
+    line_text(b, prefix);
+    line_text(b, name);
+    line_char(b, '=');
+    line_text(b, value);
+}
+
+static void hex_byte(line_buffer* b, uint8_t v) {
+    line_text_P(b, PSTR("0x"));
+    line_char(b, hex[v >> 4]);
+    line_char(b, hex[v & 0x0F]);
+}
+
+// Why a chip is missing, in a few words without commas ("no ACK at 0x1E", "ID 0x00 at 0x53").
+static void problem_text(line_buffer* b, const sensor_state* s) {
+    if (s->problem == TWI_BUS_ERROR && s->id_read != 0) {
+        line_text_P(b, PSTR("wrong ID "));
+        hex_byte(b, s->id_read);
+    } else {
+        line_text(b, twi_result_text(s->problem));
+    }
+    line_text_P(b, PSTR(" at "));
+    hex_byte(b, s->address);
+}
+
+static const char range_g[] PROGMEM = "_range_g=";
+static const char lsb_g[] PROGMEM = "_lsb_g=";
+static const char range_dps[] PROGMEM = "_range_dps=";
+static const char lsb_dps[] PROGMEM = "_lsb_dps=";
+static const char range_ga[] PROGMEM = "_range_ga=";
+static const char lsb_gauss[] PROGMEM = "_lsb_gauss=";
+static const char* const unit_keys[SENSOR_COUNT][2] = {
+    {range_g, lsb_g}, {range_dps, lsb_dps}, {range_ga, lsb_gauss}};
+
+void protocol_banner(line_buffer* b, const board_settings* s) {
+    line_text_P(b, PSTR("IMUTESTER,1,board=GY-80,fw=" FW_VERSION ",baud="));
+    line_unsigned(b, s->baud);
+    line_text_P(b, PSTR(",poll_hz="));
+    line_millihertz(b, s->poll_mhz);
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        const sensor_state* c = &sensors[k];
+        key(b, "", c->key, c->present ? c->chip : "missing");
+        if (!c->present) {
+            line_char(b, ',');
+            line_text(b, c->key);
+            line_text_P(b, PSTR("_status="));
+            line_text(b, c->chip);
+            line_char(b, ' ');
+            problem_text(b, c);
+        }
+        line_char(b, ',');
+        line_text(b, c->key);
+        line_text_P(b, unit_keys[k][0]);
+        line_text(b, sensor_range(k, c->range_index).text);
+        line_char(b, ',');
+        line_text(b, c->key);
+        line_text_P(b, PSTR("_odr_hz="));
+        line_text(b, sensor_odr(k, c->odr_index).text);
+        line_char(b, ',');
+        line_text(b, c->key);
+        line_text_P(b, unit_keys[k][1]);
+        line_text(b, sensor_lsb(k).text);
+    }
+    line_finish(b);
+}
+
+void protocol_status(line_buffer* b) {
+    line_text_P(b, PSTR("# status:"));
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        const sensor_state* c = &sensors[k];
+        line_char(b, ' ');
+        line_text(b, c->key);
+        line_char(b, ' ');
+        line_text(b, c->chip);
+        if (c->present && c->answering) {
+            line_text_P(b, PSTR(" ok"));
+        } else {
+            line_text_P(b, c->present ? PSTR(" stopped answering (") : PSTR(" missing ("));
+            problem_text(b, c);
+            line_text_P(b, PSTR("; its axes read 0)"));
+        }
+        line_char(b, k + 1 < SENSOR_COUNT ? ';' : '\0');
+    }
+    b->length--; // the '\0' placeholder of the last chip
+    line_end(b);
+}
+
+// Splits line at blanks and commas into at most max words, upper-cased.
+static uint8_t split(char* line, char** words, uint8_t max) {
+    uint8_t n = 0;
+    char* p = line;
+    while (*p != '\0' && n < max) {
+        while (*p == ' ' || *p == ',' || *p == '\t') {
+            *p++ = '\0';
+        }
+        if (*p == '\0') {
+            break;
+        }
+        words[n++] = p;
+        while (*p != '\0' && *p != ' ' && *p != ',' && *p != '\t') {
+            if (*p >= 'a' && *p <= 'z') {
+                *p = (char)(*p - 'a' + 'A');
+            }
+            ++p;
+        }
+    }
+    return n;
+}
+
+// A positive decimal with at most three decimals, in thousandths; false when it is not one.
+static bool parse_thousandths(const char* text, uint32_t* out) {
+    uint32_t whole = 0;
+    uint32_t fraction = 0;
+    uint16_t place = 100;
+    bool digits = false;
+    bool point = false;
+    for (const char* p = text; *p != '\0'; ++p) {
+        if (*p == '.' && !point) {
+            point = true;
+        } else if (*p >= '0' && *p <= '9') {
+            digits = true;
+            if (!point) {
+                if (whole > 100000UL) {
+                    return false;
+                }
+                whole = whole * 10 + (uint32_t)(*p - '0');
+            } else if (place > 0) {
+                fraction += (uint32_t)(*p - '0') * place;
+                place /= 10;
+            }
+        } else {
+            return false;
+        }
+    }
+    *out = whole * 1000UL + fraction;
+    return digits;
+}
+
+static int8_t sensor_named(const char* word) {
+    if (strcmp_P(word, PSTR("ACCEL")) == 0) {
+        return SENSOR_ACCEL;
+    }
+    if (strcmp_P(word, PSTR("GYRO")) == 0) {
+        return SENSOR_GYRO;
+    }
+    if (strcmp_P(word, PSTR("MAG")) == 0) {
+        return SENSOR_MAG;
+    }
+    return -1;
+}
+
+static void reply_begin(line_buffer* r, bool ok, const char* what) {
+    line_text_P(r, ok ? PSTR("OK,") : PSTR("ERR,"));
+    line_text_P(r, what);
+}
+
+void protocol_command(char* line, board_settings* s, line_buffer* reply) {
+    char* star = strchr(line, '*'); // an optional "*HH" checksum is accepted, not checked
+    if (star != NULL) {
+        *star = '\0';
+    }
+    char* words[4];
+    const uint8_t n = split(line, words, 4);
+    if (n == 0) {
+        return;
+    }
+    uint32_t value = 0;
+    if (strcmp_P(words[0], PSTR("ID")) == 0 && n == 1) {
+        protocol_banner(reply, s);
+        return;
+    }
+    if (strcmp_P(words[0], PSTR("RATE")) == 0 && n == 2 && parse_thousandths(words[1], &value)) {
+        if (value < 100UL || value > 10000000UL) {
+            reply_begin(reply, false, PSTR("RATE,out of range 0.1..10000 Hz"));
+        } else {
+            s->poll_mhz = value;
+            poll_timer_set_rate(value);
+            reply_begin(reply, true, PSTR("RATE,"));
+            line_millihertz(reply, value);
+        }
+        line_finish(reply);
+        return;
+    }
+    const bool odr = strcmp_P(words[0], PSTR("ODR")) == 0;
+    const bool range = strcmp_P(words[0], PSTR("RANGE")) == 0;
+    if ((odr || range) && n == 3) {
+        const int8_t which = sensor_named(words[1]);
+        const float wanted = (float)atof(words[2]);
+        if (which < 0 || !(wanted > 0.0f)) {
+            reply_begin(reply, false, odr ? PSTR("ODR,") : PSTR("RANGE,"));
+            line_text_P(reply, PSTR("expected ACCEL, GYRO or MAG and a positive value"));
+            line_finish(reply);
+            return;
+        }
+        const uint8_t k = (uint8_t)which;
+        reply_begin(reply, true, odr ? PSTR("ODR,") : PSTR("RANGE,"));
+        line_text(reply, words[1]);
+        line_char(reply, ',');
+        const sensor_choice chosen = odr ? sensor_set_odr(k, wanted) : sensor_set_range(k, wanted);
+        line_text(reply, chosen.text);
+        line_finish(reply);
+        return;
+    }
+    reply_begin(reply, false, PSTR("unknown command: "));
+    for (const char* p = words[0]; *p != '\0' && p - words[0] < 32; ++p) {
+        line_char(reply, (*p > 0x20 && *p < 0x7f) ? *p : '?');
+    }
+    line_finish(reply);
+}

@@ -1,0 +1,39 @@
+// IMUTester line protocol v1 (docs/protocol.md) on the board's side: line building with the
+// "*HH" checksum, the banner, and the host commands.
+#pragma once
+
+#include <stdbool.h>
+#include <stdint.h>
+
+// A line being built: text, then line_finish() appends "*HH\n".
+typedef struct {
+    char* text;
+    uint16_t length;
+    uint16_t capacity;
+} line_buffer;
+
+void line_begin(line_buffer* b, char* storage, uint16_t capacity);
+void line_text(line_buffer* b, const char* s);
+// Appends a string kept in flash (PSTR).
+void line_text_P(line_buffer* b, const char* s);
+void line_char(line_buffer* b, char c);
+void line_unsigned(line_buffer* b, uint32_t v);
+void line_signed(line_buffer* b, int32_t v);
+// Millihertz as the shortest decimal ("75", "0.1", "12.345").
+void line_millihertz(line_buffer* b, uint32_t mhz);
+// Appends "*HH\n" (XOR of every byte so far); comment lines ("# ...") take line_end instead.
+void line_finish(line_buffer* b);
+void line_end(line_buffer* b);
+
+// The settings the banner announces and the commands change.
+typedef struct {
+    uint32_t baud;
+    uint32_t poll_mhz;
+} board_settings;
+
+// Builds the banner ("IMUTESTER,1,board=GY-80,fw=...*HH\n").
+void protocol_banner(line_buffer* b, const board_settings* s);
+// Builds the status comment: which chips answer, and why the others do not.
+void protocol_status(line_buffer* b);
+// Obeys one command line (without its newline) and builds its one reply line into reply.
+void protocol_command(char* line, board_settings* s, line_buffer* reply);

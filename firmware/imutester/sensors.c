@@ -1,0 +1,298 @@
+#include "sensors.h"
+
+#include "config.h"
+
+#include <avr/pgmspace.h>
+#include <string.h>
+
+// ADXL345 (datasheet Rev. E): DEVID 0x00 = 0xE5; BW_RATE 0x2C (rate code 0x0F = 3200 Hz, each
+// code below halves it); POWER_CTL 0x2D (bit 3 Measure); DATA_FORMAT 0x31 (bit 3 FULL_RES,
+// bits 1:0 range); DATAX0..DATAZ1 0x32..0x37, little-endian, multi-byte reads auto-increment.
+#define ADXL345_ADDRESS 0x53
+#define ADXL345_DEVID 0x00
+#define ADXL345_BW_RATE 0x2C
+#define ADXL345_POWER_CTL 0x2D
+#define ADXL345_DATA_FORMAT 0x31
+#define ADXL345_DATAX0 0x32
+// L3G4200D: WHO_AM_I 0x0F = 0xD3; CTRL_REG1 0x20 (DR bits 7:6, BW 5:4, PD bit 3, axes 2:0);
+// CTRL_REG4 0x23 (BDU bit 7, FS bits 5:4); OUT_X_L..OUT_Z_H 0x28..0x2D, little-endian; the
+// sub-address's bit 7 makes a multi-byte read auto-increment.
+#define L3G4200D_ADDRESS 0x69
+#define L3G4200D_WHO_AM_I 0x0F
+#define L3G4200D_CTRL_REG1 0x20
+#define L3G4200D_CTRL_REG4 0x23
+#define L3G4200D_OUT_X_L 0x28
+#define L3G4200D_AUTO_INCREMENT 0x80
+// HMC5883L: configuration A 0x00 (DO bits 4:2), B 0x01 (GN bits 7:5), mode 0x02 (0 =
+// continuous); data 0x03..0x08 as X, Z, Y, big-endian; identification 0x0A..0x0C = "H43". After
+// the sixth data byte the register pointer returns to 0x03 by itself.
+#define HMC5883L_ADDRESS 0x1E
+#define HMC5883L_CRA 0x00
+#define HMC5883L_CRB 0x01
+#define HMC5883L_MODE 0x02
+#define HMC5883L_DATA 0x03
+#define HMC5883L_ID_A 0x0A
+
+static const sensor_choice accel_odrs[] PROGMEM = {{0x0F, "3200", 3200.0f},
+                                                   {0x0E, "1600", 1600.0f},
+                                                   {0x0D, "800", 800.0f},
+                                                   {0x0C, "400", 400.0f},
+                                                   {0x0B, "200", 200.0f},
+                                                   {0x0A, "100", 100.0f},
+                                                   {0x09, "50", 50.0f},
+                                                   {0x08, "25", 25.0f},
+                                                   {0x07, "12.5", 12.5f},
+                                                   {0x06, "6.25", 6.25f},
+                                                   {0x05, "3.125", 3.125f},
+                                                   {0x04, "1.5625", 1.5625f},
+                                                   {0x03, "0.78125", 0.78125f},
+                                                   {0x02, "0.390625", 0.390625f},
+                                                   {0x01, "0.1953125", 0.1953125f},
+                                                   {0x00, "0.09765625", 0.09765625f}};
+static const sensor_choice accel_ranges[] PROGMEM = {
+    {0, "2", 2.0f}, {1, "4", 4.0f}, {2, "8", 8.0f}, {3, "16", 16.0f}};
+// Widest bandwidth of each rate (BW bits 11: 25, 70, 110, 110 Hz cut-off).
+static const sensor_choice gyro_odrs[] PROGMEM = {
+    {0x30, "100", 100.0f}, {0x70, "200", 200.0f}, {0xB0, "400", 400.0f}, {0xF0, "800", 800.0f}};
+static const sensor_choice gyro_ranges[] PROGMEM = {
+    {0x00, "250", 250.0f}, {0x10, "500", 500.0f}, {0x20, "2000", 2000.0f}};
+static const sensor_choice mag_odrs[] PROGMEM = {
+    {0, "0.75", 0.75f}, {1, "1.5", 1.5f}, {2, "3", 3.0f},  {3, "7.5", 7.5f},
+    {4, "15", 15.0f},   {5, "30", 30.0f}, {6, "75", 75.0f}};
+static const sensor_choice mag_ranges[] PROGMEM = {
+    {0, "0.88", 0.88f}, {1, "1.3", 1.3f}, {2, "1.9", 1.9f}, {3, "2.5", 2.5f},
+    {4, "4", 4.0f},     {5, "4.7", 4.7f}, {6, "5.6", 5.6f}, {7, "8.1", 8.1f}};
+// LSB sizes: ADXL345 full resolution is 3.9 mg at every range (Table 1); L3G4200D 8.75, 17.5,
+// 70 mdps (Table 4); HMC5883L 1/(1370, 1090, 820, 660, 440, 390, 330, 230) gauss (CRB table).
+static const sensor_choice accel_lsbs[] PROGMEM = {{0, "0.0039", 0.0039f}};
+static const sensor_choice gyro_lsbs[] PROGMEM = {
+    {0, "0.00875", 0.00875f}, {1, "0.0175", 0.0175f}, {2, "0.07", 0.07f}};
+static const sensor_choice mag_lsbs[] PROGMEM = {
+    {0, "0.000729927", 0.000729927f}, {1, "0.000917431", 0.000917431f},
+    {2, "0.00121951", 0.00121951f},   {3, "0.00151515", 0.00151515f},
+    {4, "0.00227273", 0.00227273f},   {5, "0.00256410", 0.00256410f},
+    {6, "0.00303030", 0.00303030f},   {7, "0.00434783", 0.00434783f}};
+
+sensor_state sensors[SENSOR_COUNT] = {
+    {"accel",
+     "ADXL345",
+     ADXL345_ADDRESS,
+     false,
+     false,
+     TWI_OK,
+     0,
+     DEFAULT_ACCEL_ODR_INDEX,
+     DEFAULT_ACCEL_RANGE_INDEX,
+     {0, 0, 0}},
+    {"gyro",
+     "L3G4200D",
+     L3G4200D_ADDRESS,
+     false,
+     false,
+     TWI_OK,
+     0,
+     DEFAULT_GYRO_ODR_INDEX,
+     DEFAULT_GYRO_RANGE_INDEX,
+     {0, 0, 0}},
+    {"mag",
+     "HMC5883L",
+     HMC5883L_ADDRESS,
+     false,
+     false,
+     TWI_OK,
+     0,
+     DEFAULT_MAG_ODR_INDEX,
+     DEFAULT_MAG_RANGE_INDEX,
+     {0, 0, 0}},
+};
+
+// The HMC5883L's pointer stands at its first data register (no pointer write needed).
+static bool mag_pointer_at_data;
+
+// A table in flash and its length.
+typedef struct {
+    const sensor_choice* entries;
+    uint8_t count;
+} choice_table;
+
+#define TABLE(t)                                                                                   \
+    { t, sizeof t / sizeof t[0] }
+static const choice_table odr_tables[SENSOR_COUNT] = {TABLE(accel_odrs), TABLE(gyro_odrs),
+                                                      TABLE(mag_odrs)};
+static const choice_table range_tables[SENSOR_COUNT] = {TABLE(accel_ranges), TABLE(gyro_ranges),
+                                                        TABLE(mag_ranges)};
+
+static sensor_choice entry(const choice_table* t, uint8_t index) {
+    sensor_choice c;
+    memcpy_P(&c, &t->entries[index < t->count ? index : 0], sizeof c);
+    return c;
+}
+
+// On a log scale the nearer of two choices is the one with the smaller ratio to value.
+static uint8_t nearest(const choice_table* t, float value) {
+    uint8_t best = 0;
+    float best_ratio = 0.0f;
+    for (uint8_t i = 0; i < t->count; ++i) {
+        const float v = entry(t, i).value;
+        const float ratio = value > v ? value / v : v / value;
+        if (i == 0 || ratio < best_ratio) {
+            best = i;
+            best_ratio = ratio;
+        }
+    }
+    return best;
+}
+
+sensor_choice sensor_odr(uint8_t which, uint8_t index) {
+    return entry(&odr_tables[which], index);
+}
+
+sensor_choice sensor_range(uint8_t which, uint8_t index) {
+    return entry(&range_tables[which], index);
+}
+
+sensor_choice sensor_lsb(uint8_t which) {
+    const uint8_t r = sensors[which].range_index;
+    if (which == SENSOR_ACCEL) {
+        return entry(&(choice_table)TABLE(accel_lsbs), 0); // full resolution: one LSB size
+    }
+    return which == SENSOR_GYRO ? entry(&(choice_table)TABLE(gyro_lsbs), r)
+                                : entry(&(choice_table)TABLE(mag_lsbs), r);
+}
+
+static twi_result program(uint8_t which) {
+    sensor_state* s = &sensors[which];
+    const uint8_t odr = sensor_odr(which, s->odr_index).code;
+    const uint8_t range = sensor_range(which, s->range_index).code;
+    twi_result r;
+    switch (which) {
+    case SENSOR_ACCEL:
+        r = twi_write_register(s->address, ADXL345_BW_RATE, odr);
+        if (r == TWI_OK) {
+            r = twi_write_register(s->address, ADXL345_DATA_FORMAT, (uint8_t)(0x08 | range));
+        }
+        if (r == TWI_OK) {
+            r = twi_write_register(s->address, ADXL345_POWER_CTL, 0x08);
+        }
+        return r;
+    case SENSOR_GYRO:
+        r = twi_write_register(s->address, L3G4200D_CTRL_REG4, (uint8_t)(0x80 | range));
+        if (r == TWI_OK) {
+            r = twi_write_register(s->address, L3G4200D_CTRL_REG1, (uint8_t)(odr | 0x0F));
+        }
+        return r;
+    default:
+        mag_pointer_at_data = false;
+        r = twi_write_register(s->address, HMC5883L_CRA, (uint8_t)(odr << 2));
+        if (r == TWI_OK) {
+            r = twi_write_register(s->address, HMC5883L_CRB, (uint8_t)(range << 5));
+        }
+        if (r == TWI_OK) {
+            r = twi_write_register(s->address, HMC5883L_MODE, 0x00);
+        }
+        return r;
+    }
+}
+
+static void probe(uint8_t which) {
+    sensor_state* s = &sensors[which];
+    uint8_t id[3] = {0, 0, 0};
+    twi_result r;
+    bool right = false;
+    switch (which) {
+    case SENSOR_ACCEL:
+        r = twi_read_registers(s->address, ADXL345_DEVID, id, 1);
+        right = id[0] == 0xE5;
+        break;
+    case SENSOR_GYRO:
+        r = twi_read_registers(s->address, L3G4200D_WHO_AM_I, id, 1);
+        right = id[0] == 0xD3;
+        break;
+    default:
+        r = twi_read_registers(s->address, HMC5883L_ID_A, id, 3);
+        right = id[0] == 'H' && id[1] == '4' && id[2] == '3';
+        break;
+    }
+    s->id_read = id[0];
+    if (r == TWI_OK && !right) {
+        r = TWI_BUS_ERROR; // answered, but it is not the chip we expect
+    }
+    if (r == TWI_OK) {
+        r = program(which);
+    }
+    s->problem = r;
+    s->present = r == TWI_OK;
+    s->answering = s->present;
+}
+
+void sensors_init(void) {
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        probe(k);
+    }
+}
+
+static int16_t le16(const uint8_t* b) {
+    return (int16_t)((uint16_t)b[0] | (uint16_t)b[1] << 8);
+}
+
+static int16_t be16(const uint8_t* b) {
+    return (int16_t)((uint16_t)b[0] << 8 | (uint16_t)b[1]);
+}
+
+uint8_t sensors_read(void) {
+    uint8_t changed = 0;
+    uint8_t raw[6];
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        sensor_state* s = &sensors[k];
+        if (!s->present) {
+            continue;
+        }
+        twi_result r;
+        if (k == SENSOR_ACCEL) {
+            r = twi_read_registers(s->address, ADXL345_DATAX0, raw, 6);
+        } else if (k == SENSOR_GYRO) {
+            r = twi_read_registers(s->address, L3G4200D_OUT_X_L | L3G4200D_AUTO_INCREMENT, raw, 6);
+        } else if (mag_pointer_at_data) {
+            r = twi_read_current(s->address, raw, 6); // saves the pointer write: 2 bytes
+        } else {
+            r = twi_read_registers(s->address, HMC5883L_DATA, raw, 6);
+        }
+        if (k == SENSOR_MAG) {
+            mag_pointer_at_data = r == TWI_OK;
+        }
+        const bool ok = r == TWI_OK;
+        if (ok != s->answering) {
+            changed |= (uint8_t)(1 << k);
+            s->answering = ok;
+            s->problem = r;
+        }
+        if (!ok) {
+            s->counts[0] = s->counts[1] = s->counts[2] = 0;
+        } else if (k == SENSOR_MAG) {
+            s->counts[0] = be16(raw);     // X
+            s->counts[2] = be16(raw + 2); // Z
+            s->counts[1] = be16(raw + 4); // Y
+        } else {
+            s->counts[0] = le16(raw);
+            s->counts[1] = le16(raw + 2);
+            s->counts[2] = le16(raw + 4);
+        }
+    }
+    return changed;
+}
+
+sensor_choice sensor_set_odr(uint8_t which, float value) {
+    sensors[which].odr_index = nearest(&odr_tables[which], value);
+    if (sensors[which].present) {
+        (void)program(which);
+    }
+    return sensor_odr(which, sensors[which].odr_index);
+}
+
+sensor_choice sensor_set_range(uint8_t which, float value) {
+    sensors[which].range_index = nearest(&range_tables[which], value);
+    if (sensors[which].present) {
+        (void)program(which);
+    }
+    return sensor_range(which, sensors[which].range_index);
+}

@@ -1,0 +1,48 @@
+// The GY-80's three chips, driven by their datasheets: ADXL345 accelerometer (0x53), L3G4200D
+// gyroscope (0x69), HMC5883L magnetometer (0x1E).
+#pragma once
+
+#include "twi.h"
+
+#include <stdbool.h>
+#include <stdint.h>
+
+enum { SENSOR_ACCEL = 0, SENSOR_GYRO = 1, SENSOR_MAG = 2, SENSOR_COUNT = 3 };
+
+// One selectable setting of a chip: its register code and its value as the banner writes it.
+typedef struct {
+    uint8_t code;
+    char text[12]; // exact decimal value (Hz, g, dps or Ga), NUL-terminated
+    float value;
+} sensor_choice;
+
+// What the firmware knows about one chip.
+typedef struct {
+    const char* key;  // "accel", "gyro", "mag": the banner's key
+    const char* chip; // "ADXL345", ...
+    uint8_t address;
+    bool present;        // answered with the right identity at start
+    bool answering;      // the latest read worked
+    twi_result problem;  // why it is missing or silent
+    uint8_t id_read;     // identity byte read (when it was wrong)
+    uint8_t odr_index;   // into the chip's ODR table
+    uint8_t range_index; // into the chip's range table
+    int16_t counts[3];   // the latest reading (x, y, z)
+} sensor_state;
+
+extern sensor_state sensors[SENSOR_COUNT];
+
+// Checks each chip's identity register and configures the present ones with the defaults.
+void sensors_init(void);
+// Reads all present chips into sensors[k].counts; a chip that fails reads 0 and is marked.
+// Returns a bit mask of the chips whose answering state changed.
+uint8_t sensors_read(void);
+
+// Settings (the tables live in flash): a copy of one choice, the current ones, and setters that
+// pick the choice nearest value on a logarithmic scale and program the chip; they return it.
+sensor_choice sensor_odr(uint8_t which, uint8_t index);
+sensor_choice sensor_range(uint8_t which, uint8_t index);
+sensor_choice sensor_set_odr(uint8_t which, float value);
+sensor_choice sensor_set_range(uint8_t which, float value);
+// The LSB size at the current range, as text ("0.0039" g, "0.00875" dps, "0.000917431" gauss).
+sensor_choice sensor_lsb(uint8_t which);

@@ -1,0 +1,339 @@
+// The IMUTester firmware (firmware/) on the emulated ATmega328P (imutester-emu, simavr) with the
+// GY-80's chips, read through a pseudo-terminal exactly as a USB serial port: imutester-cli
+// record and repeats, and serial::TermiosTransport for the command replies. The emulator runs
+// as fast as it can (--speed 0) and waits for the reader, so the suite depends on no wall clock.
+#include "support/CliRun.h"
+
+#include "io/TextTable.h"
+#include "protocol/LineProtocol.h"
+#include "serial/TermiosTransport.h"
+
+#include <QtTest>
+
+#include <chrono>
+#include <string>
+
+using namespace imutester;
+using namespace std::chrono_literals;
+
+namespace {
+
+// imutester-emu on a pseudo-terminal, stopped when this goes away.
+class Emulator {
+public:
+    explicit Emulator(const QString& link, const QStringList& extra = {}) {
+        process_.start(QStringLiteral(IMUTESTER_BIN_DIR "/imutester-emu"),
+                       QStringList{"--link", link, "--speed", "0"} + extra);
+        // It prints the pseudo-terminal's path once the link exists.
+        ready_ = process_.waitForReadyRead(10000);
+    }
+    ~Emulator() {
+        process_.terminate();
+        if (!process_.waitForFinished(5000)) {
+            process_.kill();
+            process_.waitForFinished();
+        }
+    }
+    [[nodiscard]] bool ready() const noexcept { return ready_; }
+
+private:
+    QProcess process_;
+    bool ready_ = false;
+};
+
+QJsonObject json(const QByteArray& text) {
+    return QJsonDocument::fromJson(text).object();
+}
+
+// The length of a data line as the firmware sent it (the recording keeps its numbers).
+std::size_t lineBytes(const io::TextTable& table, std::size_t row) {
+    protocol::DataLine d;
+    d.seq = static_cast<std::uint32_t>(table.columns[table.indexOf("seq")][row]);
+    d.tUs = static_cast<std::uint32_t>(table.columns[table.indexOf("t_us")][row]);
+    for (std::size_t k = 0; k < 9; ++k) {
+        d.counts[k] = static_cast<std::int32_t>(table.columns[2 + k][row]);
+    }
+    std::string line;
+    protocol::appendDataLine(line, d);
+    return line.size();
+}
+
+} // namespace
+
+class TestEmulatedBoard : public QObject {
+    Q_OBJECT
+
+private slots:
+    void initTestCase();
+    void bannerNamesFirmwareAndDefaults();
+    void measuredRateIsCommandedRate_data();
+    void measuredRateIsCommandedRate();
+    void gapsCountedBeyondWhatTheBaudRateCarries();
+    void magnetometerRepeatsWhenPolledFasterThanItsOdr_data();
+    void magnetometerRepeatsWhenPolledFasterThanItsOdr();
+    void commandsChangeSettingsAndBannerSaysSo();
+    void repliesThroughTermiosTransport();
+    void missingChipIsNamed();
+
+private:
+    // Records seconds of device time from a fresh emulator; returns record's JSON summary.
+    QJsonObject record(const QStringList& emuArgs, double seconds, const QString& commands,
+                       const QString& csv, QByteArray* err = nullptr);
+    QTemporaryDir dir_;
+};
+
+void TestEmulatedBoard::initTestCase() {
+    QVERIFY(dir_.isValid());
+}
+
+QJsonObject TestEmulatedBoard::record(const QStringList& emuArgs, double seconds,
+                                      const QString& commands, const QString& csv,
+                                      QByteArray* err) {
+    const QString link = dir_.filePath(QStringLiteral("board"));
+    Emulator emu(link, emuArgs);
+    if (!emu.ready()) {
+        return {};
+    }
+    QStringList args{"record",   "--port", link,       "--duration", QString::number(seconds),
+                     "--output", csv,      "--format", "json"};
+    if (!commands.isEmpty()) {
+        args << "--commands" << commands;
+    }
+    const test::CliRun r = test::runCli(args, 60000);
+    if (err != nullptr) {
+        *err = r.err;
+    }
+    if (r.status != 0) {
+        qWarning() << r.err;
+        return {};
+    }
+    return json(r.out);
+}
+
+void TestEmulatedBoard::bannerNamesFirmwareAndDefaults() {
+    const QString csv = dir_.filePath(QStringLiteral("defaults.csv"));
+    const QJsonObject s = record({}, 1.0, {}, csv);
+    QVERIFY(!s.isEmpty());
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    // The firmware's banner (not the simulator's) with the defaults of firmware/imutester/config.h.
+    const std::string board = t.headerValue("board");
+    QVERIFY2(board.find("fw=imutester-fw-1.0") != std::string::npos, board.c_str());
+    QCOMPARE(t.headerValue("poll_hz"), std::string("100"));
+    QCOMPARE(t.headerValue("accel_odr_hz"), std::string("100"));
+    QCOMPARE(t.headerValue("gyro_odr_hz"), std::string("100"));
+    QCOMPARE(t.headerValue("mag_odr_hz"), std::string("15"));
+    QCOMPARE(t.headerValue("scale_source"), std::string("board banner"));
+    QCOMPARE(std::stod(t.headerValue("gyro_scale_dps_per_lsb")), 0.00875);
+    // Every line is whole and checksummed: nothing malformed, no gap, 100 rows in 1 s.
+    for (const QJsonValue v : s.value("malformed").toObject()) {
+        QCOMPARE(v.toInt(), 0);
+    }
+    QCOMPARE(s.value("gaps").toInt(), 0);
+    QVERIFY2(std::abs(s.value("rows").toInt() - 100) <= 2,
+             QByteArray::number(s.value("rows").toInt()));
+    // At rest: +1 g on the accelerometer's z (256 LSB at 3.9 mg), and the earth field's x and z
+    // components (0.25 and -0.433 gauss at 1090 LSB/gauss) on the magnetometer.
+    const auto mean = [&](const char* column) {
+        const std::vector<double>& c = t.columns[t.indexOf(column)];
+        double sum = 0.0;
+        for (const double v : c) {
+            sum += v;
+        }
+        return sum / static_cast<double>(c.size());
+    };
+    QVERIFY2(std::abs(mean("az") - 1.0 / 0.0039) < 15.0, QByteArray::number(mean("az")));
+    QVERIFY2(std::abs(mean("mx") - 0.25 * 1090) < 5.0, QByteArray::number(mean("mx")));
+    QVERIFY2(std::abs(mean("mz") + 0.4330 * 1090) < 5.0, QByteArray::number(mean("mz")));
+}
+
+void TestEmulatedBoard::measuredRateIsCommandedRate_data() {
+    QTest::addColumn<double>("hz");
+    QTest::newRow("37.5 Hz") << 37.5;
+    QTest::newRow("150 Hz") << 150.0;
+}
+
+void TestEmulatedBoard::measuredRateIsCommandedRate() {
+    QFETCH(double, hz);
+    const QString csv = dir_.filePath(QStringLiteral("rate.csv"));
+    const QJsonObject s = record({}, 1.0, QStringLiteral("RATE %1").arg(hz), csv);
+    QVERIFY(!s.isEmpty());
+    // From the device's counter and timestamps (Timer1 at 0.5 us): the commanded rate, and no
+    // poll lost at a rate 115200 baud carries (150 Hz x ~60 bytes is 80 % of the link).
+    QVERIFY2(std::abs(s.value("rate_hz").toDouble() - hz) < 1e-3 * hz,
+             QByteArray::number(s.value("rate_hz").toDouble(), 'g', 10));
+    QCOMPARE(s.value("gaps").toInt(), 0);
+    QCOMPARE(s.value("missing").toInt(), 0);
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    QCOMPARE(std::stod(t.headerValue("poll_hz")), hz);
+}
+
+void TestEmulatedBoard::gapsCountedBeyondWhatTheBaudRateCarries() {
+    // 400 Hz of ~60-byte lines is twice what 115200 baud (117647 with the AVR's divider, 11765
+    // bytes/s) carries: the firmware keeps polling on its timer and drops whole lines, and every
+    // dropped poll is a hole in seq, counted, not hidden.
+    const QString csv = dir_.filePath(QStringLiteral("overrun.csv"));
+    const double seconds = 1.0;
+    const QJsonObject s = record({}, seconds, QStringLiteral("RATE 400"), csv);
+    QVERIFY(!s.isEmpty());
+    QVERIFY2(std::abs(s.value("rate_hz").toDouble() - 400.0) < 0.4,
+             QByteArray::number(s.value("rate_hz").toDouble()));
+    const int rows = s.value("rows").toInt();
+    const int missing = s.value("missing").toInt();
+    QVERIFY(s.value("gaps").toInt() > 0);
+    // Polls made = rows + missing: the counter's span in the recording, plus at most the one
+    // gap the session counts before a line it read past the duration (and did not record).
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    const std::vector<double>& seq = t.columns[t.indexOf("seq")];
+    const double polls = seq.back() - seq.front() + 1.0;
+    QVERIFY2(rows + missing - polls >= 0.0 && rows + missing - polls <= 1.0,
+             QByteArray::number(rows + missing - polls));
+    QVERIFY2(missing > rows / 2, QByteArray::number(missing)); // about 45 % of the polls
+    // What got through is what the link carries: bytes sent over the recording's time.
+    const std::vector<double>& tUs = t.columns[t.indexOf("t_us")];
+    std::size_t bytes = 0;
+    for (std::size_t r = 0; r < t.rows; ++r) {
+        bytes += lineBytes(t, r);
+    }
+    const double span = (tUs.back() - tUs.front()) * 1e-6;
+    const double carried = static_cast<double>(bytes) / span;
+    QVERIFY2(std::abs(carried / 11764.7 - 1.0) < 0.03, QByteArray::number(carried));
+}
+
+void TestEmulatedBoard::magnetometerRepeatsWhenPolledFasterThanItsOdr_data() {
+    QTest::addColumn<double>("pollHz");
+    QTest::addColumn<bool>("oversampled");
+    QTest::addColumn<double>("ratio");
+    QTest::newRow("75 Hz: ratio 5") << 75.0 << true << 5.0;
+    QTest::newRow("15 Hz: fresh") << 15.0 << false << 1.0;
+}
+
+void TestEmulatedBoard::magnetometerRepeatsWhenPolledFasterThanItsOdr() {
+    QFETCH(double, pollHz);
+    QFETCH(bool, oversampled);
+    QFETCH(double, ratio);
+    const QString csv = dir_.filePath(QStringLiteral("mag.csv"));
+    // The HMC5883L at 15 Hz holds its last conversion in its data registers.
+    const QJsonObject s = record({}, pollHz > 20.0 ? 3.0 : 6.0,
+                                 QStringLiteral("ODR MAG 15;RATE %1").arg(pollHz), csv);
+    QVERIFY(!s.isEmpty());
+    QCOMPARE(s.value("gaps").toInt(), 0);
+    const test::CliRun r =
+        test::runCli({"repeats", csv, "--columns", "mx,my,mz", "--format", "json"}, 60000);
+    QCOMPARE(r.status, 0);
+    const QJsonObject a = json(r.out);
+    QCOMPARE(a.value("oversampled").toBool(), oversampled);
+    // Runs of exactly `ratio` identical (mx, my, mz); two conversions that read the same by
+    // chance (2 mG of noise is about 2 LSB) merge two runs, so the estimate is not exact.
+    QVERIFY2(std::abs(a.value("refresh_ratio").toDouble() - ratio) < 0.25 * ratio,
+             r.out.constData());
+    if (oversampled) {
+        QVERIFY2(std::abs(a.value("mean_joint_run_length").toDouble() - ratio) < 0.3,
+                 r.out.constData());
+        const QJsonObject runs =
+            a.value("channels").toArray().first().toObject().value("run_lengths").toObject();
+        int most = 0;
+        QString mode;
+        for (auto it = runs.begin(); it != runs.end(); ++it) {
+            if (it.value().toInt() > most) {
+                most = it.value().toInt();
+                mode = it.key();
+            }
+        }
+        QCOMPARE(mode, QString::number(ratio));
+    }
+}
+
+void TestEmulatedBoard::commandsChangeSettingsAndBannerSaysSo() {
+    const QString csv = dir_.filePath(QStringLiteral("commands.csv"));
+    const QJsonObject s =
+        record({}, 0.5,
+               QStringLiteral("RATE 50;ODR ACCEL 45;ODR GYRO 250;ODR MAG 28;RANGE ACCEL 3;"
+                              "RANGE GYRO 700;RANGE MAG 4.2"),
+               csv);
+    QVERIFY(!s.isEmpty());
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    // The banner that answers the session's ID after the commands: each chip's nearest setting
+    // (log scale), and the LSB sizes of the new ranges.
+    const std::string board = t.headerValue("board");
+    QCOMPARE(t.headerValue("poll_hz"), std::string("50"));
+    QCOMPARE(t.headerValue("accel_odr_hz"), std::string("50"));
+    QCOMPARE(t.headerValue("gyro_odr_hz"), std::string("200"));
+    QCOMPARE(t.headerValue("mag_odr_hz"), std::string("30"));
+    QVERIFY2(board.find(",accel_range_g=4,") != std::string::npos, board.c_str());
+    QVERIFY2(board.find(",gyro_range_dps=500,") != std::string::npos, board.c_str());
+    QVERIFY2(board.find(",mag_range_ga=4,") != std::string::npos, board.c_str());
+    QCOMPARE(std::stod(t.headerValue("gyro_scale_dps_per_lsb")), 0.0175);
+    QCOMPARE(std::stod(t.headerValue("mag_scale_gauss_per_lsb")), 0.00227273);
+    QCOMPARE(s.value("rows").toInt() >= 20, true);
+    // The gyroscope's counts shrink with its LSB doubled: a 0.5 dps offset is about 29 LSB.
+    const std::vector<double>& gx = t.columns[t.indexOf("gx")];
+    for (const double v : gx) {
+        QVERIFY(std::abs(v) < 250.0);
+    }
+}
+
+void TestEmulatedBoard::repliesThroughTermiosTransport() {
+    const QString link = dir_.filePath(QStringLiteral("replies"));
+    Emulator emu(link);
+    QVERIFY(emu.ready());
+    serial::TermiosTransport port({link.toStdString(), 115200});
+    std::string received;
+    const auto replyTo = [&](const std::string& command) -> std::string {
+        port.write(command + "\n", 100ms);
+        for (int i = 0; i < 200; ++i) {
+            char buffer[512];
+            received.append(buffer, port.read(std::span<char>(buffer), 50ms));
+            std::size_t start = 0;
+            for (std::size_t nl; (nl = received.find('\n', start)) != std::string::npos;
+                 start = nl + 1) {
+                const std::string line = received.substr(start, nl - start);
+                if (line.rfind("OK,", 0) == 0 || line.rfind("ERR,", 0) == 0) {
+                    received.erase(0, nl + 1);
+                    return line;
+                }
+            }
+            received.erase(0, start);
+        }
+        return "(no reply)";
+    };
+    const auto checked = [](const std::string& body) {
+        std::string line = body;
+        protocol::appendChecksum(line, 0);
+        line.pop_back(); // the newline
+        return line;
+    };
+    QCOMPARE(replyTo("rate 75"), checked("OK,RATE,75"));
+    QCOMPARE(replyTo("RATE 0.25*00"), checked("OK,RATE,0.25"));
+    QCOMPARE(replyTo("RATE 20000"), checked("ERR,RATE,out of range 0.1..10000 Hz"));
+    QCOMPARE(replyTo("ODR MAG 20"), checked("OK,ODR,MAG,15"));
+    QCOMPARE(replyTo("ODR ACCEL 3000"), checked("OK,ODR,ACCEL,3200"));
+    QCOMPARE(replyTo("odr gyro,1000"), checked("OK,ODR,GYRO,800"));
+    QCOMPARE(replyTo("RANGE MAG 1"), checked("OK,RANGE,MAG,0.88"));
+    QCOMPARE(replyTo("ODR COMPASS 15"),
+             checked("ERR,ODR,expected ACCEL, GYRO or MAG and a positive value"));
+    QCOMPARE(replyTo("POSE RANDOM"), checked("ERR,unknown command: POSE"));
+}
+
+void TestEmulatedBoard::missingChipIsNamed() {
+    const QString csv = dir_.filePath(QStringLiteral("nomag.csv"));
+    QByteArray err;
+    const QJsonObject s = record({"--without", "mag"}, 0.5, {}, csv, &err);
+    QVERIFY(!s.isEmpty());
+    // The board keeps streaming (no hang on the silent bus address); the app says which chip.
+    QVERIFY2(err.contains("the board reports its magnetometer missing: HMC5883L no ACK at 0x1E"),
+             err.constData());
+    QVERIFY(!err.contains("accelerometer"));
+    QVERIFY(s.value("rows").toInt() >= 45);
+    QCOMPARE(s.value("gaps").toInt(), 0);
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    QVERIFY(t.headerValue("board").find(",mag=missing,") != std::string::npos);
+    for (const char* axis : {"mx", "my", "mz"}) {
+        for (const double v : t.columns[t.indexOf(axis)]) {
+            QCOMPARE(v, 0.0);
+        }
+    }
+    QVERIFY(std::abs(t.columns[t.indexOf("az")].front()) > 200.0);
+}
+
+QTEST_GUILESS_MAIN(TestEmulatedBoard)
+#include "tst_emulated_board.moc"
