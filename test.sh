@@ -92,7 +92,7 @@ stage3_pid=$last_pid
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 (cd "$root/build-asan" && ctest --output-on-failure --parallel "$suites" --timeout 900 \
-  --label-exclude packaging)
+  --label-exclude 'packaging|emu') # emu: the emulated board runs in uninstrumented libsimavr
 echo "== stage 2 done after $(elapsed)"
 
 echo "== stage 3: fuzzing"

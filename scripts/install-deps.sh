@@ -10,6 +10,7 @@ packages=(
   clang libclang-rt-14-dev
   xvfb xauth imagemagick
   desktop-file-utils appstream dpkg-dev fakeroot
+  gcc-avr avr-libc avrdude simavr libsimavr-dev libelf-dev
 )
 
 missing=()
