@@ -47,21 +47,39 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         fitNoiseTerms(r, *channel.samples, settings.tau0);
         out.channels.push_back(std::move(r));
     }
-    // Oversampling: sensors with all three axes among the channels.
-    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
+    // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
+    // its columns are called): the axes of a known sensor together (one output data rate), each
+    // channel of no known sensor on its own.
+    const auto analyse = [&](Sensor sensor, const std::vector<const AllanChannelInput*>& group,
+                             std::string label) {
+        if (group.empty() || (cancel != nullptr && cancel->load())) {
+            return;
+        }
         std::vector<std::span<const double>> axes;
         std::vector<std::string> names;
         std::vector<std::string> units;
+        for (const AllanChannelInput* channel : group) {
+            axes.emplace_back(*channel->samples);
+            names.push_back(channel->name);
+            units.push_back(channel->unit);
+        }
+        SensorOversampling s =
+            analyseSensor(sensor, axes, names, units, settings.tau0, {}, settings);
+        s.label = std::move(label);
+        out.sensors.push_back(std::move(s));
+    };
+    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
+        std::vector<const AllanChannelInput*> group;
         for (const AllanChannelInput& channel : channels) {
-            if (channel.sensor == sensor && channel.name.size() == 2) {
-                axes.emplace_back(*channel.samples);
-                names.push_back(channel.name);
-                units.push_back(channel.unit);
+            if (channel.sensor == sensor && channel.samples) {
+                group.push_back(&channel);
             }
         }
-        if (axes.size() == 3 && !(cancel != nullptr && cancel->load())) {
-            out.sensors.push_back(
-                analyseSensor(sensor, axes, names, units, settings.tau0, {}, settings));
+        analyse(sensor, group, {});
+    }
+    for (const AllanChannelInput& channel : channels) {
+        if (channel.sensor == Sensor::Other && channel.samples) {
+            analyse(Sensor::Other, {&channel}, channel.name);
         }
     }
     return out;

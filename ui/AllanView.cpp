@@ -1,6 +1,8 @@
 #include "AllanView.h"
 
 #include "Banner.h"
+#include "ElidedLabel.h"
+#include "NoiseTermText.h"
 #include "PlotStyle.h"
 
 #include "noise/NoiseUnits.h"
@@ -11,10 +13,12 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QMenu>
+#include <QSplitter>
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTimer>
 #include <QToolButton>
+#include <QToolTip>
 #include <QVBoxLayout>
 #include <QtConcurrent>
 
@@ -31,18 +35,39 @@ namespace {
 // stands for (for a gyroscope; the accelerometer's words are in brackets).
 struct ReferenceSlope {
     double slope;
-    const char* label;
+    const char* label;  // at the guide's end, small: only the slope
+    const char* legend; // in the legend, below the plot: what it stands for
+    Qt::PenStyle pen;
 };
 constexpr ReferenceSlope kSlopes[] = {
-    {-1.0, "\u22121  quantization noise"},
-    {-0.5, "\u2212\u00bd  white noise (angle/velocity random walk)"},
-    {0.0, "0  bias instability (flicker)"},
-    {0.5, "+\u00bd  rate random walk"},
-    {1.0, "+1  rate ramp"},
+    {-1.0, "\u22121", "\u22121 quantization", Qt::DashDotDotLine},
+    {-0.5, "\u2212\u00bd", "\u2212\u00bd white noise (ARW, VRW)", Qt::DashLine},
+    {0.0, "0", "0 bias instability", Qt::DotLine},
+    {0.5, "+\u00bd", "+\u00bd rate random walk", Qt::DashDotLine},
+    {1.0, "+1", "+1 rate ramp", Qt::DashDotDotLine},
 };
 
 QString formatValue(double v) {
     return QString::number(v, 'g', 4);
+}
+
+// What the noise identification's alpha (S_y(f) ~ f^alpha) is called (SP 1065, Table 5).
+QString noiseName(int alpha) {
+    switch (alpha) {
+    case 2:
+        return QObject::tr("white PM");
+    case 1:
+        return QObject::tr("flicker PM");
+    case 0:
+        return QObject::tr("white FM");
+    case -1:
+        return QObject::tr("flicker FM");
+    case -2:
+        return QObject::tr("random-walk FM");
+    default:
+        break;
+    }
+    return QString();
 }
 
 QString upperName(allan::Statistic statistic) {
@@ -86,16 +111,30 @@ AllanView::AllanView(QWidget* parent)
     channelsButton_->setMenu(new QMenu(channelsButton_));
     controls->addWidget(channelsButton_);
 
+    controls->addStretch(1);
+    layout->addLayout(controls);
+    // A second row, so the pane fits beside the time series on a 1280 px screen.
+    controls = new QHBoxLayout;
     errorBars_ = new QCheckBox(tr("Error bars"), this);
+    errorBars_->setObjectName(QStringLiteral("errorBarsCheck"));
     errorBars_->setChecked(true);
     controls->addWidget(errorBars_);
     slopes_ = new QCheckBox(tr("Reference slopes"), this);
     slopes_->setChecked(true);
     controls->addWidget(slopes_);
-    controls->addStretch(1);
-    status_ = new QLabel(this);
+    resetZoom_ = new QToolButton(this);
+    resetZoom_->setObjectName(QStringLiteral("resetZoomButton"));
+    resetZoom_->setText(tr("Reset zoom"));
+    resetZoom_->setToolTip(tr("Show every point again (a zoom or pan stays over refreshes "
+                              "until reset; double-click the plot does the same)"));
+    resetZoom_->setEnabled(false);
+    connect(resetZoom_, &QToolButton::clicked, this, &AllanView::resetZoom);
+    controls->addWidget(resetZoom_);
+    // "Computing…" or the channels' errors: elided, so a long error never widens the window.
+    status_ = new ElidedLabel(this);
     status_->setObjectName(QStringLiteral("allanStatus"));
-    controls->addWidget(status_);
+    status_->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    controls->addWidget(status_, 1);
     cancel_button_ = new QToolButton(this);
     cancel_button_->setObjectName(QStringLiteral("allanCancel"));
     cancel_button_->setText(tr("Cancel"));
@@ -130,10 +169,35 @@ AllanView::AllanView(QWidget* parent)
     }
     plot_->xAxis->setLabel(tr("averaging time \u03c4 (s)"));
     plot_->yAxis->setLabel(tr("deviation"));
+    // The legend below the axes, never over the long-tau end where bias instability is read
+    // (issue 15), in the window and in exported images alike.
     plot_->legend->setVisible(true);
-    plot_->axisRect()->insetLayout()->setInsetAlignment(0, Qt::AlignTop | Qt::AlignRight);
+    plot_->axisRect()->insetLayout()->take(plot_->legend);
+    plot_->plotLayout()->addElement(1, 0, plot_->legend);
+    plot_->plotLayout()->setRowStretchFactor(1, 0.001);
+    plot_->legend->setFillOrder(QCPLayoutGrid::foColumnsFirst);
+    plot_->legend->setWrap(3);
+    plot_->legend->setBorderPen(Qt::NoPen);
+    plot_->legend->setMargins(QMargins(4, 0, 4, 2));
     PlotStyle::apply(plot_);
-    layout->addWidget(plot_, 1);
+    // A zoom or pan is the user's: kept over refreshes until Reset zoom (issue 15).
+    for (QCPAxis* axis : {plot_->xAxis, plot_->yAxis}) {
+        connect(axis, qOverload<const QCPRange&>(&QCPAxis::rangeChanged), this, [this] {
+            if (!drawing_) {
+                zoomed_ = true;
+                resetZoom_->setEnabled(true);
+            }
+        });
+    }
+    connect(plot_, &QCustomPlot::mouseDoubleClick, this, [this] { resetZoom(); });
+    connect(plot_, &QCustomPlot::mouseMove, this, [this](QMouseEvent* event) {
+        const QString tip = pointToolTipAt(event->position());
+        if (tip.isEmpty()) {
+            QToolTip::hideText();
+        } else {
+            QToolTip::showText(event->globalPosition().toPoint(), tip, plot_);
+        }
+    });
 
     readouts_ = new QTableWidget(0, 7, this);
     readouts_->setObjectName(QStringLiteral("allanReadouts"));
@@ -141,25 +205,39 @@ AllanView::AllanView(QWidget* parent)
                                           tr("Leftmost \u03c3"), tr("Minimum \u03c3"),
                                           tr("\u03c4 at minimum (s)"), tr("Unit")});
     readouts_->verticalHeader()->setVisible(false);
-    readouts_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    readouts_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    readouts_->horizontalHeader()->setStretchLastSection(true);
     readouts_->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    readouts_->setMaximumHeight(150);
+    readouts_->setAccessibleName(tr("Allan readouts"));
     auto* tabs = new QTabWidget(this);
     tabs->setObjectName(QStringLiteral("allanTables"));
     tabs->addTab(readouts_, tr("Readouts"));
     terms_ = new QTableWidget(0, 6, this);
     terms_->setObjectName(QStringLiteral("noiseTerms"));
-    terms_->setHorizontalHeaderLabels({tr("Channel"), tr("Q quantization"), tr("N white noise"),
-                                       tr("B bias instability"), tr("K rate random walk"),
-                                       tr("R rate ramp")});
+    // Two-line headers sized to their contents: a narrow pane scrolls rather than cutting a
+    // header or a value (issue 15).
+    terms_->setHorizontalHeaderLabels({tr("Channel"), tr("Q\nquantization"), tr("N\nwhite noise"),
+                                       tr("B\nbias instability"), tr("K\nrate random walk"),
+                                       tr("R\nrate ramp")});
     terms_->verticalHeader()->setVisible(false);
-    terms_->horizontalHeader()->setSectionResizeMode(QHeaderView::Stretch);
+    terms_->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    terms_->setHorizontalScrollMode(QAbstractItemView::ScrollPerPixel);
+    terms_->setWordWrap(false);
     terms_->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    terms_->setAccessibleName(tr("Noise terms"));
     terms_->setToolTip(tr("IEEE Std 952 noise terms fitted to the overlapping Allan variance "
                           "(68 % uncertainty; an unresolved term shows its 97.7 % upper limit)"));
     tabs->addTab(terms_, tr("Noise terms (IEEE 952)"));
-    tabs->setMaximumHeight(190);
-    layout->addWidget(tabs);
+    // The plot and the tables share the height at a handle the user can move: nine channels'
+    // rows fit when the tables are given the room.
+    auto* split = new QSplitter(Qt::Vertical, this);
+    split->setObjectName(QStringLiteral("allanSplitter"));
+    split->addWidget(plot_);
+    split->addWidget(tabs);
+    split->setStretchFactor(0, 3);
+    split->setStretchFactor(1, 1);
+    split->setChildrenCollapsible(false);
+    layout->addWidget(split, 1);
 
     connect(statistic_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
     connect(grid_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
@@ -180,6 +258,8 @@ void AllanView::setChannels(std::vector<AllanChannelInput> channels, double tau0
                             const QStringList& checked) {
     live_ = false;
     liveNames_.clear();
+    zoomed_ = false; // another source: its own ranges
+    resetZoom_->setEnabled(false);
     channels_ = std::move(channels);
     tau0_ = tau0;
     checked_.clear();
@@ -430,6 +510,8 @@ void AllanView::finished() {
 
 void AllanView::draw() {
     overlays_.clear();
+    slopeGraphs_.clear();
+    slopeLabels_.clear();
     plot_->clearGraphs();
     plot_->clearItems();
     for (QCPErrorBars* b : bars_) {
@@ -455,7 +537,7 @@ void AllanView::draw() {
         QCPGraph* graph = plot_->addGraph();
         graph->setName(name);
         // Colour by axis (as in the time series), marker and line by sensor.
-        const Sensor sensor = sensorOf(ch.name);
+        const Sensor sensor = sensorFor(ch.name);
         graph->setPen(
             QPen(color, 1.8, sensor == Sensor::Magnetometer ? Qt::DashLine : Qt::SolidLine));
         const QCPScatterStyle::ScatterShape shape =
@@ -502,11 +584,17 @@ void AllanView::draw() {
     const QString stat = upperName(shown_.settings.statistic);
     plot_->yAxis->setLabel(units.isEmpty() ? stat : tr("%1 (%2)").arg(stat, units.join(", ")));
     if (xMax > 0.0) {
-        plot_->xAxis->setRange(xMin / 1.6, xMax * 1.6);
-        plot_->yAxis->setRange(yMin / 2.0, yMax * 2.0);
+        autoX_ = QCPRange(xMin / 1.6, xMax * 1.6);
+        autoY_ = QCPRange(yMin / 2.0, yMax * 2.0);
     } else {
-        plot_->xAxis->setRange(0.01, 1000);
-        plot_->yAxis->setRange(1e-4, 1);
+        autoX_ = QCPRange(0.01, 1000);
+        autoY_ = QCPRange(1e-4, 1);
+    }
+    if (!zoomed_) {
+        drawing_ = true;
+        plot_->xAxis->setRange(autoX_);
+        plot_->yAxis->setRange(autoY_);
+        drawing_ = false;
     }
     if (slopes_->isChecked()) {
         drawSlopes();
@@ -555,8 +643,11 @@ void AllanView::draw() {
 }
 
 void AllanView::drawSlopes() {
-    // Anchor the fan at the minimum of the first curve: left of it the falling slopes, right of
-    // it the rising ones, so each guide lies where its noise dominates a typical IMU curve.
+    // The fan is anchored on the first curve: left of the anchor the falling slopes, right of it
+    // the rising ones, so each guide lies where its noise dominates a typical IMU curve. The
+    // anchor is the curve's minimum when first drawn and stays at that tau over refreshes (it
+    // jumped on every live refresh before issue 15) until the curve, the statistic or the
+    // channel changes or the minimum moves more than an octave away.
     const AllanChannelResult* first = nullptr;
     for (const AllanChannelResult& ch : shown_.channels) {
         if (ch.error.empty() && !ch.deviation.points.empty()) {
@@ -567,21 +658,43 @@ void AllanView::drawSlopes() {
     if (first == nullptr) {
         return;
     }
-    const auto& pts = first->deviation.points;
-    const auto minIt = std::min_element(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-        return (a.dev > 0 ? a.dev : 1e300) < (b.dev > 0 ? b.dev : 1e300);
-    });
-    if (!(minIt->dev > 0.0)) {
+    std::vector<allan::DeviationPoint> pts;
+    for (const allan::DeviationPoint& p : first->deviation.points) {
+        if (p.dev > 0.0) {
+            pts.push_back(p);
+        }
+    }
+    if (pts.empty()) {
         return;
     }
+    const auto minIt = std::min_element(pts.begin(), pts.end(),
+                                        [](const auto& a, const auto& b) { return a.dev < b.dev; });
     const double tauMin = pts.front().tau;
     const double tauMax = pts.back().tau;
-    const double t0 = minIt->tau;
-    const double d0 = minIt->dev;
+    const bool keep = anchor_.channel == first->name &&
+                      anchor_.statistic == shown_.settings.statistic && anchor_.tau >= tauMin &&
+                      anchor_.tau <= tauMax && std::abs(std::log2(minIt->tau / anchor_.tau)) <= 1.0;
+    if (!keep) {
+        anchor_ = {first->name, shown_.settings.statistic, minIt->tau};
+    }
+    // The curve's level at the anchor (log-log interpolation between its neighbours).
+    const double t0 = anchor_.tau;
+    const auto after = std::lower_bound(pts.begin(), pts.end(), t0,
+                                        [](const auto& p, double tau) { return p.tau < tau; });
+    double d0 = after == pts.end() ? pts.back().dev : after->dev;
+    if (after != pts.begin() && after != pts.end() && after->tau > t0) {
+        const auto before = after - 1;
+        const double f = std::log(t0 / before->tau) / std::log(after->tau / before->tau);
+        d0 = std::exp(std::log(before->dev) + f * (std::log(after->dev) - std::log(before->dev)));
+    }
     QColor color = palette().color(QPalette::WindowText);
     color.setAlpha(110);
+    QFont f = font();
+    f.setPointSizeF(f.pointSizeF() * 0.85);
+    const QFontMetricsF metrics(f);
+    std::vector<QRectF> taken;
     for (const ReferenceSlope& s : kSlopes) {
-        // The falling guides run from the leftmost tau to the minimum, the rising ones onwards.
+        // The falling guides run from the leftmost tau to the anchor, the rising ones onwards.
         double a = t0;
         double b = t0;
         if (s.slope < 0.0) {
@@ -596,21 +709,129 @@ void AllanView::drawSlopes() {
             continue;
         }
         QCPGraph* g = plot_->addGraph();
-        g->removeFromLegend();
-        g->setPen(QPen(color, 1, Qt::DashLine));
+        g->setName(QString::fromUtf8(s.legend));
+        g->setPen(QPen(color, 1, s.pen));
         g->setData({a, b}, {d0 * std::pow(a / t0, s.slope), d0 * std::pow(b / t0, s.slope)}, true);
+        slopeGraphs_.push_back(g);
+        // Only the slope at the guide's end, where the curve is not: its meaning is in the legend.
+        // A label that would overlap another is left out.
+        const double lx = s.slope < 0.0 ? a : b;
+        const double ly = d0 * std::pow(lx / t0, s.slope);
+        const QString text = QString::fromUtf8(s.label);
+        const QPointF at(plot_->xAxis->coordToPixel(lx), plot_->yAxis->coordToPixel(ly));
+        const QSizeF size = metrics.size(Qt::TextSingleLine, text) + QSizeF(4, 2);
+        const QRectF rect =
+            s.slope < 0.0 ? QRectF(at.x(), at.y() - size.height(), size.width(), size.height())
+                          : QRectF(at.x() - size.width(), at.y() - size.height(), size.width(),
+                                   size.height());
+        const bool laidOut = plot_->axisRect()->width() > 50; // pixels mean something
+        if (laidOut && std::any_of(taken.begin(), taken.end(),
+                                   [&](const QRectF& r) { return r.intersects(rect); })) {
+            continue;
+        }
+        taken.push_back(rect);
         auto* label = new QCPItemText(plot_);
         label->setClipToAxisRect(true);
-        const double lx = s.slope < 0.0 ? a : b;
-        label->position->setCoords(lx, d0 * std::pow(lx / t0, s.slope));
+        label->position->setCoords(lx, ly);
         label->setPositionAlignment((s.slope < 0.0 ? Qt::AlignLeft : Qt::AlignRight) |
                                     Qt::AlignBottom);
-        label->setText(QString::fromUtf8(s.label));
+        label->setText(text);
         label->setColor(color.darker(100));
-        QFont f = font();
-        f.setPointSizeF(f.pointSizeF() * 0.85);
         label->setFont(f);
+        slopeLabels_.push_back(label);
     }
+}
+
+Sensor AllanView::sensorFor(const std::string& channel) const {
+    for (const AllanChannelInput& c : channels_) {
+        if (c.name == channel) {
+            return c.sensor;
+        }
+    }
+    return sensorOf(channel);
+}
+
+void AllanView::resetZoom() {
+    zoomed_ = false;
+    resetZoom_->setEnabled(false);
+    drawing_ = true;
+    plot_->xAxis->setRange(autoX_);
+    plot_->yAxis->setRange(autoY_);
+    drawing_ = false;
+    draw(); // the slope labels' placement depends on the ranges
+}
+
+QString AllanView::pointToolTip(const QString& channel, int index) const {
+    for (const AllanChannelResult& ch : shown_.channels) {
+        if (QString::fromStdString(ch.name) != channel) {
+            continue;
+        }
+        std::vector<const allan::DeviationPoint*> drawn;
+        for (const allan::DeviationPoint& p : ch.deviation.points) {
+            if (p.dev > 0.0) {
+                drawn.push_back(&p); // the graph's points: the positive ones
+            }
+        }
+        if (index < 0 || index >= static_cast<int>(drawn.size())) {
+            return {};
+        }
+        const allan::DeviationPoint& p = *drawn[static_cast<std::size_t>(index)];
+        const QString unit =
+            ch.unit.empty() ? QString() : QStringLiteral(" ") + QString::fromStdString(ch.unit);
+        QStringList lines;
+        lines << tr("%1   %2").arg(channel, upperName(shown_.settings.statistic));
+        lines << tr("\u03c4 = %1 s   (m = %2)").arg(formatValue(p.tau)).arg(p.m);
+        lines << tr("\u03c3 = %1%2").arg(formatValue(p.dev), unit);
+        if (p.devLow > 0.0 && p.devHigh >= p.dev) {
+            lines << tr("%1 % interval: %2 \u2026 %3%4   (edf %5)")
+                         .arg(std::round(ch.deviation.confidence * 1000.0) / 10.0)
+                         .arg(formatValue(p.devLow), formatValue(p.devHigh), unit)
+                         .arg(p.edf, 0, 'f', 1);
+        } else {
+            lines << tr("no confidence interval for this point");
+        }
+        lines << tr("n = %1 terms").arg(p.n);
+        const QString noise = noiseName(p.alpha);
+        if (p.edf > 0.0 && !noise.isEmpty()) {
+            lines << tr("noise: \u03b1 = %1 (%2)").arg(p.alpha).arg(noise);
+        }
+        return lines.join(QLatin1Char('\n'));
+    }
+    return {};
+}
+
+QString AllanView::pointToolTipAt(QPointF pixel) const {
+    // The nearest drawn point of a curve within a few pixels.
+    constexpr double kReach = 8.0;
+    double best = kReach * kReach;
+    QString channel;
+    int index = -1;
+    for (auto it = curves_.cbegin(); it != curves_.cend(); ++it) {
+        const QCPGraph* g = it.value();
+        for (int i = 0; i < g->dataCount(); ++i) {
+            const double dx = plot_->xAxis->coordToPixel(g->dataMainKey(i)) - pixel.x();
+            const double dy = plot_->yAxis->coordToPixel(g->dataMainValue(i)) - pixel.y();
+            if (dx * dx + dy * dy < best) {
+                best = dx * dx + dy * dy;
+                channel = it.key();
+                index = i;
+            }
+        }
+    }
+    return index < 0 ? QString() : pointToolTip(channel, index);
+}
+
+std::vector<QRectF> AllanView::slopeLabelRects() const {
+    std::vector<QRectF> rects;
+    for (const QCPItemText* label : slopeLabels_) {
+        const QPointF at = label->position->pixelPosition();
+        const QSizeF size =
+            QFontMetricsF(label->font()).size(Qt::TextSingleLine, label->text()) + QSizeF(4, 2);
+        const bool left = (label->positionAlignment() & Qt::AlignLeft) != 0;
+        rects.emplace_back(left ? at.x() : at.x() - size.width(), at.y() - size.height(),
+                           size.width(), size.height());
+    }
+    return rects;
 }
 
 QString AllanView::termText(int row, int column) const {
@@ -620,10 +841,28 @@ QString AllanView::termText(int row, int column) const {
 
 void AllanView::updateTerms() {
     terms_->setRowCount(0);
+    // Channels whose sensor repeats readings: their terms describe the poller, not the sensor.
+    QStringList oversampled;
+    for (const SensorOversampling& s : shown_.sensors) {
+        for (const SensorOversampling::Overlay& o : s.overlays) {
+            if (s.oversampled) {
+                oversampled << QString::fromStdString(o.channel);
+            }
+        }
+    }
     for (const AllanChannelResult& ch : shown_.channels) {
         const int row = terms_->rowCount();
         terms_->insertRow(row);
-        terms_->setItem(row, 0, new QTableWidgetItem(QString::fromStdString(ch.name)));
+        const QString name = QString::fromStdString(ch.name);
+        auto* nameItem = new QTableWidgetItem(name);
+        if (oversampled.contains(name)) {
+            nameItem->setText(tr("%1 \u26a0 repeated readings").arg(name));
+            nameItem->setForeground(QColor(0xd9, 0x7a, 0x00));
+            nameItem->setToolTip(tr("Most readings of %1 repeat the previous one (see the banner): "
+                                    "these terms describe the polling, not the sensor.")
+                                     .arg(name));
+        }
+        terms_->setItem(row, 0, nameItem);
         if (!ch.fit) {
             terms_->setItem(row, 1, new QTableWidgetItem(QString::fromStdString(ch.fitError)));
             continue;
@@ -637,20 +876,20 @@ void AllanView::updateTerms() {
             double factor = 1.0;
             if (unit) {
                 const noise::TermUnits u = noise::termUnits(noise::sensorOf(*unit), *unit, term);
-                unitText = QString::fromStdString(u.primary.unit);
+                unitText = displayUnit(u.primary.unit);
                 factor = u.primary.factor;
             } else {
-                const QString base = ch.unit.empty() ? tr("u") : QString::fromStdString(ch.unit);
-                static const char* const suffix[] = {"·s", "/√Hz", "", "/√s", "/s"};
+                const QString base =
+                    ch.unit.empty() ? tr("(unit)") : QString::fromStdString(ch.unit);
+                static const char* const suffix[] = {"\u00b7s", "/\u221aHz", "", "/\u221as", "/s"};
                 unitText = base + QString::fromUtf8(suffix[noise::termIndex(term)]);
             }
             QString text;
             if (t.resolved) {
-                text = tr("%1 ± %2 %3")
-                           .arg(formatValue(t.value * factor), formatValue(t.sigma * factor),
-                                unitText);
+                text =
+                    tr("%1 %2").arg(formatEstimate(t.value * factor, t.sigma * factor), unitText);
             } else {
-                text = tr("< %1 %2").arg(formatValue(t.upperLimit * factor), unitText);
+                text = tr("below %1 %2").arg(formatValue3(t.upperLimit * factor), unitText);
             }
             auto* item = new QTableWidgetItem(text);
             if (!t.resolved) {

@@ -6,6 +6,7 @@
 #include <QFutureWatcher>
 #include <QHash>
 #include <QWidget>
+#include <qcustomplot.h>
 
 #include <atomic>
 #include <memory>
@@ -15,6 +16,7 @@ class QCheckBox;
 class QComboBox;
 class QCPErrorBars;
 class QCPGraph;
+class QCPItemText;
 class QCustomPlot;
 class QLabel;
 class QTableWidget;
@@ -22,6 +24,8 @@ class QToolButton;
 class QVBoxLayout;
 
 namespace imutester::ui {
+
+class ElidedLabel;
 
 // The log-log stability plot: one curve per selected channel with its confidence interval as
 // error bars, the statistic and tau grid selectable, reference slopes, and the readouts the seed
@@ -70,6 +74,16 @@ public:
     // The noise-terms table's cell text (row per channel; column 0 the channel, 1..5 Q N B K R).
     [[nodiscard]] QString termText(int row, int column) const;
 
+    // True after the user zoomed or panned: refreshes keep the ranges until resetZoom().
+    [[nodiscard]] bool zoomed() const noexcept { return zoomed_; }
+    void resetZoom();
+    // The tooltip of a drawn point (tau, sigma, interval, n, noise type); "" for none.
+    [[nodiscard]] QString pointToolTip(const QString& channel, int index) const;
+    // The reference slopes' labels on screen, in pixels (they never overlap), and the tau the
+    // slope fan is anchored at.
+    [[nodiscard]] std::vector<QRectF> slopeLabelRects() const;
+    [[nodiscard]] double slopeAnchorTau() const noexcept { return anchor_.tau; }
+
 signals:
     // A computed result is on screen (after every refresh).
     void resultShown();
@@ -88,13 +102,16 @@ private:
     void updateTerms();
     void rebuildChannelMenu();
     void updateBanners();
+    [[nodiscard]] Sensor sensorFor(const std::string& channel) const;
+    [[nodiscard]] QString pointToolTipAt(QPointF pixel) const;
 
     QComboBox* statistic_ = nullptr;
     QComboBox* grid_ = nullptr;
     QToolButton* channelsButton_ = nullptr;
     QCheckBox* errorBars_ = nullptr;
     QCheckBox* slopes_ = nullptr;
-    QLabel* status_ = nullptr;
+    ElidedLabel* status_ = nullptr;
+    QToolButton* resetZoom_ = nullptr;
     QToolButton* cancel_button_ = nullptr;
     QVBoxLayout* banners_ = nullptr;
     QCustomPlot* plot_ = nullptr;
@@ -107,6 +124,19 @@ private:
     AllanJobResult shown_;
     QHash<QString, QCPGraph*> curves_;
     std::vector<QCPErrorBars*> bars_;
+    std::vector<QCPGraph*> slopeGraphs_;
+    std::vector<QCPItemText*> slopeLabels_;
+    // Where the slope fan is anchored (kept over refreshes, see drawSlopes).
+    struct SlopeAnchor {
+        std::string channel;
+        allan::Statistic statistic = allan::Statistic::Oadev;
+        double tau = 0.0;
+    };
+    SlopeAnchor anchor_;
+    bool zoomed_ = false;
+    bool drawing_ = false; // range changes made by draw() are not the user's
+    QCPRange autoX_{0.01, 1000};
+    QCPRange autoY_{1e-4, 1};
 
     QFutureWatcher<AllanJobResult> watcher_;
     std::shared_ptr<std::atomic<bool>> cancel_;

@@ -19,10 +19,11 @@ Banner::Banner(Kind kind, QWidget* parent)
     icon_ = new QLabel(this);
     layout->addWidget(icon_, 0, Qt::AlignTop);
     auto* texts = new QVBoxLayout;
-    text_ = new QLabel(this);
-    text_->setWordWrap(true);
-    text_->setTextInteractionFlags(Qt::TextSelectableByMouse);
-    texts->addWidget(text_);
+    label_ = new QLabel(this);
+    label_->setObjectName(QStringLiteral("bannerText"));
+    label_->setWordWrap(true);
+    label_->setTextInteractionFlags(Qt::TextSelectableByMouse);
+    texts->addWidget(label_);
     details_ = new QLabel(this);
     details_->setWordWrap(true);
     details_->setVisible(false);
@@ -35,6 +36,7 @@ Banner::Banner(Kind kind, QWidget* parent)
     close->setAutoRaise(true);
     close->setText(QStringLiteral("\u2715"));
     close->setToolTip(tr("Dismiss"));
+    close->setAccessibleName(tr("Dismiss"));
     close->setVisible(false);
     connect(close, &QToolButton::clicked, this, &QWidget::hide);
     layout->addWidget(close, 0, Qt::AlignTop);
@@ -71,11 +73,28 @@ void Banner::setKind(Kind kind) {
 }
 
 void Banner::setText(const QString& text) {
-    text_->setText(text);
+    text_ = text;
+    // A path or a long token is one word to a wrapping label, which then asks for its whole
+    // width and widens the window: let it break after a separator (a zero-width space).
+    // A run of 40 characters without one gets one too.
+    constexpr int kLongestRun = 40;
+    QString shown;
+    shown.reserve(text.size() + text.size() / 8);
+    int run = 0;
+    for (const QChar c : text) {
+        shown += c;
+        run = c.isSpace() ? 0 : run + 1;
+        if (c == u'/' || c == u'\\' || c == u'_' || c == u',' || run >= kLongestRun) {
+            shown += QChar(0x200B);
+            run = 0;
+        }
+    }
+    label_->setText(shown);
+    label_->setAccessibleName(text);
 }
 
 QString Banner::text() const {
-    return text_->text();
+    return text_;
 }
 
 QAbstractButton* Banner::addAction(const QString& label, std::function<void(bool)> action,

@@ -33,7 +33,8 @@ public:
 
 private:
     QLabel* icon_ = nullptr;
-    QLabel* text_ = nullptr;
+    QLabel* label_ = nullptr;
+    QString text_; // as given; the label's copy may carry break opportunities
     QLabel* details_ = nullptr;
     QHBoxLayout* buttons_ = nullptr;
     QAbstractButton* close_ = nullptr;

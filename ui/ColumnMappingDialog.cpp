@@ -1,12 +1,12 @@
 #include "ColumnMappingDialog.h"
 
 #include <QCheckBox>
+#include <QComboBox>
 #include <QDialogButtonBox>
 #include <QDoubleSpinBox>
 #include <QFormLayout>
 #include <QHeaderView>
 #include <QLabel>
-#include <QListWidget>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QVBoxLayout>
@@ -14,6 +14,23 @@
 #include <algorithm>
 
 namespace imutester::ui {
+namespace {
+
+QString sensorLabel(Sensor sensor) {
+    switch (sensor) {
+    case Sensor::Accelerometer:
+        return QObject::tr("Accelerometer");
+    case Sensor::Gyroscope:
+        return QObject::tr("Gyroscope");
+    case Sensor::Magnetometer:
+        return QObject::tr("Magnetometer");
+    case Sensor::Other:
+        break;
+    }
+    return QObject::tr("Other");
+}
+
+} // namespace
 
 ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const ColumnMapping& proposal,
                                          QWidget* parent)
@@ -25,16 +42,70 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
                                      .arg(static_cast<qulonglong>(table.fileColumns.size())),
                                  this));
 
-    columns_ = new QListWidget(this);
+    // One row a column: whether to analyse it, and what it is (issue 15: the sensor and unit
+    // from its name or the file's header, correctable here; they decide the banner's grouping,
+    // the axes' labels and the noise terms' units).
+    columns_ = new QTableWidget(static_cast<int>(table.fileColumns.size()), 3, this);
     columns_->setObjectName(QStringLiteral("mappingColumns"));
-    for (const std::string& name : table.fileColumns) {
-        auto* item = new QListWidgetItem(QString::fromStdString(name), columns_);
+    columns_->setHorizontalHeaderLabels({tr("Column"), tr("Sensor"), tr("Unit")});
+    columns_->verticalHeader()->setVisible(false);
+    columns_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    columns_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    columns_->horizontalHeader()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
+    const bool recording = isImutesterRecording(table);
+    for (std::size_t k = 0; k < table.fileColumns.size(); ++k) {
+        const std::string& name = table.fileColumns[k];
+        const int row = static_cast<int>(k);
+        auto* item = new QTableWidgetItem(QString::fromStdString(name));
         const bool on = std::find(proposal.columns.begin(), proposal.columns.end(), name) !=
                         proposal.columns.end();
-        item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
+        item->setFlags((item->flags() | Qt::ItemIsUserCheckable) & ~Qt::ItemIsEditable);
         item->setCheckState(on ? Qt::Checked : Qt::Unchecked);
+        columns_->setItem(row, 0, item);
+        std::string unit = columnUnit(table.header, table.fileColumns, k);
+        Sensor sensor = columnSensor(name, unit);
+        // A recording's axes are scaled by its header's factors: not the user's to change.
+        const bool scaled = recording && sensorOf(name) != Sensor::Other;
+        if (scaled) {
+            sensor = sensorOf(name);
+            unit = physicalUnit(sensor);
+        }
+        auto* sensorBox = new QComboBox(columns_);
+        for (const Sensor s :
+             {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer, Sensor::Other}) {
+            sensorBox->addItem(sensorLabel(s), static_cast<int>(s));
+        }
+        sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(sensor)));
+        sensorBox->setEnabled(!scaled);
+        sensorBox->setAccessibleName(tr("Sensor of %1").arg(QString::fromStdString(name)));
+        columns_->setCellWidget(row, 1, sensorBox);
+        // The cells under the boxes carry their text, for the accessibility tree.
+        columns_->setItem(row, 1, new QTableWidgetItem(sensorBox->currentText()));
+        connect(sensorBox, &QComboBox::currentTextChanged, columns_,
+                [this, row](const QString& t) { columns_->item(row, 1)->setText(t); });
+        auto* unitBox = new QComboBox(columns_);
+        unitBox->setEditable(true);
+        unitBox->addItems({QString(), QStringLiteral("deg/s"), QStringLiteral("rad/s"),
+                           QStringLiteral("g"), QStringLiteral("m/s2"), QStringLiteral("gauss"),
+                           QStringLiteral("uT"), QStringLiteral("counts")});
+        unitBox->setCurrentText(QString::fromStdString(unit));
+        unitBox->setEnabled(!scaled);
+        unitBox->setAccessibleName(tr("Unit of %1").arg(QString::fromStdString(name)));
+        unitBox->setToolTip(tr("The unit of the values: deg/s or rad/s (gyroscope), g or m/s2 "
+                               "(accelerometer), gauss or uT (magnetometer), or any text"));
+        // A unit of a sensor names the sensor.
+        connect(unitBox, &QComboBox::currentTextChanged, sensorBox, [sensorBox](const QString& u) {
+            const Sensor s = columnSensor(std::string(), normaliseUnit(u.toStdString()));
+            if (s != Sensor::Other) {
+                sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(s)));
+            }
+        });
+        columns_->setCellWidget(row, 2, unitBox);
+        columns_->setItem(row, 2, new QTableWidgetItem(unitBox->currentText()));
+        connect(unitBox, &QComboBox::currentTextChanged, columns_,
+                [this, row](const QString& t) { columns_->item(row, 2)->setText(t); });
     }
-    columns_->setMaximumHeight(160);
+    columns_->setMaximumHeight(220);
     layout->addWidget(columns_);
 
     auto* form = new QFormLayout;
@@ -88,9 +159,17 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
 
 ColumnMapping ColumnMappingDialog::mapping() const {
     ColumnMapping m;
-    for (int i = 0; i < columns_->count(); ++i) {
-        if (columns_->item(i)->checkState() == Qt::Checked) {
-            m.columns.push_back(columns_->item(i)->text().toStdString());
+    for (int i = 0; i < columns_->rowCount(); ++i) {
+        if (columns_->item(i, 0)->checkState() != Qt::Checked) {
+            continue;
+        }
+        const std::string name = columns_->item(i, 0)->text().toStdString();
+        m.columns.push_back(name);
+        const auto* sensorBox = static_cast<const QComboBox*>(columns_->cellWidget(i, 1));
+        const auto* unitBox = static_cast<const QComboBox*>(columns_->cellWidget(i, 2));
+        if (sensorBox->isEnabled()) {
+            m.kinds.push_back({name, normaliseUnit(unitBox->currentText().toStdString()),
+                               static_cast<Sensor>(sensorBox->currentData().toInt())});
         }
     }
     m.sampleRateHz = rate_->value();

@@ -6,13 +6,13 @@
 
 class QCheckBox;
 class QDoubleSpinBox;
-class QListWidget;
 class QTableWidget;
 
 namespace imutester::ui {
 
-// Asks which columns of a text file are channels, at which sample rate and, for a recording,
-// whether to show physical units or raw counts. Shows the first rows as a preview.
+// Asks which columns of a text file are channels, what sensor and unit each is, at which sample
+// rate and, for a recording, whether to show physical units or raw counts. Shows the first rows
+// as a preview.
 class ColumnMappingDialog : public QDialog {
     Q_OBJECT
 public:
@@ -22,7 +22,7 @@ public:
     [[nodiscard]] ColumnMapping mapping() const;
 
 private:
-    QListWidget* columns_ = nullptr;
+    QTableWidget* columns_ = nullptr;
     QDoubleSpinBox* rate_ = nullptr;
     QCheckBox* physical_ = nullptr;
 };

@@ -1,5 +1,7 @@
 #include "ConnectionBar.h"
 
+#include "ElidedLabel.h"
+
 #include "serial/Ports.h"
 #include "serial/SimulatedTransport.h"
 
@@ -50,7 +52,7 @@ ConnectionBar::ConnectionBar(QWidget* parent)
     indicator_->setObjectName(QStringLiteral("stateIndicator"));
     indicator_->setTextFormat(Qt::RichText);
     layout->addWidget(indicator_);
-    counters_ = new QLabel(this);
+    counters_ = new ElidedLabel(this); // grows with the counts: elided, never widens the window
     counters_->setObjectName(QStringLiteral("sessionCounters"));
     layout->addWidget(counters_, 1);
 
@@ -140,6 +142,8 @@ void ConnectionBar::setState(State state, const QString& detail) {
     }
     indicator_->setText(QStringLiteral("<span style='color:%1'>\u25cf</span> %2").arg(color, text));
     indicator_->setToolTip(detail);
+    indicator_->setAccessibleName(detail.isEmpty() ? tr("Connection %1").arg(text)
+                                                   : tr("Connection %1: %2").arg(text, detail));
     connect_->setText(state == State::Disconnected ? tr("Connect") : tr("Disconnect"));
     port_->setEnabled(state == State::Disconnected);
     baud_->setEnabled(state == State::Disconnected);

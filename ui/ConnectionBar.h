@@ -11,6 +11,8 @@ class QToolButton;
 
 namespace imutester::ui {
 
+class ElidedLabel;
+
 // The strip across the top of the window: port (with descriptions, refreshable, the simulated
 // board always first), baud rate (editable), connect/disconnect, the state of the session and
 // its live counters (rate from the device's timestamps, rows, malformed lines, gaps).
@@ -47,7 +49,7 @@ private:
     QComboBox* baud_ = nullptr;
     QPushButton* connect_ = nullptr;
     QLabel* indicator_ = nullptr;
-    QLabel* counters_ = nullptr;
+    ElidedLabel* counters_ = nullptr;
     State state_ = State::Disconnected;
 };
 

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace imutester::ui {
@@ -26,6 +27,14 @@ struct ColumnMapping {
     std::vector<std::string> columns; // names from the file's header row (or 1-based numbers)
     double sampleRateHz = 1.0;
     bool physicalUnits = true; // recordings: scale raw counts by the header's factors
+    // What the user said a column is (the mapping dialog), by column name; a column not named
+    // here gets what its name and the file's header say (columnUnit, columnSensor).
+    struct ColumnKind {
+        std::string column;
+        std::string unit; // as columnUnit normalises it; "" for none
+        Sensor sensor = Sensor::Other;
+    };
+    std::vector<ColumnKind> kinds{};
 };
 
 // Samples loaded from a file (or copied out of a live session), immutable once built.
@@ -53,6 +62,19 @@ struct DataSet {
 [[nodiscard]] DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping);
 // The sensor and physical unit a recording column name stands for.
 [[nodiscard]] Sensor sensorOf(const std::string& column) noexcept;
+// A unit as written in files ("rad s^-1", "°/s", "m/s^2", "µT", "dps") in the noise module's
+// names where it is one of them ("rad/s", "deg/s", "m/s2", "uT", "g", "gauss"), "counts" for
+// raw counts, else the text itself (trimmed).
+[[nodiscard]] std::string normaliseUnit(std::string_view text);
+// The unit of column index of a file (columns: its names from the header row, header: its '#'
+// lines without the '#'): from the name ("w_RS_S_x [rad s^-1]", "gx (deg/s)"), else from a
+// header line ("units: deg/s" for every column or one per column, comma-separated;
+// "<name>_unit: g"); "" when nothing says. Independent of how the table was loaded.
+[[nodiscard]] std::string columnUnit(const std::vector<std::string>& header,
+                                     const std::vector<std::string>& columns, std::size_t index);
+// The sensor a column stands for: by its unit when that is a rate unit of a sensor, else by its
+// name (ax..mz, acc_*, gyro_*, mag_*, and EuRoC's a_RS_S_* and w_RS_S_*); Other otherwise.
+[[nodiscard]] Sensor columnSensor(const std::string& column, const std::string& unit) noexcept;
 // The unit of a sensor's values once scaled: "g", "deg/s", "gauss"; "" for Other.
 [[nodiscard]] const char* physicalUnit(Sensor sensor) noexcept;
 // The physical value of one raw count of a sensor's axes on the board (1 for Other).

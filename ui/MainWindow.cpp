@@ -29,6 +29,7 @@
 #include <QMessageBox>
 #include <QMimeData>
 #include <QProgressDialog>
+#include <QScreen>
 #include <QSettings>
 #include <QSplitter>
 #include <QStandardPaths>
@@ -38,6 +39,7 @@
 
 #include <qcustomplot.h>
 
+#include <algorithm>
 #include <exception>
 
 namespace imutester::ui {
@@ -45,6 +47,26 @@ namespace {
 
 constexpr int kMaxRecent = 8;
 constexpr int kDisplayTickMs = 33; // about 30 Hz
+// Room for the title bar a window manager adds (unknown before the window is shown).
+constexpr int kFrameAllowance = 32;
+
+// A default or restored geometry larger than the screen the window opens on (saved on a bigger
+// screen, or grown by a widget before issue 15) is clamped to it, and moved onto it.
+void clampToScreen(QWidget* window) {
+    const QScreen* screen = window->screen();
+    if (screen == nullptr || window->isMaximized() || window->isFullScreen()) {
+        return;
+    }
+    const QRect available = screen->availableGeometry();
+    QRect r = window->geometry();
+    r.setWidth(std::min(r.width(), available.width()));
+    const int maxHeight =
+        std::max(available.height() - kFrameAllowance, std::min(200, available.height()));
+    r.setHeight(std::min(r.height(), maxHeight));
+    r.moveLeft(std::clamp(r.left(), available.left(), available.right() + 1 - r.width()));
+    r.moveTop(std::clamp(r.top(), available.top(), available.bottom() + 1 - r.height()));
+    window->setGeometry(r);
+}
 
 } // namespace
 
@@ -103,6 +125,7 @@ MainWindow::MainWindow(QWidget* parent)
             .toString();
     resize(1500, 920);
     restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
+    clampToScreen(this);
     splitter_->restoreState(settings.value(QStringLiteral("window/splitter")).toByteArray());
     updateTitle();
 }

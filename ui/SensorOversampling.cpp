@@ -46,7 +46,7 @@ std::string sensorName(Sensor sensor) {
 }
 
 std::string SensorOversampling::message() const {
-    std::string text = sensorName(sensor);
+    std::string text = label.empty() ? sensorName(sensor) : label;
     text += ": ";
     if (!determined) {
         text += "no verdict on repeated readings yet";

@@ -16,6 +16,7 @@ namespace imutester::ui {
 // of the sensor's channels. Computed on a worker thread.
 struct SensorOversampling {
     Sensor sensor = Sensor::Other;
+    std::string label; // what the banner calls it when not a known sensor: the channel's name
     bool determined = false;
     bool oversampled = false;
     double repeatFraction = 0.0; // readings equal to their predecessor on every axis
@@ -33,7 +34,7 @@ struct SensorOversampling {
     std::vector<Overlay> overlays;
 
     // "Magnetometer: 80 % of readings repeat the previous one; it refreshes at about 15 Hz while
-    // polled at 75 Hz. Its Allan plot is not applicable."
+    // polled at 75 Hz. Its Allan plot is not applicable." ("x: ..." for a channel named x.)
     [[nodiscard]] std::string message() const;
 };
 

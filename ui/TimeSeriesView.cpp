@@ -1,5 +1,6 @@
 #include "TimeSeriesView.h"
 
+#include "ElidedLabel.h"
 #include "PlotStyle.h"
 #include "TimeSeriesBuffer.h"
 
@@ -61,11 +62,12 @@ TimeSeriesView::TimeSeriesView(QWidget* parent)
     raw_check_ = new QCheckBox(tr("Raw counts"), this);
     raw_check_->setObjectName(QStringLiteral("rawCountsCheck"));
     controls->addWidget(raw_check_);
-    controls->addStretch(1);
-    readout_ = new QLabel(this);
+    // The cursor readout (t, nine axes, |B|) is elided to the room left: it never widens the
+    // window (issue 15); the whole line is its tooltip and accessible name.
+    readout_ = new ElidedLabel(this);
     readout_->setObjectName(QStringLiteral("crosshairReadout"));
-    readout_->setTextFormat(Qt::RichText);
-    controls->addWidget(readout_);
+    readout_->setAlignment(Qt::AlignRight | Qt::AlignVCenter);
+    controls->addWidget(readout_, 1);
     layout->addLayout(controls);
 
     plot_ = new QCustomPlot(this);
@@ -108,6 +110,7 @@ void TimeSeriesView::rebuild() {
     plot_->clearGraphs();
     plot_->clearItems();
     plot_->plotLayout()->clear();
+    readout_->clear(); // the previous source's channels are gone with their traces
     rects_.clear();
     cursors_.clear();
     traces_.clear();
@@ -339,9 +342,7 @@ void TimeSeriesView::mouseMoved(QMouseEvent* event) {
         const TimeSeriesBuffer::Column& c =
             buffer_->columns()[static_cast<std::size_t>(trace.column)];
         const double v = c.values[row] * (raw_ ? 1.0 : c.scale);
-        text += QStringLiteral("&nbsp;&nbsp;<span style='color:%1'>%2</span>&nbsp;%3")
-                    .arg(trace.graph->pen().color().name(), trace.graph->name(),
-                         QString::number(v, 'g', 5));
+        text += QStringLiteral("  %1 %2").arg(trace.graph->name(), QString::number(v, 'g', 5));
     }
     readout_->setText(text);
     plot_->replot(QCustomPlot::rpQueuedReplot);

@@ -15,12 +15,12 @@ class QCPAxisRect;
 class QCPGraph;
 class QCPItemStraightLine;
 class QCustomPlot;
-class QLabel;
 class QMouseEvent;
 class QPushButton;
 
 namespace imutester::ui {
 
+class ElidedLabel;
 class TimeSeriesBuffer;
 
 // The stacked time-series plots: accelerometer, gyroscope and magnetometer (with |B|), each on
@@ -70,7 +70,7 @@ private:
     QComboBox* window_combo_ = nullptr;
     QPushButton* pause_ = nullptr;
     QCheckBox* raw_check_ = nullptr;
-    QLabel* readout_ = nullptr;
+    ElidedLabel* readout_ = nullptr;
     QCustomPlot* plot_ = nullptr;
     std::vector<QCPAxisRect*> rects_;
     std::vector<QCPItemStraightLine*> cursors_;

@@ -11,3 +11,5 @@ if(TARGET imutester-cli)
   add_dependencies(tst_main_window imutester-cli)
 endif()
 imutester_add_test(tst_reproduce LABEL gui LIBS imutester_ui TIMEOUT 60)
+# Issue 15: the window as a technician first meets it (widths, units, banners, zoom, a11y).
+imutester_add_test(tst_usability LABEL gui LIBS imutester_ui TIMEOUT 60)

@@ -1,0 +1,517 @@
+// Issue 15, a lab technician's first day: each test guards one class of problem on the real
+// window (offscreen), asserting behaviour and the window's accessibility tree, not pixels.
+#include "AllanView.h"
+#include "ColumnMappingDialog.h"
+#include "ConnectionBar.h"
+#include "MainWindow.h"
+#include "NoiseTermText.h"
+#include "TimeSeriesView.h"
+
+#include "io/TextTable.h"
+#include "noise/NoiseModelFit.h"
+#include "noise/NoiseUnits.h"
+#include "serial/SimulatedTransport.h"
+
+#include <QAccessible>
+#include <QApplication>
+#include <QComboBox>
+#include <QFile>
+#include <QMouseEvent>
+#include <QScreen>
+#include <QSettings>
+#include <QSignalSpy>
+#include <QSplitter>
+#include <QStandardPaths>
+#include <QTabWidget>
+#include <QTableWidget>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QToolButton>
+#include <QWheelEvent>
+
+#include <qcustomplot.h>
+
+#include <cmath>
+
+using namespace imutester;
+
+class TestUsability : public QObject {
+    Q_OBJECT
+private slots:
+    void initTestCase();
+    void readoutsNeverWidenTheWindow();
+    void restoredGeometryIsClampedToTheScreen();
+    void repeatedReadingsOfAnyColumnRaiseTheBanner();
+    void mappingDialogSaysSensorAndUnit();
+    void unitsFromTheFileReachAxesTablesAndTerms_data();
+    void unitsFromTheFileReachAxesTablesAndTerms();
+    void datasheetUnitsAndDigits();
+    void legendAndSlopeLabelsKeepOffTheData();
+    void liveZoomSurvivesARefresh();
+    void noiseTermsTableShowsEveryRowAndHeader();
+
+private:
+    QTemporaryDir dir_;
+};
+
+namespace {
+
+// Every name, value and description in the accessibility tree under widget.
+QStringList accessibleTexts(QObject* object) {
+    QStringList texts;
+    QAccessibleInterface* root = QAccessible::queryAccessibleInterface(object);
+    if (root == nullptr) {
+        return texts;
+    }
+    std::vector<QAccessibleInterface*> stack{root};
+    while (!stack.empty()) {
+        QAccessibleInterface* i = stack.back();
+        stack.pop_back();
+        for (const QAccessible::Text t :
+             {QAccessible::Name, QAccessible::Value, QAccessible::Description}) {
+            const QString text = i->text(t);
+            if (!text.isEmpty()) {
+                texts << text;
+            }
+        }
+        for (int c = 0; c < i->childCount(); ++c) {
+            if (QAccessibleInterface* child = i->child(c)) {
+                stack.push_back(child);
+            }
+        }
+    }
+    return texts;
+}
+
+bool anyContains(const QStringList& texts, const QString& part) {
+    return std::any_of(texts.begin(), texts.end(),
+                       [&](const QString& t) { return t.contains(part); });
+}
+
+// A table of the nine board axes (white noise, 100 Hz) under the recording's column names.
+QString writeNineAxes(const QTemporaryDir& dir, int rows = 400) {
+    const QString path = dir.filePath(QStringLiteral("nine_axes.csv"));
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly)) {
+        return {};
+    }
+    QByteArray text = "# rate_hz: 100\nax,ay,az,gx,gy,gz,mx,my,mz\n";
+    unsigned state = 12345;
+    for (int i = 0; i < rows; ++i) {
+        for (int k = 0; k < 9; ++k) {
+            state = state * 1103515245u + 12345u;
+            text += QByteArray::number(static_cast<int>((state >> 16) % 2001) - 1000);
+            text += k < 8 ? ',' : '\n';
+        }
+    }
+    f.write(text);
+    return path;
+}
+
+// White noise (integer counts of a wide range: no repeats by chance) held for `hold` samples in
+// the columns listed in held; fresh in the others.
+QString writeTable(const QTemporaryDir& dir, const QString& name, const QByteArray& header,
+                   const QStringList& columns, const QStringList& held, int hold, int rows) {
+    const QString path = dir.filePath(name);
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly)) {
+        return {};
+    }
+    QByteArray text = header + columns.join(QLatin1Char(',')).toUtf8() + '\n';
+    unsigned state = 777;
+    std::vector<int> last(static_cast<std::size_t>(columns.size()), 0);
+    for (int i = 0; i < rows; ++i) {
+        for (qsizetype k = 0; k < columns.size(); ++k) {
+            state = state * 1103515245u + 12345u;
+            const int fresh = static_cast<int>((state >> 8) % 200001) - 100000;
+            int& v = last[static_cast<std::size_t>(k)];
+            v = held.contains(columns[k]) && i % hold != 0 ? v : fresh;
+            text += QByteArray::number(v);
+            text += k + 1 < columns.size() ? ',' : '\n';
+        }
+    }
+    f.write(text);
+    return path;
+}
+
+// Opens path with the file's own proposal and waits for the Allan result.
+bool openAndAnalyse(ui::MainWindow& window, const QString& path) {
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    window.openFile(path, ui::ColumnMapping{{}, 0.0, true});
+    if (!opened.wait(10000)) {
+        return false;
+    }
+    ui::AllanView* view = window.allanView();
+    return QTest::qWaitFor([&] { return !view->busy() && !view->result().channels.empty(); },
+                           20000);
+}
+
+void moveMouse(QWidget* widget, QPoint at) {
+    QMouseEvent move(QEvent::MouseMove, QPointF(at), widget->mapToGlobal(QPointF(at)), Qt::NoButton,
+                     Qt::NoButton, Qt::NoModifier);
+    QApplication::sendEvent(widget, &move);
+}
+
+} // namespace
+
+void TestUsability::initTestCase() {
+    QStandardPaths::setTestModeEnabled(true);
+    QSettings().clear();
+    QVERIFY(dir_.isValid());
+}
+
+// Issue 15 item 1: the cursor readout over nine axes and |B|, a long error and long counters
+// are elided; the window keeps its width and still fits a 1280 px screen.
+void TestUsability::readoutsNeverWidenTheWindow() {
+    ui::MainWindow window;
+    window.resize(1500, 900);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    window.openFile(writeNineAxes(dir_), ui::ColumnMapping{{}, 0.0, true});
+    QVERIFY(opened.wait(10000));
+    QTest::qWait(50);
+    const int width = window.width();
+    QCOMPARE(width, 1500);
+
+    QCustomPlot* plot = window.timeSeriesView()->plot();
+    moveMouse(plot, QPoint(plot->width() / 2, plot->height() / 3));
+    QTest::qWait(50);
+    const QString readout = window.timeSeriesView()->readout();
+    QVERIFY2(readout.contains(QStringLiteral("mz")) && readout.contains(QStringLiteral("|B|")),
+             qPrintable(readout));
+    QCOMPARE(window.width(), width);
+    QVERIFY2(window.minimumSizeHint().width() <= 1280,
+             qPrintable(QString::number(window.minimumSizeHint().width())));
+    // The whole readout stays readable through the accessibility tree.
+    QVERIFY(accessibleTexts(&window).contains(readout));
+
+    // An error naming a long path (one word to a wrapping label).
+    const QString longPath = QStringLiteral("/nonexistent/") + QString(300, QLatin1Char('d')) +
+                             QStringLiteral("/") + QString(200, QLatin1Char('f')) +
+                             QStringLiteral(".csv");
+    QSignalSpy failed(&window, &ui::MainWindow::openFailed);
+    window.openFile(longPath, ui::ColumnMapping{});
+    QVERIFY(failed.wait(5000));
+    QTest::qWait(50);
+    QVERIFY(window.errorText().contains(longPath));
+    QCOMPARE(window.width(), width);
+    QVERIFY(window.minimumSizeHint().width() <= 1280);
+    QVERIFY(anyContains(accessibleTexts(&window), longPath));
+}
+
+// Issue 15 item 1: a geometry saved larger than the screen comes back clamped to it.
+void TestUsability::restoredGeometryIsClampedToTheScreen() {
+    {
+        ui::MainWindow big;
+        big.setGeometry(40, 40, 4000, 2500);
+        QCOMPARE(big.width(), 4000);
+        QSettings().setValue(QStringLiteral("window/geometry"), big.saveGeometry());
+    }
+    ui::MainWindow window;
+    const QRect available = window.screen()->availableGeometry();
+    QVERIFY(window.width() <= available.width());
+    QVERIFY(window.height() <= available.height());
+    QVERIFY(available.contains(window.geometry().topLeft()));
+    QSettings().remove(QStringLiteral("window/geometry"));
+}
+
+// Issue 15 item 4: 75 % repeated readings in a column named x (no sensor's name) raise the
+// banner and mark its noise terms; the fresh column beside it is not flagged.
+void TestUsability::repeatedReadingsOfAnyColumnRaiseTheBanner() {
+    const QString path =
+        writeTable(dir_, QStringLiteral("held_x.csv"), "# rate_hz: 100\n",
+                   {QStringLiteral("x"), QStringLiteral("fresh")}, {QStringLiteral("x")}, 4, 4000);
+    ui::MainWindow window;
+    window.show();
+    QVERIFY(openAndAnalyse(window, path));
+    ui::AllanView* view = window.allanView();
+    const QStringList banners = view->bannerTexts();
+    QCOMPARE(banners.size(), 1);
+    QVERIFY2(banners[0].startsWith(QStringLiteral("x: 75 % of readings repeat")),
+             qPrintable(banners[0]));
+    QVERIFY(banners[0].contains(QStringLiteral("refreshes at about 25 Hz while polled at 100 Hz")));
+    QVERIFY(banners[0].endsWith(QStringLiteral("Its Allan plot is not applicable.")));
+    // Both columns had a verdict; only x is oversampled.
+    int determined = 0;
+    for (const ui::SensorOversampling& s : view->result().sensors) {
+        determined += s.determined ? 1 : 0;
+        QCOMPARE(s.oversampled, s.label == "x");
+    }
+    QCOMPARE(determined, 2);
+    // The noise terms of x carry the warning, those of the fresh column do not.
+    QVERIFY2(view->termText(0, 0).contains(QStringLiteral("repeated")),
+             qPrintable(view->termText(0, 0)));
+    QCOMPARE(view->termText(1, 0), QStringLiteral("fresh"));
+    QVERIFY(anyContains(accessibleTexts(&window), banners[0]));
+}
+
+// Issue 15 item 4: the mapping dialog names each column's sensor and unit and hands them on.
+void TestUsability::mappingDialogSaysSensorAndUnit() {
+    const QString path = writeTable(
+        dir_, QStringLiteral("kinds.csv"), "# units: m/s^2, deg/s, \n",
+        {QStringLiteral("a"), QStringLiteral("w_RS_S_x [rad s^-1]"), QStringLiteral("p")}, {}, 1,
+        20);
+    const io::TextTable table = io::loadTextTable(path.toStdString());
+    ui::ColumnMappingDialog dialog(table, ui::defaultMapping(table));
+    auto* columns = dialog.findChild<QTableWidget*>(QStringLiteral("mappingColumns"));
+    QVERIFY(columns != nullptr);
+    QCOMPARE(columns->rowCount(), 3);
+    const auto unitBox = [&](int row) {
+        return qobject_cast<QComboBox*>(columns->cellWidget(row, 2));
+    };
+    const auto sensorBox = [&](int row) {
+        return qobject_cast<QComboBox*>(columns->cellWidget(row, 1));
+    };
+    QCOMPARE(unitBox(0)->currentText(), QStringLiteral("m/s2")); // from the header, normalised
+    QCOMPARE(sensorBox(0)->currentText(), QStringLiteral("Accelerometer"));
+    QCOMPARE(unitBox(1)->currentText(), QStringLiteral("rad/s")); // from the column's name
+    QCOMPARE(sensorBox(1)->currentText(), QStringLiteral("Gyroscope"));
+    QCOMPARE(unitBox(2)->currentText(), QString());
+    QCOMPARE(sensorBox(2)->currentText(), QStringLiteral("Other"));
+    // The user says p is a magnetometer in microtesla.
+    unitBox(2)->setCurrentText(QStringLiteral("\u00b5T"));
+    QCOMPARE(sensorBox(2)->currentText(), QStringLiteral("Magnetometer"));
+    const ui::ColumnMapping mapping = dialog.mapping();
+    QCOMPARE(mapping.kinds.size(), std::size_t{3});
+    QCOMPARE(mapping.kinds[2].unit, std::string("uT"));
+    QVERIFY(mapping.kinds[2].sensor == ui::Sensor::Magnetometer);
+    const ui::DataSet set = ui::makeDataSet(table, mapping);
+    QCOMPARE(set.channels[2].unit, std::string("uT"));
+    QVERIFY(set.channels[1].sensor == ui::Sensor::Gyroscope);
+    // Its rows are readable through the accessibility tree (cells and the combo boxes' names).
+    const QStringList texts = accessibleTexts(&dialog);
+    QVERIFY(texts.contains(QStringLiteral("w_RS_S_x [rad s^-1]")));
+    QVERIFY(texts.contains(QStringLiteral("\u00b5T")));
+    QVERIFY(texts.contains(QStringLiteral("Magnetometer")));
+}
+
+void TestUsability::unitsFromTheFileReachAxesTablesAndTerms_data() {
+    QTest::addColumn<QByteArray>("header");
+    QTest::addColumn<QString>("column");
+    QTest::addColumn<QString>("unit");
+    QTest::addColumn<int>("rateUnit");
+    QTest::newRow("# units: deg/s")
+        << QByteArray("# units: deg/s\n# rate_hz: 100\n") << QStringLiteral("x")
+        << QStringLiteral("deg/s") << int(noise::RateUnit::DegPerSecond);
+    QTest::newRow("EuRoC name") << QByteArray("# rate_hz: 200\n")
+                                << QStringLiteral("w_RS_S_x [rad s^-1]") << QStringLiteral("rad/s")
+                                << int(noise::RateUnit::RadPerSecond);
+    QTest::newRow("accelerometer, m s^-2")
+        << QByteArray("# rate_hz: 100\n") << QStringLiteral("a_RS_S_y [m s^-2]")
+        << QStringLiteral("m/s2") << int(noise::RateUnit::MetrePerSecond2);
+}
+
+// Issue 15 item 5: a unit from the header or the column's name reaches the time-series axis,
+// the Allan axis, the readouts' Unit column and the noise terms (in datasheet units).
+void TestUsability::unitsFromTheFileReachAxesTablesAndTerms() {
+    QFETCH(QByteArray, header);
+    QFETCH(QString, column);
+    QFETCH(QString, unit);
+    QFETCH(int, rateUnit);
+    // A second column without a unit, as in a real log (and so the file has a delimiter).
+    const QString path = writeTable(dir_, QStringLiteral("units.csv"), header,
+                                    {column, QStringLiteral("temperature")}, {}, 1, 3000);
+    ui::MainWindow window;
+    window.show();
+    QVERIFY(openAndAnalyse(window, path));
+    const ui::Channel& channel = window.dataSet()->channels.at(0);
+    QCOMPARE(QString::fromStdString(channel.unit), unit);
+    const noise::RateUnit rate = static_cast<noise::RateUnit>(rateUnit);
+    const ui::Sensor sensor = noise::sensorOf(rate) == noise::Sensor::Gyroscope
+                                  ? ui::Sensor::Gyroscope
+                                  : ui::Sensor::Accelerometer;
+    QVERIFY(channel.sensor == sensor);
+    const QString title = sensor == ui::Sensor::Gyroscope ? QStringLiteral("Gyroscope")
+                                                          : QStringLiteral("Accelerometer");
+    QCOMPARE(window.timeSeriesView()->plot()->axisRect(0)->axis(QCPAxis::atLeft)->label(),
+             QStringLiteral("%1 (%2)").arg(title, unit));
+    ui::AllanView* view = window.allanView();
+    QCOMPARE(view->plot()->yAxis->label(), QStringLiteral("OADEV (%1)").arg(unit));
+    auto* readouts = view->findChild<QTableWidget*>(QStringLiteral("allanReadouts"));
+    QVERIFY(readouts != nullptr);
+    QCOMPARE(readouts->item(0, 6)->text(), unit);
+    // N in the datasheet unit, the number the fit engine gives times the unit's factor.
+    const ui::AllanChannelResult& ch = view->result().channels.at(0);
+    QVERIFY2(ch.fit.has_value(), ch.fitError.c_str());
+    const noise::TermUnits units =
+        noise::termUnits(noise::sensorOf(rate), rate, noise::NoiseTerm::N);
+    const QString cell = view->termText(0, 2);
+    QVERIFY2(cell.contains(ui::displayUnit(units.primary.unit)), qPrintable(cell));
+    const noise::TermEstimate& n = (*ch.fit)[noise::NoiseTerm::N];
+    QVERIFY(n.resolved);
+    QVERIFY2(cell.startsWith(ui::formatEstimate(n.value * units.primary.factor,
+                                                n.sigma * units.primary.factor)),
+             qPrintable(cell));
+    QVERIFY(!cell.contains(QStringLiteral("u/")));
+    QVERIFY(accessibleTexts(&window).contains(cell));
+}
+
+// Issue 15 item 8: the units as datasheets print them, the uncertainty to two digits.
+void TestUsability::datasheetUnitsAndDigits() {
+    QCOMPARE(ui::displayUnit("deg/sqrt(h)"), QStringLiteral("\u00b0/\u221ah"));
+    QCOMPARE(ui::displayUnit("deg/h^(3/2)"), QStringLiteral("\u00b0/h/\u221ah"));
+    QCOMPARE(ui::displayUnit("ug"), QStringLiteral("\u00b5g"));
+    QCOMPARE(ui::displayUnit("m/s/sqrt(h)"), QStringLiteral("m/s/\u221ah"));
+    QCOMPARE(ui::displayUnit("deg/h^2"), QStringLiteral("\u00b0/h\u00b2"));
+    QCOMPARE(ui::displayUnit("gauss/sqrt(Hz)"), QStringLiteral("gauss/\u221aHz"));
+    QCOMPARE(ui::formatEstimate(0.123456, 0.004567), QStringLiteral("0.1235 \u00b1 0.0046"));
+    QCOMPARE(ui::formatEstimate(12.3456, 1.2345), QStringLiteral("12.3 \u00b1 1.2"));
+    QCOMPARE(ui::formatEstimate(1234.6, 56.7), QStringLiteral("1235 \u00b1 57"));
+    QCOMPARE(ui::formatEstimate(2.5e-5, 3.3e-6), QStringLiteral("(2.50 \u00b1 0.33)e-5"));
+}
+
+// Issue 15 item 6: the legend sits below the axes, the slope labels never overlap, and the
+// slope fan keeps its anchor over a refresh whose minimum moved by an octave.
+void TestUsability::legendAndSlopeLabelsKeepOffTheData() {
+    ui::MainWindow window;
+    window.resize(1600, 1000);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QVERIFY(openAndAnalyse(window, writeNineAxes(dir_, 3000)));
+    ui::AllanView* view = window.allanView();
+    QCustomPlot* plot = view->plot();
+    plot->replot();                   // lay out at the shown size
+    view->showResult(view->result()); // and place the labels for it
+    plot->replot();
+    QVERIFY(!plot->legend->outerRect().intersects(plot->axisRect()->rect()));
+    const std::vector<QRectF> labels = view->slopeLabelRects();
+    QVERIFY(labels.size() >= 2);
+    for (std::size_t i = 0; i < labels.size(); ++i) {
+        for (std::size_t j = i + 1; j < labels.size(); ++j) {
+            QVERIFY(!labels[i].intersects(labels[j]));
+        }
+    }
+    // The slopes' meanings are legend entries (readable through the accessibility tree too).
+    bool found = false;
+    for (int i = 0; i < plot->legend->itemCount(); ++i) {
+        auto* item = qobject_cast<QCPPlottableLegendItem*>(plot->legend->item(i));
+        found = found || (item != nullptr &&
+                          item->plottable()->name().contains(QStringLiteral("bias instability")));
+    }
+    QVERIFY(found);
+
+    // A refresh whose minimum is one octave off keeps the anchor; one far off moves it.
+    ui::AllanJobResult result = view->result();
+    auto& points = result.channels.at(0).deviation.points;
+    QVERIFY(points.size() >= 6);
+    const double anchor = view->slopeAnchorTau();
+    const auto minIt = std::min_element(points.begin(), points.end(),
+                                        [](const auto& a, const auto& b) { return a.dev < b.dev; });
+    QCOMPARE(anchor, minIt->tau);
+    const std::size_t at = static_cast<std::size_t>(minIt - points.begin());
+    const std::size_t neighbour = at > 0 ? at - 1 : at + 1;
+    points[neighbour].dev = minIt->dev * 0.9;
+    view->showResult(result);
+    QCOMPARE(view->slopeAnchorTau(), anchor);
+    const std::size_t far = at >= 4 ? at - 4 : at + 4;
+    points[far].dev = minIt->dev * 0.5;
+    view->showResult(result);
+    QCOMPARE(view->slopeAnchorTau(), points[far].tau);
+}
+
+// Issue 15 item 7: on the live board, a wheel zoom stays over the next refresh until Reset zoom;
+// a point's tooltip gives tau, sigma, its interval (or says there is none), n and m.
+void TestUsability::liveZoomSurvivesARefresh() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    sim::BoardConfig board;
+    board.pollHz = 100.0;
+    board.seed = 3;
+    window.setSimulatorConfig(board, 40.0);
+    window.setAnalysisInterval(200);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    window.connectToPort(QString::fromLatin1(serial::kSimulatedPortName), 115200);
+    ui::AllanView* view = window.allanView();
+    QVERIFY(QTest::qWaitFor(
+        [&] {
+            const auto& r = view->result();
+            return !r.channels.empty() && r.channels.front().deviation.points.size() >= 4;
+        },
+        20000));
+    QCustomPlot* plot = view->plot();
+    plot->replot();
+    const QPointF centre = plot->axisRect()->rect().center();
+    QWheelEvent wheel(centre, plot->mapToGlobal(centre), QPoint(), QPoint(0, 240), Qt::NoButton,
+                      Qt::NoModifier, Qt::NoScrollPhase, false);
+    QApplication::sendEvent(plot, &wheel);
+    QVERIFY(view->zoomed());
+    const QCPRange x = plot->xAxis->range();
+    const QCPRange y = plot->yAxis->range();
+    QSignalSpy shown(view, &ui::AllanView::resultShown);
+    QVERIFY(shown.wait(5000));
+    QVERIFY(shown.wait(5000)); // two refreshes
+    QCOMPARE(plot->xAxis->range().lower, x.lower);
+    QCOMPARE(plot->xAxis->range().upper, x.upper);
+    QCOMPARE(plot->yAxis->range().lower, y.lower);
+    auto* reset = view->findChild<QToolButton*>(QStringLiteral("resetZoomButton"));
+    QVERIFY(reset != nullptr && reset->isEnabled());
+    QTest::mouseClick(reset, Qt::LeftButton);
+    QVERIFY(!view->zoomed());
+    QCPGraph* gx = view->curve(QStringLiteral("gx"));
+    QVERIFY(gx != nullptr && gx->dataCount() >= 4);
+    for (int i = 0; i < gx->dataCount(); ++i) {
+        QVERIFY(plot->xAxis->range().contains(gx->dataMainKey(i)));
+        QVERIFY(plot->yAxis->range().contains(gx->dataMainValue(i)));
+    }
+    // The tooltip of the first point names what a reader needs.
+    const QString tip = view->pointToolTip(QStringLiteral("gx"), 0);
+    const ui::AllanChannelResult* ch = nullptr;
+    for (const auto& c : view->result().channels) {
+        if (c.name == "gx") {
+            ch = &c;
+        }
+    }
+    QVERIFY(ch != nullptr);
+    const allan::DeviationPoint& p = ch->deviation.points.front();
+    QVERIFY2(tip.contains(QStringLiteral("\u03c4 = ")) && tip.contains(QStringLiteral("\u03c3 = ")),
+             qPrintable(tip));
+    QVERIFY2(tip.contains(QStringLiteral("n = %1 terms").arg(p.n)), qPrintable(tip));
+    QVERIFY(tip.contains(QStringLiteral("m = %1").arg(p.m)));
+    QVERIFY(tip.contains(QStringLiteral("interval")));
+    QVERIFY(accessibleTexts(&window).contains(QStringLiteral("Reset zoom")));
+    window.disconnectFromPort();
+}
+
+// Issue 15 item 8: nine channels' noise terms, every row reachable when the tables get the room,
+// no header cut at 1280 x 800, no "u" units, uncertainties to two digits.
+void TestUsability::noiseTermsTableShowsEveryRowAndHeader() {
+    ui::MainWindow window;
+    window.resize(1280, 760);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QVERIFY(openAndAnalyse(window, writeNineAxes(dir_, 3000)));
+    auto* terms = window.allanView()->findChild<QTableWidget*>(QStringLiteral("noiseTerms"));
+    QVERIFY(terms != nullptr);
+    QCOMPARE(terms->rowCount(), 9);
+    // Each header fits its section (sized to contents; a narrow pane scrolls instead of cutting).
+    const QFontMetrics fm(terms->horizontalHeader()->font());
+    for (int c = 0; c < terms->columnCount(); ++c) {
+        const QString header = terms->horizontalHeaderItem(c)->text();
+        int widest = 0;
+        for (const QString& line : header.split(QLatin1Char('\n'))) {
+            widest = std::max(widest, fm.horizontalAdvance(line));
+        }
+        QVERIFY2(terms->horizontalHeader()->sectionSize(c) >= widest, qPrintable(header));
+        for (int r = 0; r < terms->rowCount(); ++r) {
+            const QString cell = terms->item(r, c) ? terms->item(r, c)->text() : QString();
+            QVERIFY2(terms->horizontalHeader()->sectionSize(c) >= fm.horizontalAdvance(cell) - 2,
+                     qPrintable(cell));
+        }
+    }
+    // The splitter gives the tables the room for all nine rows.
+    auto* split = window.allanView()->findChild<QSplitter*>(QStringLiteral("allanSplitter"));
+    QVERIFY(split != nullptr);
+    auto* tabs = window.allanView()->findChild<QTabWidget*>(QStringLiteral("allanTables"));
+    QVERIFY(tabs != nullptr);
+    tabs->setCurrentWidget(terms);
+    split->setSizes({200, 400});
+    QTest::qWait(20);
+    const int needed = terms->horizontalHeader()->height() + 9 * terms->rowHeight(0);
+    QVERIFY2(terms->viewport()->height() + terms->horizontalHeader()->height() >= needed,
+             qPrintable(QString::number(terms->viewport()->height())));
+}
+
+QTEST_MAIN(TestUsability)
+#include "tst_usability.moc"
