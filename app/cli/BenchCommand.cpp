@@ -43,6 +43,25 @@ double seconds(std::chrono::steady_clock::duration d) {
     return std::chrono::duration<double>(d).count();
 }
 
+// The process's CPU time and involuntary context switches (getrusage): a run whose CPU time is
+// well below threads x wall time, with many switches, waited for cores that others held.
+struct CpuUse {
+    double seconds = 0.0;
+    long preempted = 0;
+    CpuUse operator-(const CpuUse& o) const {
+        return {seconds - o.seconds, preempted - o.preempted};
+    }
+};
+
+CpuUse cpuUse() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    const auto time = [](const timeval& t) {
+        return static_cast<double>(t.tv_sec) + 1e-6 * static_cast<double>(t.tv_usec);
+    };
+    return {time(u.ru_utime) + time(u.ru_stime), u.ru_nivcsw};
+}
+
 // One streaming read of n + 1 doubles: the yardstick for one averaging factor's pass.
 double streamReadSeconds(const allan::PhaseSeries& series, double& sink) {
     const auto start = std::chrono::steady_clock::now();
@@ -103,11 +122,17 @@ int run(CommandContext& context) {
     std::vector<double> y = generateWhite(static_cast<std::size_t>(samples), sigma,
                                           static_cast<std::uint64_t>(args.integerOr("seed", 1)));
     double best = 1e300;
+    CpuUse bestCpu;
     allan::DeviationResult result;
     for (std::int64_t r = 0; r < repeat; ++r) {
+        const CpuUse before = cpuUse();
         const auto start = std::chrono::steady_clock::now();
         result = allan::computeDeviation(y, allan::DataKind::Rate, 1.0, grid, options);
-        best = std::min(best, seconds(std::chrono::steady_clock::now() - start));
+        const double wall = seconds(std::chrono::steady_clock::now() - start);
+        if (wall < best) {
+            best = wall;
+            bestCpu = cpuUse() - before;
+        }
     }
     double sink = 0.0;
     double readSeconds = 1e300;
@@ -150,6 +175,8 @@ int run(CommandContext& context) {
         .field("grid", allan::averagingGridName(grid))
         .field("taus", result.points.size())
         .field("seconds", best)
+        .field("cpu_seconds", bestCpu.seconds)
+        .field("preemptions", static_cast<std::int64_t>(bestCpu.preempted))
         .field("samples_per_second", static_cast<double>(samples) / best)
         .field("seconds_per_factor", best / taus)
         .field("stream_read_seconds", readSeconds)

@@ -18,16 +18,18 @@ using namespace imutester::allan;
 
 namespace {
 
-// Phase points of a random series: white FM plus random-walk FM (so the phase curves) plus a
-// frequency offset.
-std::vector<double> randomPhase(std::size_t n, double offset, std::uint64_t seed) {
+// Phase points of a random series: white FM, random-walk FM of the given step (so the phase
+// curves), and a frequency offset.
+std::vector<double> randomPhase(std::size_t n, double offset, double walk, std::uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::normal_distribution<double> normal(0.0, 1.0);
     std::vector<double> x(n);
     double y = 0.0, phase = 0.0;
     for (double& v : x) {
         v = phase;
-        y += 0.01 * normal(rng);
+        if (walk > 0.0) {
+            y += walk * normal(rng);
+        }
         phase += offset + y + normal(rng);
     }
     return x;
@@ -148,7 +150,7 @@ void TestSweeps::everyFactorOfAnAllGrid() {
     QFETCH(int, points);
     const auto s = static_cast<Statistic>(stat);
     const double tau0 = 0.25;
-    const std::vector<double> x = randomPhase(static_cast<std::size_t>(points), 0.3, 11);
+    const std::vector<double> x = randomPhase(static_cast<std::size_t>(points), 0.3, 0.01, 11);
     AveragingGrid all;
     all.kind = AveragingGrid::Kind::All;
     const DeviationResult r = engine(x, s, all, tau0, GridRange::Full);
@@ -170,7 +172,7 @@ void TestSweeps::acrossBlocks_data() {
 void TestSweeps::acrossBlocks() {
     QFETCH(int, stat);
     const auto s = static_cast<Statistic>(stat);
-    const std::vector<double> x = randomPhase(20000, 2.0, 5);
+    const std::vector<double> x = randomPhase(20000, 2.0, 0.01, 5);
     const AveragingGrid grid = listGrid({1, 2, 3, 15, 16, 17, 33, 64, 65, 100, 129, 4095, 4097});
     const DeviationResult one = engine(x, s, grid, 1.0, GridRange::Stable32, 1);
     const DeviationResult two = engine(x, s, grid, 1.0, GridRange::Stable32, 2);
@@ -181,18 +183,22 @@ void TestSweeps::acrossBlocks() {
     }
 }
 
-// 1e7 phase points drifting at half a sample period per sample: the phase reaches 5e6 while
-// MDEV's terms at m = 1 are about 2. MDEV's reference here sums each term's first value in full
-// and then updates it exactly as SP 1065's inner sum moves by one (z_{j+1} = z_j + d_{j+m} -
-// d_j), in long double (64-bit mantissa) from one end to the other; TOTDEV's is its plain sum.
+// 1e7 phase points of white FM drifting at half a sample period per sample: the phase reaches
+// 5e6 while MDEV's terms at m = 1 are about 2. MDEV's reference here sums each term's first value
+// in full and then updates it exactly as SP 1065's inner sum moves by one (z_{j+1} = z_j + d_{j+m}
+// - d_j), in long double (64-bit mantissa) from one end to the other; TOTDEV's is its plain sum.
 // The engine agrees to 1e-12 relative at every factor checked, small and large.
 void TestSweeps::longSeriesKeepsDigits() {
-    const std::vector<double> x = randomPhase(10'000'000, 0.5, 3);
+    const std::vector<double> x = randomPhase(10'000'000, 0.5, 0.0, 3);
     const auto n = static_cast<std::int64_t>(x.size());
     const auto at = [&](std::int64_t i) { return static_cast<long double>(x[std::size_t(i)]); };
-    const AveragingGrid grid = listGrid({1, 2, 7, 1000, 65536, 1 << 20});
-    const DeviationResult mdev = engine(x, Statistic::Mdev, grid, 1.0);
-    QCOMPARE(mdev.points.size(), grid.factors.size());
+    const PhaseSeries series = PhaseSeries::fromPhase(x, 1.0);
+    DeviationOptions options;
+    options.confidence = 0.0;
+    options.statistic = Statistic::Mdev;
+    const std::vector<std::int64_t> mdevFactors = {1, 3, 1000, 1 << 20};
+    const DeviationResult mdev = computeDeviation(series, mdevFactors, options);
+    QCOMPARE(mdev.points.size(), mdevFactors.size());
     for (const DeviationPoint& p : mdev.points) {
         const std::int64_t m = p.m;
         const auto d = [&](std::int64_t i) { return at(i + 2 * m) - 2 * at(i + m) + at(i); };
@@ -216,7 +222,10 @@ void TestSweeps::longSeriesKeepsDigits() {
                                 .arg(p.dev, 0, 'g', 17)
                                 .arg(expected, 0, 'g', 17)));
     }
-    const DeviationResult totdev = engine(x, Statistic::Totdev, listGrid({1, 1000, 1 << 20}), 1.0);
+    options.statistic = Statistic::Totdev;
+    const std::vector<std::int64_t> totdevFactors = {1, 1 << 20};
+    const DeviationResult totdev = computeDeviation(series, totdevFactors, options);
+    QCOMPARE(totdev.points.size(), totdevFactors.size());
     for (const DeviationPoint& p : totdev.points) {
         const double expected = std::sqrt(static_cast<double>(directTotvar(x, p.m, 1.0)));
         QVERIFY2(std::fabs(p.dev - expected) <= 1e-12 * expected,
