@@ -3,6 +3,7 @@
 #include "allan/Deviation.h"
 
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <numbers>
 #include <thread>
@@ -265,19 +266,22 @@ void NoiseIdentifier::prepare(std::span<const std::int64_t> factors, unsigned th
         }
     }
     std::vector<int> alphas(wanted.size());
-    const auto compute = [&](std::size_t first, std::size_t step) {
-        for (std::size_t i = first; i < wanted.size(); i += step) {
+    // Factor 1 costs about as much as all the others of an octave grid together: two threads
+    // take the next factor as they come free (in ascending order, the dearest first), so a thread
+    // that the machine preempts does not hold the other up.
+    std::atomic<std::size_t> next{0};
+    const auto compute = [&] {
+        for (std::size_t i = next.fetch_add(1, std::memory_order_relaxed); i < wanted.size();
+             i = next.fetch_add(1, std::memory_order_relaxed)) {
             alphas[i] = acfNoise(series_.x(), static_cast<std::size_t>(wanted[i]), dmax());
         }
     };
-    // Factor 1 costs about as much as all the others of an octave grid together: two threads
-    // take every other factor.
     const unsigned count = work < (std::size_t(1) << 20) || threads == 1 ? 1u : 2u;
     if (count == 1) {
-        compute(0, 1);
+        compute();
     } else {
-        std::thread helper(compute, 1, 2);
-        compute(0, 2);
+        std::thread helper(compute);
+        compute();
         helper.join();
     }
     for (std::size_t i = 0; i < wanted.size(); ++i) {
