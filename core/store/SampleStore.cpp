@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -175,6 +176,14 @@ std::shared_ptr<SampleStore> SampleStore::open(const std::string& folder) {
     const auto damaged = [&](const std::string& why) {
         return StoreError(StoreError::Kind::Damaged, metaPath + ": " + why);
     };
+    const auto number = [&]<class T>(const std::string& text, const std::string& where) {
+        T value{};
+        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+        if (error != std::errc() || end != text.data() + text.size()) {
+            throw damaged("bad number in '" + where + "'");
+        }
+        return value;
+    };
     if (!std::getline(in, line) || line != kMagic) {
         throw damaged("not an IMUTester store of this version");
     }
@@ -197,16 +206,16 @@ std::shared_ptr<SampleStore> SampleStore::open(const std::string& folder) {
             c.name = value.substr(0, space);
             s->columns_.push_back(std::move(c));
         } else if (key == "chunk_rows") {
-            s->chunkRows_ = std::stoull(value);
+            s->chunkRows_ = number<std::size_t>(value, line);
         } else if (key == "rows") {
-            rows = std::stoull(value);
+            rows = number<std::size_t>(value, line);
             finished = true;
         } else if (key == "source") {
             s->source_.path = value;
         } else if (key == "source_size") {
-            s->source_.size = std::stoull(value);
+            s->source_.size = number<std::uint64_t>(value, line);
         } else if (key == "source_mtime_ns") {
-            s->source_.mtimeNs = std::stoll(value);
+            s->source_.mtimeNs = number<std::int64_t>(value, line);
         } else if (key.starts_with("attr ")) {
             s->source_.attributes.emplace_back(key.substr(5), value);
         }
@@ -532,7 +541,7 @@ void StoreWriter::writeMeta(bool finished, const StoreSource& source) {
         ::close(fd);
         fail(temp + ": cannot write", n < 0 ? error : ENOSPC);
     }
-    if (finished) {
+    if (finished && syncOnFinish_) {
         // The column files first, then the meta file that vouches for them.
         for (const int column : store_->fds_) {
             ::fdatasync(column);

@@ -205,6 +205,9 @@ public:
     // Flushes, then writes the meta file with the row count and the source: the store can be
     // opened with SampleStore::open from now on. Idempotent.
     void finish(const StoreSource& source = {});
+    // Whether finish() first syncs the column files and the meta file to the device (default
+    // true). A cache that is rebuilt from its source anyway (an imported file) may skip it.
+    void setSyncOnFinish(bool sync) noexcept { syncOnFinish_ = sync; }
     [[nodiscard]] bool failed() const noexcept { return failed_; }
     [[nodiscard]] std::size_t rows() const noexcept { return written_ + pending_; }
 
@@ -219,6 +222,7 @@ private:
     std::size_t written_ = 0;
     bool failed_ = false;
     bool finished_ = false;
+    bool syncOnFinish_ = true;
 };
 
 // Where the store of a CSV recording lives: beside it, "<file>.store".

@@ -582,7 +582,8 @@ public:
         , slots_(std::max<std::size_t>(2, std::size_t{threads} * 2)) {
         const unsigned workers = static_cast<unsigned>(
             std::min<std::size_t>(threads, std::max<std::size_t>(1, pieces_)));
-        for (unsigned w = 0; pieces_ > 0 && w < workers; ++w) {
+        // One thread: the caller parses each piece itself when it takes it (no hand-over).
+        for (unsigned w = 0; threads > 1 && pieces_ > 0 && w < workers; ++w) {
             workers_.emplace_back([this] { work(); });
         }
     }
@@ -604,6 +605,12 @@ public:
     // The parsed piece (pieces are taken in order); wakes every 50 ms to call poll.
     template <class Poll> Slot& take(std::size_t piece, Poll&& poll) {
         Slot& slot = slots_[piece % slots_.size()];
+        if (workers_.empty()) {
+            poll();
+            parser_.parse(piece, slot);
+            slot.piece = piece;
+            return slot;
+        }
         std::unique_lock<std::mutex> lock(mutex_);
         while (!(slot.done && slot.piece == piece)) {
             changed_.wait_for(lock, std::chrono::milliseconds(50));
@@ -742,6 +749,7 @@ Built buildSlowly(const std::string& path, const std::string& folder, const Stor
     StoreWriter writer(folder, specs);
     writeHeadRows(writer, table, specs);
     table.columns.clear();
+    writer.setSyncOnFinish(false);
     writer.finish(withAttributes(source, table));
     return {writer.store(), std::move(table)};
 }
@@ -847,6 +855,9 @@ private:
             }
         }
         checkCancel();
+        // A cache: a crash before its pages reach the disk leaves files that do not match
+        // the meta file's row count, and the store is rebuilt.
+        writer->setSyncOnFinish(false);
         writer->finish(withAttributes(source, table));
         std::shared_ptr<const SampleStore> store = writer->store();
         report(1.0, true);
@@ -928,6 +939,11 @@ ImportedTable importTable(const std::string& path, const ImportOptions& options,
                           const ImportProgress& progress) {
     const InputFile file(path);
     StoreSource now = describeSource(path);
+    // One cache whatever the path's spelling ("./a.csv", a link to it).
+    std::error_code canonical;
+    if (const auto c = std::filesystem::weakly_canonical(now.path, canonical); !canonical) {
+        now.path = c.string();
+    }
     const std::string cacheRoot =
         options.cacheFolder.empty() ? defaultCacheFolder() : options.cacheFolder;
     const std::string cached = cacheRoot + "/" + hashName(now.path);
