@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -176,14 +175,6 @@ std::shared_ptr<SampleStore> SampleStore::open(const std::string& folder) {
     const auto damaged = [&](const std::string& why) {
         return StoreError(StoreError::Kind::Damaged, metaPath + ": " + why);
     };
-    const auto number = [&]<class T>(const std::string& text, const std::string& where) {
-        T value{};
-        const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
-        if (error != std::errc() || end != text.data() + text.size()) {
-            throw damaged("bad number in '" + where + "'");
-        }
-        return value;
-    };
     if (!std::getline(in, line) || line != kMagic) {
         throw damaged("not an IMUTester store of this version");
     }
@@ -206,16 +197,16 @@ std::shared_ptr<SampleStore> SampleStore::open(const std::string& folder) {
             c.name = value.substr(0, space);
             s->columns_.push_back(std::move(c));
         } else if (key == "chunk_rows") {
-            s->chunkRows_ = number<std::size_t>(value, line);
+            s->chunkRows_ = std::stoull(value);
         } else if (key == "rows") {
-            rows = number<std::size_t>(value, line);
+            rows = std::stoull(value);
             finished = true;
         } else if (key == "source") {
             s->source_.path = value;
         } else if (key == "source_size") {
-            s->source_.size = number<std::uint64_t>(value, line);
+            s->source_.size = std::stoull(value);
         } else if (key == "source_mtime_ns") {
-            s->source_.mtimeNs = number<std::int64_t>(value, line);
+            s->source_.mtimeNs = std::stoll(value);
         } else if (key.starts_with("attr ")) {
             s->source_.attributes.emplace_back(key.substr(5), value);
         }
