@@ -168,16 +168,21 @@ void TestSweeps::acrossBlocks_data() {
 
 // 20 000 points: MDEV's blocks are 4096 terms up to m = 64 and 64 m beyond (each starting from
 // its own directly summed first term); TOTDEV's reflected ends run 16 terms to a vector group
-// and the rest one by one. Factors either side of those lengths, on one and on two threads.
+// and the rest one by one. Factors either side of those lengths.
 void TestSweeps::acrossBlocks() {
     QFETCH(int, stat);
     const auto s = static_cast<Statistic>(stat);
     const std::vector<double> x = randomPhase(20000, 2.0, 0.01, 5);
     const AveragingGrid grid = listGrid({1, 2, 3, 15, 16, 17, 33, 64, 65, 100, 129, 4095, 4097});
-    const DeviationResult one = engine(x, s, grid, 1.0, GridRange::Stable32, 1);
-    const DeviationResult two = engine(x, s, grid, 1.0, GridRange::Stable32, 2);
-    QCOMPARE(one.points.size(), grid.factors.size());
-    compare(one, s, x, 1.0, 1e-13);
+    const DeviationResult r = engine(x, s, grid, 1.0);
+    QCOMPARE(r.points.size(), grid.factors.size());
+    compare(r, s, x, 1.0, 1e-13);
+    // Every factor (1e8 terms, enough for threads): one thread and two give the same bits.
+    AveragingGrid all;
+    all.kind = AveragingGrid::Kind::All;
+    const DeviationResult one = engine(x, s, all, 1.0, GridRange::Stable32, 1);
+    const DeviationResult two = engine(x, s, all, 1.0, GridRange::Stable32, 2);
+    QCOMPARE(one.points.size(), two.points.size());
     for (std::size_t i = 0; i < one.points.size(); ++i) {
         QCOMPARE(one.points[i].dev, two.points[i].dev); // bit for bit
     }
