@@ -72,8 +72,10 @@ int main(void) {
     line_buffer reply;
     set_sleep_mode(SLEEP_MODE_IDLE);
     for (;;) {
-        uint32_t slots, t_us;
-        poll_timer_latest(&slots, &t_us);
+        uint32_t slots = done, t_us = 0;
+        if (poll_timer_fired) {
+            poll_timer_latest(&slots, &t_us);
+        }
         if (slots != done) {
             // Only the newest slot is polled: slots missed while busy are holes in seq.
             done = slots;
@@ -115,8 +117,7 @@ int main(void) {
         }
         // Sleep until the next interrupt (timer, serial, I2C) unless work is already waiting.
         cli();
-        poll_timer_latest(&slots, &t_us);
-        if (slots == done && !uart_rx_pending() && !reply_waiting) {
+        if (!poll_timer_fired && !uart_rx_pending() && !reply_waiting) {
             sleep_enable();
             sei();
             sleep_cpu();

@@ -6,11 +6,15 @@
 
 #define TICKS_PER_SECOND_X1000 2000000000UL // half microseconds per second, times 1000
 
-static volatile uint64_t elapsed_ticks; // ticks before the current timer chunk began
-static volatile uint32_t chunk;         // ticks of the current chunk (OCR1A + 1)
-static volatile uint32_t remaining;     // ticks to the next poll, this chunk included
+// The board's clock at the start of the current timer chunk: whole microseconds (wrapping at
+// 2^32 like Arduino micros()) and a half-microsecond tick; 32-bit only, the ISR stays short.
+static volatile uint32_t elapsed_us;
+static volatile uint8_t elapsed_half;
+static volatile uint32_t chunk;     // ticks of the current chunk (OCR1A + 1)
+static volatile uint32_t remaining; // ticks to the next poll, this chunk included
 static volatile uint32_t polls;
-static volatile uint64_t poll_ticks; // time of the latest poll
+static volatile uint32_t poll_us; // time of the latest poll
+volatile uint8_t poll_timer_fired;
 // The period (ticks) as whole part and fraction (numerator over rate_mhz).
 static volatile uint32_t period_whole;
 static volatile uint32_t period_fraction;
@@ -48,9 +52,10 @@ static uint32_t next_chunk(uint32_t left) {
 void poll_timer_init(uint32_t rate_mhz) {
     ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
         set_period(rate_mhz);
-        elapsed_ticks = 0;
+        elapsed_us = 0;
+        elapsed_half = 0;
         polls = 0;
-        poll_ticks = 0;
+        poll_us = 0;
         remaining = next_period();
         chunk = next_chunk(remaining);
         TCCR1A = 0;
@@ -68,22 +73,29 @@ void poll_timer_set_rate(uint32_t rate_mhz) {
 }
 
 void poll_timer_latest(uint32_t* count, uint32_t* t_us) {
-    uint64_t t;
     ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
         *count = polls;
-        t = poll_ticks;
+        *t_us = poll_us;
+        poll_timer_fired = 0;
     }
-    *t_us = (uint32_t)(t >> 1);
 }
 
 ISR(TIMER1_COMPA_vect) {
     // The counter restarted at 0 on this match: the next chunk is already running, and OCR1A is
     // rewritten long before it can reach the new value (the shortest chunk is 100 us).
-    elapsed_ticks += chunk;
-    remaining -= chunk;
+    const uint32_t ticks = chunk;
+    elapsed_us += ticks >> 1;
+    if (ticks & 1) {
+        if (++elapsed_half == 2) {
+            elapsed_half = 0;
+            ++elapsed_us;
+        }
+    }
+    remaining -= ticks;
     if (remaining == 0) {
         ++polls;
-        poll_ticks = elapsed_ticks;
+        poll_us = elapsed_us;
+        poll_timer_fired = 1;
         remaining = next_period();
     }
     chunk = next_chunk(remaining);

@@ -11,4 +11,8 @@ void poll_timer_init(uint32_t rate_mhz);
 void poll_timer_set_rate(uint32_t rate_mhz);
 // Polls due so far (1 after the first period) and the board time of the latest, in microseconds
 // since power-up (wrapping at 2^32 like Arduino micros()).
+// Clears poll_timer_fired.
 void poll_timer_latest(uint32_t* polls, uint32_t* t_us);
+// Set by the timer at each poll: a one-byte test for the main loop, which wakes at every
+// serial interrupt too (every 10 us at 1 Mbaud) and must go back to sleep quickly.
+extern volatile uint8_t poll_timer_fired;

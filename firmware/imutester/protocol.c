@@ -32,16 +32,31 @@ void line_text_P(line_buffer* b, const char* s) {
     }
 }
 
+// By subtracting powers of ten, from the number's own magnitude: a 32-bit division costs about
+// 600 cycles on the AVR, and a data line has some 35 digits.
+static const uint32_t powers_of_ten[] PROGMEM = {
+    1000000000UL, 100000000UL, 10000000UL, 1000000UL, 100000UL, 10000UL, 1000UL, 100UL, 10UL};
+
 void line_unsigned(line_buffer* b, uint32_t v) {
-    char digits[10];
-    uint8_t n = 0;
-    do {
-        digits[n++] = (char)('0' + v % 10);
-        v /= 10;
-    } while (v != 0);
-    while (n > 0) {
-        line_char(b, digits[--n]);
+    uint8_t i = 0;
+    if (v < 10000UL) {
+        i = 5; // the common case (sensor counts): skip the large powers at once
     }
+    bool leading = true;
+    for (; i < sizeof powers_of_ten / sizeof powers_of_ten[0]; ++i) {
+        const uint32_t p = pgm_read_dword(&powers_of_ten[i]);
+        if (leading && v < p) {
+            continue;
+        }
+        leading = false;
+        char digit = '0';
+        while (v >= p) {
+            v -= p;
+            ++digit;
+        }
+        line_char(b, digit);
+    }
+    line_char(b, (char)('0' + v));
 }
 
 void line_signed(line_buffer* b, int32_t v) {

@@ -11,6 +11,7 @@
 #include <QtTest>
 
 #include <chrono>
+#include <cstdio>
 #include <string>
 
 using namespace imutester;
@@ -178,16 +179,25 @@ void TestEmulatedBoard::gapsCountedBeyondWhatTheBaudRateCarries() {
     QVERIFY2(std::abs(s.value("rate_hz").toDouble() - 400.0) < 0.4,
              QByteArray::number(s.value("rate_hz").toDouble()));
     const int rows = s.value("rows").toInt();
-    const int missing = s.value("missing").toInt();
     QVERIFY(s.value("gaps").toInt() > 0);
-    // Polls made = rows + missing: the counter's span in the recording, plus at most the one
-    // gap the session counts before a line it read past the duration (and did not record).
+    // Polls made = rows + the recording's gap marks between them: every hole is marked. (The
+    // session's own count may add gaps before lines it read past the duration.)
     const io::TextTable t = io::loadTextTable(csv.toStdString());
     const std::vector<double>& seq = t.columns[t.indexOf("seq")];
-    const double polls = seq.back() - seq.front() + 1.0;
-    QVERIFY2(rows + missing - polls >= 0.0 && rows + missing - polls <= 1.0,
-             QByteArray::number(rows + missing - polls));
-    QVERIFY2(missing > rows / 2, QByteArray::number(missing)); // about 45 % of the polls
+    double marked = 0.0;
+    for (const io::TableAnnotation& a : t.annotations) {
+        unsigned long long after = 0, count = 0;
+        const std::size_t at = a.text.find("gap: after seq");
+        if (at != std::string::npos &&
+            std::sscanf(a.text.c_str() + at, "gap: after seq %llu, %llu samples missing", &after,
+                        &count) == 2 &&
+            static_cast<double>(after) < seq.back()) {
+            marked += static_cast<double>(count);
+        }
+    }
+    QCOMPARE(static_cast<double>(rows) + marked, seq.back() - seq.front() + 1.0);
+    QVERIFY2(s.value("missing").toInt() >= marked, QByteArray::number(marked));
+    QVERIFY2(marked > rows / 2, QByteArray::number(marked)); // about 45 % of the polls
     // What got through is what the link carries: bytes sent over the recording's time.
     const std::vector<double>& tUs = t.columns[t.indexOf("t_us")];
     std::size_t bytes = 0;
