@@ -88,7 +88,9 @@ public:
         if (bytes_ == 0) {
             return;
         }
-        base_ = ::mmap(nullptr, bytes_, PROT_READ, MAP_PRIVATE, fd, static_cast<off_t>(aligned));
+        // Populated at once: one call instead of a page fault every few pages.
+        base_ = ::mmap(nullptr, bytes_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd,
+                       static_cast<off_t>(aligned));
         if (base_ == MAP_FAILED) {
             base_ = nullptr;
             throw io::InputError(path, 0, 0, std::string("read error: ") + std::strerror(errno));
@@ -242,7 +244,10 @@ public:
         , width_(types_.size())
         , pieceBytes_(std::max<std::size_t>(1, pieceBytes))
         , delimiter_(head.table.delimiter)
-        , blankDelimited_(delimiter_ == ' ' || delimiter_ == '\t') {}
+        , blankDelimited_(delimiter_ == ' ' || delimiter_ == '\t')
+        , integerRows_(!blankDelimited_ && width_ <= kMaxIntegerWidth &&
+                       std::none_of(types_.begin(), types_.end(),
+                                    [](ValueType t) { return t == ValueType::Float64; })) {}
 
     [[nodiscard]] std::size_t pieces() const noexcept {
         const std::uint64_t body = file_.size() - head_.end;
@@ -314,7 +319,8 @@ private:
                 reserve(slot, slot.capacity * 2);
             }
             if (*p != '#' && *p != '\n') {
-                const char* next = fastRow(p, limit, slot);
+                const char* next =
+                    integerRows_ ? integerRow(p, limit, slot) : fastRow(p, limit, slot);
                 if (next != nullptr && static_cast<std::size_t>(next - p - 1) <= kMaxLineBytes) {
                     ++slot.rows;
                     p = next;
@@ -404,6 +410,54 @@ private:
         }
     }
 
+    static constexpr std::size_t kMaxIntegerWidth = 64;
+
+    // The recordings' fast path: a terminated row of integers ("-12,345") separated by the
+    // delimiter, nothing else; the same contract as fastRow. Cells are read without a bound
+    // check per character while the mapping has 64 bytes left (a cell is cut at 18 digits),
+    // and stored once the whole row has parsed.
+    const char* integerRow(const char* p, const char* end, Slot& slot) const {
+        std::int64_t values[kMaxIntegerWidth];
+        for (std::size_t k = 0; k < width_; ++k) {
+            if (end - p < 64) {
+                return fastRow(p, end, slot);
+            }
+            const bool negative = *p == '-';
+            p += negative ? 1 : 0;
+            const char* const digits = p;
+            std::int64_t v = 0;
+            auto d = static_cast<unsigned>(*p) - '0';
+            while (d < 10) {
+                v = v * 10 + d;
+                d = static_cast<unsigned>(*++p) - '0';
+            }
+            if (p == digits || p - digits > 18) {
+                return nullptr;
+            }
+            values[k] = negative ? -v : v;
+            const char expected = k + 1 < width_ ? delimiter_ : '\n';
+            if (*p != expected) {
+                return nullptr; // blanks, '\r', '.', 'e', ...: fastRow or the general path
+            }
+            ++p;
+        }
+        const std::size_t row = slot.rows;
+        for (std::size_t k = 0; k < width_; ++k) {
+            if (types_[k] == ValueType::Int32) {
+                if (values[k] < std::numeric_limits<std::int32_t>::min() ||
+                    values[k] > std::numeric_limits<std::int32_t>::max()) {
+                    return nullptr;
+                }
+                // The buffer is an array of std::byte: int32 objects live in it (C++20).
+                reinterpret_cast<std::int32_t*>(slot.columns[k].get())[row] =
+                    static_cast<std::int32_t>(values[k]);
+            } else {
+                reinterpret_cast<std::int64_t*>(slot.columns[k].get())[row] = values[k];
+            }
+        }
+        return p;
+    }
+
     // The fast path: one terminated row of plain numbers (integers into integer columns), with
     // the loader's cell rules; the position after its newline, or nullptr for anything else
     // (the general path then decides, with the loader's own code).
@@ -490,6 +544,7 @@ private:
     std::size_t pieceBytes_;
     char delimiter_;
     bool blankDelimited_;
+    bool integerRows_; // a recording: integerRow instead of fastRow
 };
 
 std::string hashName(const std::string& text) {
