@@ -1,6 +1,7 @@
 // imutester-cli adev: a stability statistic of one or several columns of a text file.
 #include "CliSupport.h"
 #include "Command.h"
+#include "LogImport.h"
 
 #include "allan/Deviation.h"
 #include "io/InputError.h"
@@ -132,6 +133,7 @@ int run(CommandContext& context) {
                  {"format", true, "csv|json", "output format (default csv)"},
                  {"output", true, "PATH", "write to PATH instead of standard output"},
                  {"threads", true, "N", "worker threads (default: all cores)"},
+                 logOptions()[0], logOptions()[1],
                  {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {
@@ -159,7 +161,7 @@ int run(CommandContext& context) {
     }
     options.threads = static_cast<unsigned>(threads);
 
-    const store::ImportedTable imported = importFile(args.positional()[0]);
+    const store::ImportedTable imported = importFile(args.positional()[0], &args);
     const io::TextTable& table = imported.table;
     const std::vector<std::size_t> columns = selectColumns(args, table);
     reportWarnings(table, context.err);

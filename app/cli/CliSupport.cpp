@@ -1,5 +1,8 @@
 #include "CliSupport.h"
 
+#include "LogImport.h"
+#include "logs/LogReader.h"
+
 #include "io/InputError.h"
 
 #include <cerrno>
@@ -62,7 +65,10 @@ bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::o
     return true;
 }
 
-store::ImportedTable importFile(const std::string& path) {
+store::ImportedTable importFile(const std::string& path, const ArgParser* args) {
+    if (logs::isLogFile(path)) {
+        return importLog(path, args != nullptr ? *args : ArgParser("", {}));
+    }
     constexpr std::uintmax_t kCacheBytes = std::uintmax_t{16} << 20;
     store::ImportOptions options;
     std::error_code ec;

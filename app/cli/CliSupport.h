@@ -25,8 +25,11 @@ bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::o
 
 // Opens a data file through the store importer (store::importTable: parsed once, in parallel,
 // with io::loadTextTable's messages). Files from 16 MiB on are cached in the default cache
-// folder, so opening them again is immediate; smaller ones leave nothing on disk.
-[[nodiscard]] store::ImportedTable importFile(const std::string& path);
+// folder, so opening them again is immediate; smaller ones leave nothing on disk. A log
+// (logs::isLogFile: ULog, ROS bag, MCAP, rosbag2, timestamped CSV) is read by core/logs with
+// the command's --topic, --time-unit and column options (LogImport.h).
+[[nodiscard]] store::ImportedTable importFile(const std::string& path,
+                                              const ArgParser* args = nullptr);
 
 // One column of an imported table, as doubles.
 [[nodiscard]] std::vector<double> readColumn(const store::ImportedTable& table, std::size_t column);

@@ -3,6 +3,7 @@
 // accelerometer column.
 #include "CliSupport.h"
 #include "Command.h"
+#include "LogImport.h"
 
 #include "allan/PhaseSeries.h"
 #include "io/InputError.h"
@@ -117,7 +118,7 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
                     const std::string& sensorOption, const std::string& unitOption,
                     const std::string& scaleOption, std::ostream& err) {
     // Through the store: only the column fitted is read into memory.
-    const store::ImportedTable imported = importFile(path);
+    const store::ImportedTable imported = importFile(path, &args);
     const io::TextTable& table = imported.table;
     Channel ch;
     ch.file = table.source;
@@ -358,6 +359,7 @@ int run(CommandContext& context) {
          {"accel-file", true, "FILE", "file of --accel-column (default: FILE)"},
          {"accel-units", true, "g|m/s2", "unit of the accelerometer column"},
          {"accel-scale", true, "X", "multiply the accelerometer values by X"},
+         logOptions()[0], logOptions()[1],
          {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

@@ -217,7 +217,7 @@ bool looksLikeTimestampCsv(std::string_view head) noexcept {
     const std::string l = lower(trim(first).substr(0, 32));
     return l.starts_with("timestamp") || l.starts_with("time [") || l.starts_with("time(") ||
            l.starts_with("time_") || l.starts_with("time,") || l.starts_with("t [") ||
-           l.starts_with("t_ns") || l.starts_with("t_s,");
+           l.starts_with("t_ns");
 }
 
 LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvTimeUnit* decided) {

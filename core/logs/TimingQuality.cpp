@@ -24,7 +24,7 @@ TimingQuality analyseTiming(std::span<const double> timesS) {
     TimingQuality q;
     q.samples = timesS.size();
     for (int k = 0; k <= 30; ++k) {
-        q.histogramEdges.push_back(0.1 * k);
+        q.histogramCentres.push_back(0.1 * k);
     }
     q.histogram.assign(31, 0);
     if (timesS.size() < 2) {
@@ -55,14 +55,17 @@ TimingQuality analyseTiming(std::span<const double> timesS) {
     }
     std::vector<double> tmp = steps;
     std::nth_element(tmp.begin(), tmp.begin() + static_cast<long>(tmp.size() / 2), tmp.end());
-    q.medianIntervalS = tmp[tmp.size() / 2];
+    // Log timestamps are whole nanoseconds; differences of their values in seconds carry
+    // rounding of ~1e-15 s, which would show in the rate's last digits.
+    q.medianIntervalS = tmp[tmp.size() / 2] >= 1e-6 ? std::round(tmp[tmp.size() / 2] * 1e9) / 1e9
+                                                    : tmp[tmp.size() / 2];
     q.rateHz = 1.0 / q.medianIntervalS;
     double sum2 = 0.0;
     std::size_t normal = 0;
     for (std::size_t k = 1; k < sorted.size(); ++k) {
         const double d = sorted[k] - sorted[k - 1];
         const double ratio = d / q.medianIntervalS;
-        q.histogram[std::min<std::size_t>(30, static_cast<std::size_t>(ratio * 10.0))]++;
+        q.histogram[static_cast<std::size_t>(std::min(30.0, std::round(ratio * 10.0)))]++;
         if (d == 0.0) {
             ++q.duplicates;
             continue;

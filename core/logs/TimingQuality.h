@@ -30,11 +30,13 @@ struct TimingQuality {
     std::size_t gaps = 0;         // intervals > 1.5 median
     double longestGapS = 0.0;
     double missingSamples = 0.0;
-    std::size_t bursts = 0;             // intervals in (0, 0.5 median)
-    std::vector<TimingGap> gapList;     // the first 100
-    std::vector<double> histogramEdges; // interval / median, 0 to 3 in 0.1 steps (31 edges)
-    std::vector<std::size_t> histogram; // intervals per bin; the last bin holds those > 3
-    std::vector<std::string> actions;   // what the app does about each problem, one line each
+    std::size_t bursts = 0;         // intervals in (0, 0.5 median)
+    std::vector<TimingGap> gapList; // the first 100
+    // Intervals per bin of interval / median, bins centred on 0, 0.1, ..., 3.0 (0.1 wide); the
+    // last bin also holds every longer interval.
+    std::vector<double> histogramCentres;
+    std::vector<std::size_t> histogram;
+    std::vector<std::string> actions; // what the app does about each problem, one line each
 
     // No out-of-order, duplicate or gap, and RMS jitter under 1 % of the interval.
     [[nodiscard]] bool equidistant() const noexcept;

@@ -1,0 +1,32 @@
+#pragma once
+
+#include "cli/ArgParser.h"
+#include "io/TextTable.h"
+#include "logs/LogTable.h"
+#include "logs/TimingQuality.h"
+#include "store/TableImport.h"
+
+#include <string>
+
+namespace imutester::cli {
+
+// Options every command that reads a log (core/logs) accepts.
+[[nodiscard]] std::vector<OptionSpec> logOptions();
+
+// A log's topic as the analysis commands see a file: --topic (default: the proposed IMU topic),
+// the columns of --column/--columns/--accel-column by field or axis name (default: the
+// topic's axes), sorted by time and duplicated timestamps dropped (said in the warnings, with
+// every other timing finding), gaps as annotations, and the rate of the timestamps as the
+// header's rate_hz.
+struct LogImport {
+    logs::LogTable log;
+    logs::TimingQuality timing;
+    io::TextTable table; // columns filled, named as selected
+};
+
+[[nodiscard]] LogImport loadLog(const std::string& path, const ArgParser& args);
+
+// The same in a store, for the commands that read through store::ImportedTable.
+[[nodiscard]] store::ImportedTable importLog(const std::string& path, const ArgParser& args);
+
+} // namespace imutester::cli
