@@ -187,8 +187,6 @@ int run(CommandContext& context) {
     }
     const std::uint64_t bytes = std::filesystem::file_size(path);
 
-    const double mbOne = importMbPerSecond(path, 1, bytes);
-    const double mbAll = importMbPerSecond(path, threads, bytes);
     const std::string cache = work + "/cache";
     const std::string threadText = std::to_string(threads);
     const Run first = runChild(
@@ -202,6 +200,10 @@ int run(CommandContext& context) {
     const std::vector<std::string> env{"XDG_CACHE_HOME=" + work + "/xdg"};
     const Run adevCold = runChild(adev, env);
     const Run adevCached = runChild(adev, env);
+    // In this process only after the children: a child's peak resident set starts from its
+    // parent's at the spawn (Linux carries the high-water mark across exec).
+    const double mbOne = importMbPerSecond(path, 1, bytes);
+    const double mbAll = importMbPerSecond(path, threads, bytes);
     if (!args.has("keep-cache")) {
         std::filesystem::remove_all(work);
     }

@@ -427,7 +427,8 @@ private:
             const char* const digits = p;
             std::int64_t v = 0;
             auto d = static_cast<unsigned>(*p) - '0';
-            while (d < 10) {
+            // At most 18 digits (no overflow; a 19th is not the delimiter and fails below).
+            while (d < 10 && p - digits < 18) {
                 v = v * 10 + d;
                 d = static_cast<unsigned>(*++p) - '0';
             }

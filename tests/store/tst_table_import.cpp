@@ -183,6 +183,11 @@ void TestTableImport::equalsLoader_data() {
         {"recording, last row whole but unterminated",
          recording(60, false) + "60,1,2,3,4,5,6,7,8,9,10"},
         {"recording, not counts", recording(50, false) + "50,3000050000,1,2,3,4.5,5,6,7,8,9\n"},
+        {"recording, 25 digits", recording(50, false) +
+                                     "50,1234567890123456789012345,1,2,3,4,5,6,7,8,9\n"
+                                     "51,3000051000,1,2,3,4,5,6,7,8,-9\n"},
+        {"recording, 300 digits at the end",
+         recording(50, false) + "50,1,2,3,4,5,6,7,8,9," + std::string(300, '7') + "\n"},
         {"plain with header", plain(150, ",", true, false)},
         {"plain without header", plain(150, ",", false, false)},
         {"semicolons", plain(120, ";", true, false)},
