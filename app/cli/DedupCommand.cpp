@@ -1,6 +1,7 @@
 // imutester-cli dedup: removes the stale readings of an oversampled sensor series.
 #include "CliSupport.h"
 #include "Command.h"
+#include "LogImport.h"
 #include "SensorTable.h"
 
 #include "io/InputError.h"
@@ -108,6 +109,7 @@ int run(CommandContext& context) {
                   {"rate", true, "HZ", "polling rate (default: device timestamps, else header)"},
                   {"tau0", true, "S", "polling period, instead of --rate"},
                   {"output", true, "OUT", "where to write the repaired series (required)"},
+                  logOptions()[0], logOptions()[1],
                   {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

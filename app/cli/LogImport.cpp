@@ -50,7 +50,7 @@ std::vector<OptionSpec> logOptions() {
         {"time-unit", true, "ns|us|ms|s", "unit of a CSV log's timestamps (default: detected)"}};
 }
 
-LogImport loadLog(const std::string& path, const ArgParser& args) {
+LogImport loadLog(const std::string& path, const ArgParser& args, bool withTimeUs) {
     logs::ReadOptions read;
     read.topic = args.valueOr("topic", "");
     read.columns = selectors(args);
@@ -70,8 +70,15 @@ LogImport loadLog(const std::string& path, const ArgParser& args) {
         const logs::LogColumn& c = r.log.info[k];
         t.fileColumns.push_back(named ? read.columns[k] : (c.axis.empty() ? c.name : c.axis));
     }
-    t.names = t.fileColumns;
     t.columns = r.log.columns;
+    if (withTimeUs) {
+        t.fileColumns.push_back("t_us");
+        t.columns.emplace_back();
+        for (const double s : r.log.time) {
+            t.columns.back().push_back(s * 1e6);
+        }
+    }
+    t.names = t.fileColumns;
     t.rows = r.log.rows();
     t.header.push_back("format: " + std::string(logs::formatName(r.log.format)));
     t.header.push_back("topic: " + r.log.topic);

@@ -24,7 +24,10 @@ struct LogImport {
     io::TextTable table; // columns filled, named as selected
 };
 
-[[nodiscard]] LogImport loadLog(const std::string& path, const ArgParser& args);
+// withTimeUs adds the timestamps as a last column t_us (microseconds since the first sample),
+// for the commands that read a recording's device clock (repeats, dedup).
+[[nodiscard]] LogImport loadLog(const std::string& path, const ArgParser& args,
+                                bool withTimeUs = false);
 
 // The same in a store, for the commands that read through store::ImportedTable.
 [[nodiscard]] store::ImportedTable importLog(const std::string& path, const ArgParser& args);

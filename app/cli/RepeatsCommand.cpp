@@ -1,6 +1,7 @@
 // imutester-cli repeats: is a sensor's series oversampled (polled faster than it refreshes)?
 #include "CliSupport.h"
 #include "Command.h"
+#include "LogImport.h"
 #include "SensorTable.h"
 
 #include "io/InputError.h"
@@ -135,6 +136,7 @@ int run(CommandContext& context) {
          {"tau0", true, "S", "polling period, instead of --rate"},
          {"format", true, "text|json", "output format (default text)"},
          {"output", true, "PATH", "write to PATH instead of standard output"},
+         logOptions()[0], logOptions()[1],
          {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

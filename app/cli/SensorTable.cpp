@@ -1,8 +1,10 @@
 #include "SensorTable.h"
 
 #include "CliSupport.h"
+#include "LogImport.h"
 
 #include "io/InputError.h"
+#include "logs/LogReader.h"
 #include "oversampling/OversamplingAnalysis.h"
 
 #include <algorithm>
@@ -38,7 +40,7 @@ std::vector<std::string> SensorTable::axisNames() const {
 
 SensorTable loadSensorTable(const std::string& path, const ArgParser& args) {
     SensorTable s;
-    s.table = io::loadTextTable(path);
+    s.table = logs::isLogFile(path) ? loadLog(path, args, true).table : io::loadTextTable(path);
     const io::TextTable& t = s.table;
     s.seq = columnNamed(t, "seq");
     s.timeUs = columnNamed(t, "t_us");

@@ -44,6 +44,7 @@ private slots:
     void timingJson();
     void timingReportsDropout();
     void fitReadsLogColumns();
+    void repeatsReadLogTimestamps();
     void wrongTopicIsOneLine();
 
 private:
@@ -214,6 +215,16 @@ void TestLogCli::fitReadsLogColumns() {
     QCOMPARE(j["rate_hz"].toDouble(), kRate);
     QCOMPARE(j["rate_source"].toString(), QString("header"));
     QCOMPARE(j["units"].toString(), QString("rad/s"));
+}
+
+// repeats and dedup read through SensorTable: the log's timestamps become t_us.
+void TestLogCli::repeatsReadLogTimestamps() {
+    const CliRun r =
+        runCli({"repeats", q("imu_lz4.bag"), "--columns", "gx,gy,gz", "--format", "json"});
+    QVERIFY2(r.status == 0, r.err.constData());
+    const QJsonObject j = json(r);
+    QCOMPARE(j["polling_rate_source"].toString(), QString("timestamps"));
+    QVERIFY(std::fabs(j["polling_rate_hz"].toDouble() - kRate) < 1e-6);
 }
 
 void TestLogCli::wrongTopicIsOneLine() {
