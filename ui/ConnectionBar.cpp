@@ -2,6 +2,7 @@
 
 #include "ElidedLabel.h"
 
+#include "protocol/BoardStatus.h"
 #include "serial/Ports.h"
 #include "serial/SimulatedTransport.h"
 
@@ -38,7 +39,9 @@ ConnectionBar::ConnectionBar(QWidget* parent)
     baud_ = new QComboBox(this);
     baud_->setObjectName(QStringLiteral("baudCombo"));
     baud_->setEditable(true);
-    for (const int b : {9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600}) {
+    // 250000, 500000 and 1000000: the rates a 16 MHz AVR makes exactly (firmware/README.md).
+    for (const int b :
+         {9600, 19200, 38400, 57600, 115200, 230400, 250000, 460800, 500000, 921600, 1000000}) {
         baud_->addItem(QString::number(b));
     }
     baud_->setValidator(new QIntValidator(50, 20000000, baud_));
@@ -149,6 +152,7 @@ void ConnectionBar::setState(State state, const QString& detail) {
     baud_->setEnabled(state == State::Disconnected);
     if (state == State::Disconnected) {
         counters_->clear();
+        board_.clear();
     }
 }
 
@@ -157,11 +161,21 @@ QString ConnectionBar::stateText() const {
 }
 
 void ConnectionBar::setCounters(const serial::SessionCounters& c) {
-    counters_->setText(tr("%1 Hz   %2 rows   %3 malformed   %4 gaps")
-                           .arg(c.decoder.rateHz(), 0, 'f', 1)
-                           .arg(static_cast<qulonglong>(c.decoder.samples))
-                           .arg(static_cast<qulonglong>(c.decoder.malformed.total()))
-                           .arg(static_cast<qulonglong>(c.decoder.gaps)));
+    const QString counts = tr("%1 Hz   %2 rows   %3 malformed   %4 gaps")
+                               .arg(c.decoder.rateHz(), 0, 'f', 1)
+                               .arg(static_cast<qulonglong>(c.decoder.samples))
+                               .arg(static_cast<qulonglong>(c.decoder.malformed.total()))
+                               .arg(static_cast<qulonglong>(c.decoder.gaps));
+    counters_->setText(board_.isEmpty() ? counts : board_ + QStringLiteral("   ") + counts);
+}
+
+void ConnectionBar::setBoard(const protocol::BoardInfo& board) {
+    const std::string fw = board.field("fw");
+    board_ = fw.empty() ? QString() : tr("fw %1").arg(QString::fromStdString(fw));
+    for (const std::string& problem : protocol::missingSensors(board)) {
+        board_ +=
+            (board_.isEmpty() ? QString() : QStringLiteral(", ")) + QString::fromStdString(problem);
+    }
 }
 
 QString ConnectionBar::countersText() const {

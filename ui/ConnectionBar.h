@@ -31,6 +31,9 @@ public:
     [[nodiscard]] State state() const noexcept { return state_; }
     void setState(State state, const QString& detail = {});
     void setCounters(const serial::SessionCounters& counters);
+    // The firmware the banner announces and the chips it reports missing, shown before the
+    // counters until the next disconnect.
+    void setBoard(const protocol::BoardInfo& board);
     [[nodiscard]] QString countersText() const;
     [[nodiscard]] QString stateText() const;
 
@@ -50,6 +53,7 @@ private:
     QPushButton* connect_ = nullptr;
     QLabel* indicator_ = nullptr;
     ElidedLabel* counters_ = nullptr;
+    QString board_; // "fw imutester-fw-1.0, magnetometer missing: ..." or empty
     State state_ = State::Disconnected;
 };
 
