@@ -171,21 +171,25 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
 // z_j^2 over j in [begin, end). With S the prefix sum of the phase (S[k] = x[0] + ... + x[k-1]),
 // z_j = S[j+3m] - 3 S[j+2m] + 3 S[j+m] - S[j]: OHDEV's third difference one integration up. The
 // block's first term z_begin is its local origin, summed directly; the others are z_begin plus a
-// prefix sum of w_i = z_{i+1} - z_i = x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i]. Taking these
+// prefix sum of w_i = z_{i+1} - z_i = x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i]. A block that
+// continues its restart segment starts instead from z, the previous block's z_end, and when
+// `carry` is set the block leaves its own z_end in z. Taking these
 // differences of the phase itself, not of S, keeps every partial sum near the size of the terms:
 // S of a long series is 1e10 times larger, and its roundings would swamp z at small m. The prefix
 // sums run sixteen at a time in vector registers (in-lane shifts, then one carry add per sixteen
 // terms), so no term waits on the one before it. Every clone adds the same numbers in the same
 // order, as the other kernels do.
 [[gnu::target_clones("avx2", "default")]] double sumModifiedTerms(const double* x, Index m,
-                                                                  Index begin, Index end) {
-    const double z0 = sumOfSecondDifferences(x, m, begin, begin + m);
+                                                                  Index begin, Index end,
+                                                                  bool restart, bool carry,
+                                                                  double& zNext) {
+    const double z0 = restart ? sumOfSecondDifferences(x, m, begin, begin + m) : zNext;
     const double* a = x;
     const double* b = x + m;
     const double* c = x + 2 * m;
     const double* d = x + 3 * m;
     Vec4 s[4] = {};
-    Vec4 carry = {z0, z0, z0, z0}; // z_i at the group's first w_i
+    Vec4 running = {z0, z0, z0, z0}; // z_i at the group's first w_i
     // Group i..i+15 of w gives the terms z_{i+1}..z_{i+16}; w_i is read for i <= end - 2.
     Index i = begin;
     for (; i + kLanes + 1 <= end; i += kLanes) {
@@ -204,16 +208,19 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
         addLast(p[2], p[1]);
         addLast(p[3], p[2]);
         for (Index j = 0; j < 4; ++j) {
-            const Vec4 z = carry + p[j];
+            const Vec4 z = running + p[j];
             s[j] += z * z;
         }
-        addLast(carry, p[3]);
+        addLast(running, p[3]);
     }
     double tail[kLanes] = {};
-    double z = carry[0];
+    double z = running[0];
     for (Index k = 0; i + 1 < end; ++i, ++k) {
         z += (d[i] - a[i]) - 3.0 * (c[i] - b[i]);
         tail[k] = z * z;
+    }
+    if (carry) { // z_end; w_{end-1} exists when end < the number of terms
+        zNext = z + ((d[end - 1] - a[end - 1]) - 3.0 * (c[end - 1] - b[end - 1]));
     }
     return combineLanes(s, tail) + z0 * z0;
 }
@@ -306,10 +313,14 @@ struct Job {
     Index terms = 0;
     Index blockLength = 0; // terms per block
     Index blocks = 0;
+    // MDEV: blocks per restart segment (a power of two), whose first term is summed directly and
+    // whose later blocks continue from the one before.
+    Index segmentBlocks = 1;
     std::vector<double> sums; // one per block
 };
 
-double runKernel(const Job& job, Index begin, Index end) {
+// z carries MDEV's running term from one block of a segment to the next.
+double runKernel(const Job& job, Index block, Index begin, Index end, double& z) {
     const auto m = static_cast<Index>(job.m);
     switch (job.kernel) {
     case Kernel::Second:
@@ -321,17 +332,18 @@ double runKernel(const Job& job, Index begin, Index end) {
     case Kernel::StridedThird:
         return sumStridedThirdDifferences(job.x, m, begin, end);
     case Kernel::Modified:
-        return sumModifiedTerms(job.x, m, begin, end);
+        return sumModifiedTerms(job.x, m, begin, end, block % job.segmentBlocks == 0,
+                                end < job.terms, z);
     case Kernel::Total:
         return sumTotalTerms(job.x, job.n, m, begin, end);
     }
     return 0.0;
 }
 
-void runBlock(Job& job, Index block) {
+void runBlock(Job& job, Index block, double& z) {
     const Index begin = block * job.blockLength;
     const Index end = std::min(job.terms, begin + job.blockLength);
-    job.sums[block] = runKernel(job, begin, end);
+    job.sums[block] = runKernel(job, block, begin, end, z);
 }
 
 // Number of terms of the full estimate ("n" as Stable32 reports it).
@@ -383,9 +395,11 @@ Job planJob(Statistic statistic, std::int64_t m, const double* x, Index phasePoi
     job.terms = static_cast<Index>(termCount(statistic, m, static_cast<std::int64_t>(phasePoints)));
     job.blockLength = kBlock;
     if (job.kernel == Kernel::Modified) {
-        // Blocks long against m keep the direct sum of each block's first term cheap.
-        const Index wanted = 64 * static_cast<Index>(m);
-        job.blockLength = std::max<Index>(kBlock, (wanted + kBlock - 1) / kBlock * kBlock);
+        // Segments long against m keep the direct sum of each segment's first term cheap.
+        const Index wanted = (64 * static_cast<Index>(m) + kBlock - 1) / kBlock;
+        while (job.segmentBlocks < wanted) {
+            job.segmentBlocks *= 2;
+        }
     }
     job.blocks = (job.terms + job.blockLength - 1) / job.blockLength;
     job.sums.assign(job.blocks, 0.0);
@@ -405,7 +419,8 @@ struct Tile {
     Index first = 0;
     Index last = 0;
     Index blocks = 0;
-    Index cost = 0; // terms of one block over all its jobs, for the order of the sweep
+    Index itemBlocks = 1; // blocks per work item: the longest restart segment of its jobs
+    Index cost = 0;       // terms of one item over all its jobs, for the order of the sweep
 };
 
 // A tile's jobs share a kernel and a block length; their taps at one block must fit kTiledSpan
@@ -419,7 +434,7 @@ std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
         const bool overlapping =
             head.kernel != Kernel::StridedSecond && head.kernel != Kernel::StridedThird;
         const Index taps = head.kernel == Kernel::Modified || head.kernel == Kernel::Third ? 4 : 3;
-        Tile tile{j, j + 1, head.blocks, head.blockLength};
+        Tile tile{j, j + 1, head.blocks, head.segmentBlocks, head.blockLength};
         while (overlapping && tile.last < jobs.size()) {
             const Job& next = jobs[tile.last];
             if (next.kernel != head.kernel || next.blockLength != head.blockLength ||
@@ -432,22 +447,25 @@ std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
                 break;
             }
             tile.blocks = std::max(tile.blocks, next.blocks);
+            tile.itemBlocks = std::max(tile.itemBlocks, next.segmentBlocks);
             tile.cost += next.blockLength;
             ++tile.last;
         }
+        tile.cost *= tile.itemBlocks;
         tiles.push_back(tile);
         j = tile.last;
     }
-    // The dearest blocks first, so that the threads finish together.
+    // The dearest items first, so that the threads finish together.
     std::stable_sort(tiles.begin(), tiles.end(),
                      [](const Tile& a, const Tile& b) { return a.cost > b.cost; });
     return tiles;
 }
 
-// The sweep's work items, (tile, block), handed out one at a time from a shared counter: a thread
-// that the machine preempts does fewer blocks instead of holding the others up at the join (on a
-// loaded 2-core machine a fixed half each made the slower thread's time the result's). Each
-// block's sum lands in its own slot, so results do not depend on which thread ran it.
+// The sweep's work items, (tile, run of itemBlocks blocks), handed out one at a time from a shared
+// counter: a thread that the machine preempts does fewer items instead of holding the others up
+// at the join (on a loaded 2-core machine a fixed half each made the slower thread's time the
+// result's). Each block's sum lands in its own slot, and MDEV's segments restart at fixed blocks,
+// so results do not depend on which thread ran what.
 class Sweep {
 public:
     Sweep(std::vector<Job>& jobs, std::vector<Tile> tiles)
@@ -457,22 +475,27 @@ public:
         Index items = 0;
         for (const Tile& tile : tiles_) {
             starts_.push_back(items);
-            items += tile.blocks;
+            items += (tile.blocks + tile.itemBlocks - 1) / tile.itemBlocks;
         }
         starts_.push_back(items);
     }
 
     void work() {
         const Index items = starts_.back();
+        std::vector<double> running; // MDEV's z per job of the tile, carried along a segment
         for (Index item = next_.fetch_add(1, std::memory_order_relaxed); item < items;
              item = next_.fetch_add(1, std::memory_order_relaxed)) {
             const auto t = static_cast<Index>(
                 std::upper_bound(starts_.begin(), starts_.end(), item) - starts_.begin() - 1);
             const Tile& tile = tiles_[t];
-            const Index block = item - starts_[t];
-            for (Index j = tile.first; j < tile.last; ++j) {
-                if (block < jobs_[j].blocks) {
-                    runBlock(jobs_[j], block);
+            const Index first = (item - starts_[t]) * tile.itemBlocks;
+            const Index last = std::min(tile.blocks, first + tile.itemBlocks);
+            running.assign(tile.last - tile.first, 0.0);
+            for (Index block = first; block < last; ++block) {
+                for (Index j = tile.first; j < tile.last; ++j) {
+                    if (block < jobs_[j].blocks) {
+                        runBlock(jobs_[j], block, running[j - tile.first]);
+                    }
                 }
             }
         }
