@@ -11,12 +11,15 @@ bin="$build/bin"
 tmp="$(mktemp -d)"
 trap 'rm -rf "$tmp"' EXIT
 printf '%-8s %-7s %-6s %-8s %-9s %s\n' baud poll_hz rows missing rate_hz "I2C per poll (emulated)"
-for baud in 115200 250000 500000 1000000; do
+for baud in ${BAUDS:-115200 250000 500000 1000000}; do
   for rate in ${RATES:-100 150 200 250 300 400 500 600 800 900 1000 1200 1500}; do
     "$bin/imutester-emu" --link "$tmp/board" --speed 0 --baud "$baud" --stats \
       >"$tmp/emu.out" 2>"$tmp/emu.err" &
     emu=$!
-    while [ ! -e "$tmp/board" ]; do sleep 0.05; done
+    while [ ! -e "$tmp/board" ]; do
+      kill -0 "$emu" 2>/dev/null || { cat "$tmp/emu.err" >&2; exit 1; }
+      sleep 0.05
+    done
     "$bin/imutester-cli" record --port "$tmp/board" --duration "$seconds" \
       --output "$tmp/run.csv" --format json --commands "RATE $rate" >"$tmp/summary.json"
     kill -TERM "$emu"

@@ -122,13 +122,7 @@ void EmulatedBoard::runUntil(std::uint64_t cycle) {
     fixUartFrame();
     feed();
     while (avr_->cycle < cycle) {
-        const std::uint64_t before = avr_->cycle;
         const int state = avr_run(avr_);
-        // A SLEEP jumps the cycle counter to the next timer event within one call; no
-        // instruction with its interrupt entry takes more than 8 cycles.
-        if (avr_->cycle - before > 8) {
-            sleepCycles_ += avr_->cycle - before;
-        }
         if (state == cpu_Done || state == cpu_Crashed) {
             throw std::runtime_error(std::string("the firmware ") +
                                      (state == cpu_Crashed ? "crashed" : "stopped") + " at cycle " +

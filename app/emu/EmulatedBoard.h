@@ -51,8 +51,6 @@ public:
     // Bytes for the firmware's receiver (delivered as its UART accepts them).
     void send(const std::string& bytes);
     [[nodiscard]] const BusCounters& bus() const noexcept { return bus_; }
-    // Cycles the CPU spent asleep (idle between polls).
-    [[nodiscard]] std::uint64_t sleepCycles() const noexcept { return sleepCycles_; }
 
 private:
     static void onUartByte(avr_irq_t* irq, std::uint32_t value, void* self);
@@ -75,7 +73,6 @@ private:
     std::uint64_t startCycle_ = 0;
     bool inTransaction_ = false;
     BusCounters bus_;
-    std::uint64_t sleepCycles_ = 0;
     std::string output_;
     std::string input_;
     std::size_t inputAt_ = 0;

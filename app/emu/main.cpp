@@ -235,11 +235,7 @@ int run(int argc, char** argv) {
         std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
                   << " x real time (" << wall << " s wall); I2C " << bus.transactions
                   << " transactions, " << bytesPerPoll << " bytes and " << perPoll
-                  << " us of bus time per poll; CPU awake "
-                  << 100.0 *
-                         (1.0 - static_cast<double>(board.sleepCycles()) /
-                                    static_cast<double>(std::max<std::uint64_t>(board.cycle(), 1)))
-                  << " % of the time\n";
+                  << " us of bus time per poll\n";
     }
     if (!link.empty()) {
         ::unlink(link.c_str());

@@ -159,7 +159,7 @@ void TestEmulatedBoard::measuredRateIsCommandedRate() {
     const QJsonObject s = record({}, 1.0, QStringLiteral("RATE %1").arg(hz), csv);
     QVERIFY(!s.isEmpty());
     // From the device's counter and timestamps (Timer1 at 0.5 us): the commanded rate, and no
-    // poll lost at a rate 115200 baud carries (150 Hz x ~60 bytes is 80 % of the link).
+    // poll lost at a rate 115200 baud carries (150 Hz x ~47 bytes is 60 % of the link).
     QVERIFY2(std::abs(s.value("rate_hz").toDouble() - hz) < 1e-3 * hz,
              QByteArray::number(s.value("rate_hz").toDouble(), 'g', 10));
     QCOMPARE(s.value("gaps").toInt(), 0);
@@ -169,8 +169,8 @@ void TestEmulatedBoard::measuredRateIsCommandedRate() {
 }
 
 void TestEmulatedBoard::gapsCountedBeyondWhatTheBaudRateCarries() {
-    // 400 Hz of ~60-byte lines is twice what 115200 baud (117647 with the AVR's divider, 11765
-    // bytes/s) carries: the firmware keeps polling on its timer and drops whole lines, and every
+    // 400 Hz of ~47-byte lines is 1.6 times what 115200 baud (117647 with the AVR's divider,
+    // 11765 bytes/s) carries: the firmware keeps polling on its timer and drops whole lines, and every
     // dropped poll is a hole in seq, counted, not hidden.
     const QString csv = dir_.filePath(QStringLiteral("overrun.csv"));
     const double seconds = 1.0;
@@ -197,7 +197,7 @@ void TestEmulatedBoard::gapsCountedBeyondWhatTheBaudRateCarries() {
     }
     QCOMPARE(static_cast<double>(rows) + marked, seq.back() - seq.front() + 1.0);
     QVERIFY2(s.value("missing").toInt() >= marked, QByteArray::number(marked));
-    QVERIFY2(marked > rows / 2, QByteArray::number(marked)); // about 45 % of the polls
+    QVERIFY2(marked > rows / 2, QByteArray::number(marked)); // about 38 % of the polls
     // What got through is what the link carries: bytes sent over the recording's time.
     const std::vector<double>& tUs = t.columns[t.indexOf("t_us")];
     std::size_t bytes = 0;
