@@ -170,8 +170,8 @@ void TestEmulatedBoard::measuredRateIsCommandedRate() {
 
 void TestEmulatedBoard::gapsCountedBeyondWhatTheBaudRateCarries() {
     // 400 Hz of ~47-byte lines is 1.6 times what 115200 baud (117647 with the AVR's divider,
-    // 11765 bytes/s) carries: the firmware keeps polling on its timer and drops whole lines, and every
-    // dropped poll is a hole in seq, counted, not hidden.
+    // 11765 bytes/s) carries: the firmware keeps polling on its timer and drops whole lines, and
+    // every dropped poll is a hole in seq, counted, not hidden.
     const QString csv = dir_.filePath(QStringLiteral("overrun.csv"));
     const double seconds = 1.0;
     const QJsonObject s = record({}, seconds, QStringLiteral("RATE 400"), csv);
