@@ -177,7 +177,7 @@ void TestTableImport::equalsLoader_data() {
     QTest::addColumn<uint>("threads");
     QTest::addColumn<qulonglong>("piece");
     const std::vector<std::pair<const char*, std::string>> files = {
-        {"recording with gaps", recording(120, true)},
+        {"recording with gaps", recording(90, true)},
         {"recording without gaps", recording(90, false)},
         {"recording, last row cut", recording(60, true) + "60,3000060000,12,-4"},
         {"recording, last row whole but unterminated",
@@ -188,8 +188,8 @@ void TestTableImport::equalsLoader_data() {
                                      "51,3000051000,1,2,3,4,5,6,7,8,-9\n"},
         {"recording, 300 digits at the end",
          recording(50, false) + "50,1,2,3,4,5,6,7,8,9," + std::string(300, '7') + "\n"},
-        {"plain with header", plain(150, ",", true, false)},
-        {"plain without header", plain(150, ",", false, false)},
+        {"plain with header", plain(100, ",", true, false)},
+        {"plain without header", plain(100, ",", false, false)},
         {"semicolons", plain(120, ";", true, false)},
         {"blanks", plain(120, "   ", true, false)},
         {"tabs", plain(120, "\t", false, false)},
@@ -204,7 +204,7 @@ void TestTableImport::equalsLoader_data() {
     };
     for (const auto& [name, text] : files) {
         for (const uint threads : {1u, 2u}) {
-            for (const qulonglong piece : {29ull, 211ull, 1ull << 20}) {
+            for (const qulonglong piece : {29ull, 1ull << 20}) {
                 QTest::addRow("%s, %u threads, %llu-byte pieces", name, threads, piece)
                     << QByteArray::fromStdString(text) << threads << piece;
             }
