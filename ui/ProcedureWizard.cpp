@@ -6,17 +6,21 @@
 #include "io/InputError.h"
 #include "procedure/ProcedureReport.h"
 #include "serial/AcquisitionSession.h"
+#include "serial/Ports.h"
 #include "serial/SimulatedTransport.h"
 
 #include <QCheckBox>
 #include <QDateTime>
 #include <QDir>
 #include <QDoubleSpinBox>
+#include <QFileDialog>
+#include <QFileInfo>
 #include <QFormLayout>
 #include <QHBoxLayout>
 #include <QHeaderView>
 #include <QLabel>
 #include <QLineEdit>
+#include <QMenu>
 #include <QPageSize>
 #include <QPainter>
 #include <QPdfWriter>
@@ -26,11 +30,13 @@
 #include <QStandardPaths>
 #include <QTableWidget>
 #include <QTimer>
+#include <QToolButton>
 #include <QVBoxLayout>
 #include <QtConcurrent>
 
 #include <qcustomplot.h>
 
+#include <algorithm>
 #include <cmath>
 #include <exception>
 
@@ -59,7 +65,14 @@ public:
     explicit ProcedureRunPage(ProcedureWizard* wizard)
         : wizard_(wizard) {}
     void initializePage() override { wizard_->startRun(); }
-    void cleanupPage() override { wizard_->stopRun(); }
+    // Back: the run stops and what it wrote is removed (a half-finished run is no result).
+    // (Cancel also cleans the visited pages up: it stops the run and keeps what it recorded.)
+    void cleanupPage() override {
+        wizard_->stopRun();
+        if (!wizard_->closing_) {
+            wizard_->discardRun();
+        }
+    }
     bool isComplete() const override { return wizard_->result_.has_value(); }
 
 private:
@@ -87,6 +100,25 @@ QSpinBox* spin(int low, int high, int value) {
 
 QString hzLabel(double hz) {
     return QStringLiteral("%1 Hz").arg(hz, 0, 'g', 6);
+}
+
+// "36 min", "1 h 05 min", "45 s".
+QString durationText(double seconds) {
+    const long s = std::lround(std::max(0.0, seconds));
+    if (s < 90) {
+        return QObject::tr("%1 s").arg(s);
+    }
+    const long minutes = (s + 30) / 60;
+    if (minutes < 60) {
+        return QObject::tr("%1 min").arg(minutes);
+    }
+    return QObject::tr("%1 h %2 min").arg(minutes / 60).arg(minutes % 60, 2, 10, QLatin1Char('0'));
+}
+
+// "1:05"
+QString clockText(double seconds) {
+    const long s = std::lround(std::max(0.0, seconds));
+    return QStringLiteral("%1:%2").arg(s / 60).arg(s % 60, 2, 10, QLatin1Char('0'));
 }
 
 } // namespace
@@ -126,7 +158,32 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
                           .filePath(QStringLiteral("IMUTester/procedure-%1")
                                         .arg(QDateTime::currentDateTime().toString(
                                             QStringLiteral("yyyyMMdd-HHmmss")))));
-    form->addRow(tr("Port"), port_);
+    // Browse: the ports found now (and the simulated board), or a typed path.
+    auto* portRow = new QHBoxLayout;
+    portRow->addWidget(port_, 1);
+    auto* ports = new QToolButton;
+    ports->setObjectName(QStringLiteral("browsePorts"));
+    ports->setText(tr("Browse\u2026"));
+    ports->setAccessibleName(tr("Browse ports"));
+    ports->setPopupMode(QToolButton::InstantPopup);
+    ports->setMenu(new QMenu(ports));
+    connect(ports->menu(), &QMenu::aboutToShow, this, [this, ports] {
+        QMenu* menu = ports->menu();
+        menu->clear();
+        QStringList names{QString::fromLatin1(serial::kSimulatedPortName)};
+        try {
+            for (const serial::PortInfo& p : serial::listPorts()) {
+                names << QString::fromStdString(p.name);
+            }
+        } catch (const std::exception&) {
+            // No port list on this system: the simulated board and a typed path remain.
+        }
+        for (const QString& name : names) {
+            menu->addAction(name, this, [this, name] { port_->setText(name); });
+        }
+    });
+    portRow->addWidget(ports);
+    form->addRow(tr("Port"), portRow);
     form->addRow(tr("First sample frequency f1"), f1_);
     form->addRow(tr("Sample frequencies"), steps_);
     form->addRow(tr("Poses"), poses_);
@@ -135,7 +192,26 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
     form->addRow(tr("Points per static recording (at least 16000)"), staticPoints_);
     form->addRow(tr("Points per pose and frequency"), posePoints_);
     form->addRow(QString(), commandable_);
-    form->addRow(tr("Report folder"), folder_);
+    auto* folderRow = new QHBoxLayout;
+    folderRow->addWidget(folder_, 1);
+    auto* browse = new QToolButton;
+    browse->setObjectName(QStringLiteral("browseFolder"));
+    browse->setText(tr("Browse\u2026"));
+    browse->setAccessibleName(tr("Browse for the report folder"));
+    connect(browse, &QToolButton::clicked, this, [this] {
+        const QString folder = QFileDialog::getExistingDirectory(
+            this, tr("Report folder"), QFileInfo(folder_->text()).absolutePath());
+        if (!folder.isEmpty()) {
+            folder_->setText(folder);
+        }
+    });
+    folderRow->addWidget(browse);
+    form->addRow(tr("Report folder"), folderRow);
+    // What the run will take, before it starts (the defaults: about 36 minutes).
+    estimate_ = new QLabel;
+    estimate_->setObjectName(QStringLiteral("estimate"));
+    estimate_->setWordWrap(true);
+    form->addRow(tr("Duration"), estimate_);
     setup->error_ = new QLabel;
     setup->error_->setWordWrap(true);
     form->addRow(setup->error_);
@@ -147,6 +223,12 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
     }
     connect(folder_, &QLineEdit::textChanged, setup, &QWizardPage::completeChanged);
     connect(port_, &QLineEdit::textChanged, setup, &QWizardPage::completeChanged);
+    for (QSpinBox* box : {steps_, poses_, staticPoints_, posePoints_}) {
+        connect(box, &QSpinBox::valueChanged, this, &ProcedureWizard::updateEstimate);
+    }
+    connect(f1_, &QDoubleSpinBox::valueChanged, this, &ProcedureWizard::updateEstimate);
+    connect(port_, &QLineEdit::textChanged, this, &ProcedureWizard::updateEstimate);
+    connect(commandable_, &QCheckBox::toggled, this, &ProcedureWizard::updateEstimate);
     setPage(SetupPageId, setup);
 
     // Run.
@@ -161,10 +243,16 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
     prompt_->setFont(big);
     progress_ = new QProgressBar;
     progress_->setRange(0, 1000);
+    progress_->setAccessibleName(tr("Procedure progress"));
     detail_ = new QLabel;
     detail_->setObjectName(QStringLiteral("detail"));
     detail_->setWordWrap(true);
+    // Where the run is in its plan, in words (a progress bar alone says nothing of what comes).
+    stage_ = new QLabel;
+    stage_->setObjectName(QStringLiteral("stage"));
+    stage_->setWordWrap(true);
     runLayout->addWidget(prompt_);
+    runLayout->addWidget(stage_);
     runLayout->addWidget(progress_);
     runLayout->addWidget(detail_);
     runLayout->addStretch();
@@ -188,12 +276,27 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
     heatMap_ = new QCustomPlot;
     heatMap_->setObjectName(QStringLiteral("heatMap"));
     heatMap_->setMinimumSize(320, 220);
+    heatMap_->setAccessibleName(tr("Heat map of the Results"));
+    heatScale_ = new QCPColorScale(heatMap_);
+    heatScale_->setType(QCPAxis::atRight);
+    heatScale_->axis()->setLabel(tr("log\u2081\u2080 Results (gauss\u00b2)"));
+    heatMap_->plotLayout()->addElement(0, 1, heatScale_);
+    auto* group = new QCPMarginGroup(heatMap_);
+    heatMap_->axisRect()->setMarginGroup(QCP::msBottom | QCP::msTop, group);
+    heatScale_->setMarginGroup(QCP::msBottom | QCP::msTop, group);
     PlotStyle::apply(heatMap_);
     auto* left = new QVBoxLayout;
     left->addWidget(new QLabel(tr("Results: variance of |B - d| over the poses (gauss²)")));
     left->addWidget(resultsTable_);
     left->addWidget(new QLabel(tr("Prediction check: observed / predicted spread")));
     left->addWidget(predictionTable_);
+    auto* key = new QLabel(tr("<span style='color:#c82828'>Red</span>: the observed spread lies "
+                              "outside the interval white noise predicts [low, high] \u2014 the "
+                              "Allan deviation at that m does not describe the pose-to-pose "
+                              "scatter. Bold in Results: the best cell."));
+    key->setObjectName(QStringLiteral("predictionKey"));
+    key->setWordWrap(true);
+    left->addWidget(key);
     tables->addLayout(left, 3);
     tables->addWidget(heatMap_, 2);
     auto* save = new QPushButton(tr("Save Report"));
@@ -213,7 +316,67 @@ ProcedureWizard::ProcedureWizard(QWidget* parent, ProcedureWizardOptions options
     connect(timer_, &QTimer::timeout, this, &ProcedureWizard::tick);
     connect(&watcher_, &QFutureWatcher<Outcome>::finished, this, &ProcedureWizard::analysed);
     connect(this, &QWizard::rejected, this, &ProcedureWizard::stopRun);
+    updateEstimate();
     resize(900, 640);
+}
+
+void ProcedureWizard::done(int result) {
+    closing_ = true;
+    QWizard::done(result);
+    closing_ = false;
+}
+
+double ProcedureWizard::estimatedSeconds() const {
+    const bool simulated = port_->text() == QLatin1String(serial::kSimulatedPortName);
+    const double speed = simulated && options_.simulatedSpeed > 0.0 ? options_.simulatedSpeed : 1.0;
+    return procedure::plannedDeviceSeconds(driverSettings()) / speed;
+}
+
+void ProcedureWizard::updateEstimate() {
+    const procedure::DriverSettings s = driverSettings();
+    const double total = procedure::plannedDeviceSeconds(s);
+    procedure::DriverSettings still = s;
+    still.poses = 0;
+    const double stillSeconds = procedure::plannedDeviceSeconds(still);
+    QString text = tr("About %1: the static recordings %2, then %3 poses of about %4 each.")
+                       .arg(durationText(total), durationText(stillSeconds))
+                       .arg(s.poses)
+                       .arg(durationText((total - stillSeconds) / static_cast<double>(s.poses)));
+    if (!commandable_->isChecked()) {
+        text += tr(" Turning the board by hand and setting each rate add to it.");
+    }
+    const bool simulated = port_->text() == QLatin1String(serial::kSimulatedPortName);
+    if (simulated && options_.simulatedSpeed != 1.0) {
+        text += tr(" The simulated board runs %1 times faster: about %2.")
+                    .arg(options_.simulatedSpeed)
+                    .arg(durationText(estimatedSeconds()));
+    }
+    estimate_->setText(text);
+}
+
+bool ProcedureWizard::hasApplicableRow() const {
+    return result_ && std::any_of(result_->verdicts.begin(), result_->verdicts.end(),
+                                  [](const auto& v) { return v.applicable; });
+}
+
+void ProcedureWizard::discardRun() {
+    watcher_.waitForFinished();
+    analysing_ = false;
+    driver_.reset(); // closes its recording files
+    session_.reset();
+    result_.reset();
+    if (!runFolder_.isEmpty()) {
+        // Only what this run created: the whole folder when it made it, else its own files.
+        QDir folder(runFolder_);
+        if (createdRunFolder_) {
+            folder.removeRecursively();
+        } else {
+            QDir(folder.filePath(QStringLiteral("recordings"))).removeRecursively();
+            folder.remove(QStringLiteral("session.csv"));
+        }
+    }
+    runFolder_.clear();
+    createdRunFolder_ = false;
 }
 
 ProcedureWizard::~ProcedureWizard() {
@@ -288,6 +451,8 @@ void ProcedureWizard::startRun() {
     result_.reset();
     runError_.clear();
     const procedure::DriverSettings settings = driverSettings();
+    runFolder_ = folder_->text();
+    createdRunFolder_ = !QFileInfo::exists(runFolder_);
     if (!QDir().mkpath(QString::fromStdString(settings.recordingsFolder))) {
         runError_ = tr("Cannot create the report folder %1.").arg(folder_->text());
         prompt_->setText(runError_);
@@ -321,6 +486,12 @@ void ProcedureWizard::startRun() {
         emit runFinished(false);
         return;
     }
+    runClock_.start();
+    // The driver sends its commands when pumped: a simulated board running faster than real
+    // time is pumped faster, so a command is late by the same device time as on a real board
+    // (at 200 times real time, 50 ms were 10 s of device time per command).
+    const double speed = factory ? std::max(1.0, options_.simulatedSpeed) : 1.0;
+    timer_->setInterval(std::clamp(static_cast<int>(500.0 / speed), 5, 50));
     timer_->start();
     tick();
 }
@@ -351,11 +522,26 @@ void ProcedureWizard::tick() {
         detail += tr(" — points %1 of %2").arg(s.points).arg(s.pointsNeeded);
     }
     detail += tr(" — measured rate %1 Hz").arg(s.measuredRateHz, 0, 'f', 2);
-    detail += tr(" — about %1 s left").arg(std::lround(s.secondsLeft));
+    detail += tr(" — %1 elapsed, about %2 left")
+                  .arg(clockText(static_cast<double>(runClock_.elapsed()) * 1e-3),
+                       clockText(s.secondsLeft));
     if (s.restarts > 0) {
         detail += tr(" — %1 recordings restarted").arg(s.restarts);
     }
     detail_->setText(detail);
+    const procedure::DriverSettings& plan = driver_->settings();
+    const QString frequency = tr("f%1 = %2 (%3 of %4)")
+                                  .arg(s.frequency + 1)
+                                  .arg(hzLabel(driver_->frequencyHz(s.frequency)))
+                                  .arg(s.frequency + 1)
+                                  .arg(plan.steps);
+    const QString step = QString::fromLatin1(procedure::driverStepName(s.step));
+    stage_->setText(s.posing ? tr("Poses: %1, pose %2 of %3 at %4")
+                                   .arg(step)
+                                   .arg(s.pose + 1)
+                                   .arg(plan.poses)
+                                   .arg(frequency)
+                             : tr("Static recordings: %1 at %2").arg(step, frequency));
     if (s.step == procedure::DriverStep::Failed) {
         timer_->stop();
         session_->stop();
@@ -412,6 +598,10 @@ QString ProcedureWizard::verdictText() const {
                     .arg(v.applicable ? tr("applicable") : tr("not applicable"))
                     .arg(QString::fromStdString(v.reason));
     }
+    if (!hasApplicableRow()) {
+        return text + tr("No sample frequency is applicable, so there is no best cell: lower the "
+                         "polling rate to the sensor's output data rate and run again.");
+    }
     const std::size_t col = result_->best.col;
     text +=
         tr("Best cell: f%1, %2")
@@ -448,7 +638,7 @@ void ProcedureWizard::fillResults() {
         for (int j = 0; j < cols; ++j) {
             auto* item = new QTableWidgetItem(QString::number(
                 r.results[static_cast<std::size_t>(i)][static_cast<std::size_t>(j)], 'g', 3));
-            if (static_cast<std::size_t>(i) == r.best.row &&
+            if (hasApplicableRow() && static_cast<std::size_t>(i) == r.best.row &&
                 static_cast<std::size_t>(j) == r.best.col) {
                 QFont bold = item->font();
                 bold.setBold(true);
@@ -485,6 +675,7 @@ void ProcedureWizard::fillResults() {
     }
     map->setGradient(QCPColorGradient(QCPColorGradient::gpThermal));
     map->setInterpolate(false);
+    map->setColorScale(heatScale_); // the scale shows what a colour means
     map->rescaleDataRange(true);
     // Ticks named as the table's rows and columns.
     QSharedPointer<QCPAxisTickerText> columnTicks(new QCPAxisTickerText);
@@ -578,14 +769,14 @@ QString ProcedureWizard::saveReport() {
     const int margin = page.width() / 20;
     QRect area = page.adjusted(margin, margin, -margin, -margin);
     QFont title = painter.font();
-    title.setPointSize(14);
+    title.setPointSize(16);
     title.setBold(true);
     painter.setFont(title);
     painter.drawText(
         area, Qt::AlignTop | Qt::AlignLeft,
         tr("Applicability of the Allan plot — rotation test (%1 poses)").arg(result_->poses));
     QFont body = painter.font();
-    body.setPointSize(8);
+    body.setPointSize(10); // 8 pt read as tiny on paper (issue 15)
     body.setBold(false);
     painter.setFont(body);
     const int titleHeight = area.height() / 20;

@@ -4,6 +4,7 @@
 #include "procedure/ProcedureDriver.h"
 #include "sim/Board.h"
 
+#include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QWizard>
 
@@ -11,6 +12,7 @@
 #include <optional>
 
 class QCheckBox;
+class QCPColorScale;
 class QCustomPlot;
 class QDoubleSpinBox;
 class QLabel;
@@ -55,6 +57,9 @@ public:
                 int posePoints, const QString& reportFolder);
     // The setup page's error for the current settings, or empty.
     [[nodiscard]] QString setupError() const;
+    // The wall seconds the run is planned to take (the simulated board's speed included), as the
+    // setup page shows it.
+    [[nodiscard]] double estimatedSeconds() const;
 
     [[nodiscard]] const procedure::ProcedureDriver* driver() const noexcept {
         return driver_.get();
@@ -71,6 +76,8 @@ public:
     // map (PNG) and a one-page report.pdf next to the recordings. Returns the error, or empty.
     QString saveReport();
 
+    void done(int result) override;
+
 signals:
     void runFinished(bool ok); // recordings analysed (true) or the run failed (false)
     void reportSaved(const QString& folder);
@@ -83,6 +90,10 @@ private:
     void tick();
     void analysed();
     void fillResults();
+    void updateEstimate();
+    // Back from the run page: removes the folder (or the files) the run created.
+    void discardRun();
+    [[nodiscard]] bool hasApplicableRow() const;
     void drawAllanPlot(QCustomPlot* plot, std::size_t row) const;
 
     ProcedureWizardOptions options_;
@@ -97,14 +108,21 @@ private:
     QSpinBox* posePoints_ = nullptr;
     QCheckBox* commandable_ = nullptr;
     QLineEdit* folder_ = nullptr;
+    QLabel* estimate_ = nullptr;
     // Run page widgets.
     QLabel* prompt_ = nullptr;
     QLabel* detail_ = nullptr;
+    QLabel* stage_ = nullptr;
+    QElapsedTimer runClock_;
+    QString runFolder_;
+    bool createdRunFolder_ = false;
+    bool closing_ = false; // done() is cleaning the pages up: not a Back
     QProgressBar* progress_ = nullptr;
     // Results page widgets.
     QTableWidget* resultsTable_ = nullptr;
     QTableWidget* predictionTable_ = nullptr;
     QCustomPlot* heatMap_ = nullptr;
+    QCPColorScale* heatScale_ = nullptr;
     QLabel* verdicts_ = nullptr;
 
     std::unique_ptr<serial::AcquisitionSession> session_;

@@ -55,6 +55,20 @@ const char* driverStepName(DriverStep step) noexcept {
     return "?";
 }
 
+double plannedDeviceSeconds(const DriverSettings& settings) {
+    // As taskDeviceSeconds over the driver's tasks: steps 1-3 per frequency, then per pose a
+    // turn and settling and every frequency's rate change and recording.
+    double still = 0.0;
+    double pose = kMovePlanSeconds;
+    for (std::size_t i = 0; i < settings.steps; ++i) {
+        const double hz = settings.f1Hz * static_cast<double>(i + 1);
+        const double rate = static_cast<double>(kRateConfirmations + 1) / hz;
+        still += rate + static_cast<double>(settings.staticPoints) / hz;
+        pose += rate + static_cast<double>(settings.posePoints) / hz;
+    }
+    return still + static_cast<double>(settings.poses) * pose;
+}
+
 ProcedureDriver::ProcedureDriver(serial::AcquisitionSession& session, DriverSettings settings)
     : session_(session)
     , settings_(std::move(settings))
@@ -216,7 +230,9 @@ void ProcedureDriver::enterTask() {
         break;
     case DriverStep::RecordingStill: {
         currentSeries() = {};
-        prompt_ = "Keep the magnetometer still: recording at " + f + " Hz (step 1).";
+        // The frequency's number, not the paper's step: "step 1" at 120 Hz read as a stall.
+        prompt_ = "Keep the magnetometer still: static recording at " + f + " Hz (frequency " +
+                  std::to_string(t.frequency + 1) + " of " + std::to_string(settings_.steps) + ").";
         openRecorder("still" + recordingSuffix(t.frequency, f));
         break;
     }
@@ -469,6 +485,7 @@ DriverStatus ProcedureDriver::status() const {
         const Task& t = tasks_[task_];
         s.frequency = t.frequency;
         s.pose = t.pose;
+        s.posing = task_ >= 2 * settings_.steps; // past steps 1-3 of every frequency
         if (t.step == DriverStep::RecordingStill || t.step == DriverStep::RecordingPose) {
             const auto& r = recordings_[t.frequency];
             s.points =
@@ -492,6 +509,9 @@ DriverStatus ProcedureDriver::status() const {
         }
     }
     s.secondsLeft = step_ == DriverStep::Recorded ? 0.0 : (plannedSeconds_ - done) / speed;
+    if (firstUs_ && lastUs_ > *firstUs_) {
+        s.deviceSeconds = static_cast<double>(lastUs_ - *firstUs_) * 1e-6;
+    }
     return s;
 }
 

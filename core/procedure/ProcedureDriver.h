@@ -56,16 +56,23 @@ enum class DriverStep : std::uint8_t {
 };
 [[nodiscard]] const char* driverStepName(DriverStep step) noexcept;
 
+// The device seconds the procedure plans for settings (the rate changes, the recordings and a
+// turn per pose), the same plan the driver's progress is measured against: the wizard's
+// estimate of the duration before the run.
+[[nodiscard]] double plannedDeviceSeconds(const DriverSettings& settings);
+
 // A snapshot for the wizard's page and the command line's progress.
 struct DriverStatus {
     DriverStep step = DriverStep::SettingRate;
     std::size_t frequency = 0; // index of f_i being set or recorded
     std::size_t pose = 0;      // index of the pose being taken (during the pose steps)
     std::size_t posesDone = 0; // poses fully recorded at every frequency
+    bool posing = false;       // the static recordings are done: the poses are being taken
     std::size_t points = 0;    // samples of the current recording
     std::size_t pointsNeeded = 0;
-    double progress = 0.0;    // 0 .. 1 of the planned device time
-    double secondsLeft = 0.0; // wall seconds, from the device time still to record
+    double progress = 0.0;      // 0 .. 1 of the planned device time
+    double secondsLeft = 0.0;   // wall seconds, from the device time still to record
+    double deviceSeconds = 0.0; // device time since the first sample (the run so far)
     double measuredRateHz = 0.0;
     std::size_t restarts = 0; // recordings restarted (the device moved, samples lost)
     std::string prompt;       // what the user should do now (one line)

@@ -7,15 +7,18 @@
 #include "serial/SimulatedTransport.h"
 
 #include <QAbstractButton>
+#include <QCheckBox>
 #include <QDir>
 #include <QFileInfo>
 #include <QLabel>
+#include <QLineEdit>
 #include <QPushButton>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QToolButton>
 
 #include <qcustomplot.h>
 
@@ -44,6 +47,9 @@ private slots:
     void realRunsKeepThePapersMinimum();
     void boardWithoutCommandsIsAskedForTheRate();
     void toolsMenuOpensTheWizard();
+    void defaultsEstimateAboutThirtySixMinutes();
+    void backAfterStartingLeavesNoRunFolder();
+    void noApplicableRowNamesNoBestCell();
 };
 
 void TestProcedureWizard::everyPageOnTheSimulatedBoard() {
@@ -56,10 +62,16 @@ void TestProcedureWizard::everyPageOnTheSimulatedBoard() {
     QCOMPARE(wizard.currentId(), int(ui::ProcedureWizard::SetupPageId));
     QVERIFY(wizard.setupError().isEmpty());
     QVERIFY(wizard.button(QWizard::NextButton)->isEnabled());
+    // Issue 15: the setup page says how long the run takes, before it starts.
+    const double planned = procedure::plannedDeviceSeconds(wizard.driverSettings());
+    QCOMPARE(wizard.estimatedSeconds(), planned / 200.0);
+    QVERIFY2(wizard.findChild<QLabel*>("estimate")->text().startsWith("About "),
+             qPrintable(wizard.findChild<QLabel*>("estimate")->text()));
 
     // Run page: the driver steps the board; Next stays disabled until the analysis is done.
     QSignalSpy finished(&wizard, &ui::ProcedureWizard::runFinished);
     wizard.next();
+    QVERIFY(wizard.findChild<QLabel*>("stage")->text().startsWith("Static recordings: "));
     QCOMPARE(wizard.currentId(), int(ui::ProcedureWizard::RunPageId));
     QVERIFY(wizard.driver() != nullptr);
     QVERIFY(!wizard.button(QWizard::NextButton)->isEnabled());
@@ -69,6 +81,10 @@ void TestProcedureWizard::everyPageOnTheSimulatedBoard() {
     QCOMPARE(status.step, procedure::DriverStep::Recorded);
     QCOMPARE(status.posesDone, std::size_t{3});
     QCOMPARE(status.progress, 1.0);
+    // The estimate matches the run within 10 % (device time: the machine's load does not count).
+    QVERIFY2(std::abs(status.deviceSeconds - planned) <= 0.1 * planned,
+             qPrintable(
+                 QStringLiteral("ran %1 s, planned %2 s").arg(status.deviceSeconds).arg(planned)));
     QCOMPARE(wizard.findChild<QProgressBar*>()->value(), 1000);
     QVERIFY(wizard.findChild<QLabel*>("prompt")->text().startsWith("Done: 3 poses"));
     QVERIFY(wizard.button(QWizard::NextButton)->isEnabled());
@@ -167,6 +183,72 @@ void TestProcedureWizard::toolsMenuOpensTheWizard() {
     QCOMPARE(wizard->currentId(), int(ui::ProcedureWizard::SetupPageId));
     QCOMPARE(wizard->driverSettings().staticPoints, procedure::kMinimumStaticPoints);
     wizard->reject();
+}
+
+// Issue 15: the defaults (f1 15 Hz, three frequencies, 16000 still points, six poses of 300) take
+// about 36 minutes, and the setup page says so.
+void TestProcedureWizard::defaultsEstimateAboutThirtySixMinutes() {
+    ui::ProcedureWizard wizard;
+    wizard.findChild<QLineEdit*>("port")->setText(QStringLiteral("/dev/ttyUSB0"));
+    // 16000/15 + 16000/30 + 16000/45 s still, 6 x (1.5 + 300/15 + 300/30 + 300/45) s of poses,
+    // and 4 intervals per rate change.
+    const double expected = 16000.0 * (1.0 / 15 + 1.0 / 30 + 1.0 / 45) +
+                            6.0 * (1.5 + 300.0 * (1.0 / 15 + 1.0 / 30 + 1.0 / 45)) +
+                            7.0 * 4.0 * (1.0 / 15 + 1.0 / 30 + 1.0 / 45);
+    QVERIFY(std::abs(wizard.estimatedSeconds() - expected) < 1e-6 * expected);
+    const QString text = wizard.findChild<QLabel*>("estimate")->text();
+    QVERIFY2(text.startsWith("About 36 min"), qPrintable(text));
+    QVERIFY(wizard.findChild<QToolButton*>("browseFolder") != nullptr);
+    QVERIFY(wizard.findChild<QToolButton*>("browsePorts") != nullptr);
+}
+
+// Issue 15: Back from a started run stops it and removes the folder it created.
+void TestProcedureWizard::backAfterStartingLeavesNoRunFolder() {
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    const QString folder = dir.filePath(QStringLiteral("run"));
+    ui::ProcedureWizard wizard(nullptr, fastBoard());
+    wizard.setRun(kSimulated, 15.0, 2, 2, 3000, 100, folder);
+    wizard.show();
+    wizard.next();
+    QTRY_VERIFY_WITH_TIMEOUT(wizard.driver() != nullptr && wizard.driver()->status().points > 50,
+                             10000);
+    QVERIFY(QFileInfo::exists(folder + QStringLiteral("/session.csv")));
+    wizard.back();
+    QCOMPARE(wizard.currentId(), int(ui::ProcedureWizard::SetupPageId));
+    QVERIFY(!QFileInfo::exists(folder));
+    QVERIFY(wizard.driver() == nullptr);
+}
+
+// Issue 15: when no sample frequency is applicable (the magnetometer refreshes at 15 Hz, polled
+// at 30 and 60 Hz) the verdicts name no best cell and the table marks none.
+void TestProcedureWizard::noApplicableRowNamesNoBestCell() {
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    ui::ProcedureWizard wizard(nullptr, fastBoard());
+    wizard.setRun(kSimulated, 30.0, 2, 2, 1000, 100, dir.path());
+    wizard.show();
+    QSignalSpy finished(&wizard, &ui::ProcedureWizard::runFinished);
+    wizard.next();
+    QVERIFY(finished.wait(60000));
+    QCOMPARE(finished.takeFirst().at(0).toBool(), true);
+    for (const auto& v : wizard.result()->verdicts) {
+        QVERIFY(!v.applicable);
+    }
+    wizard.next();
+    const QString verdicts = wizard.findChild<QLabel*>("verdicts")->text();
+    QVERIFY2(!verdicts.contains("Best cell"), qPrintable(verdicts));
+    QVERIFY(verdicts.contains("no best cell"));
+    QTableWidget* table = wizard.resultsTable();
+    for (int i = 0; i < table->rowCount(); ++i) {
+        for (int j = 0; j < table->columnCount(); ++j) {
+            QVERIFY(!table->item(i, j)->font().bold());
+        }
+    }
+    // The heat map has its colour scale, the prediction table its key.
+    QVERIFY(wizard.heatMap()->findChild<QCPColorScale*>() != nullptr ||
+            wizard.heatMap()->plotLayout()->elementCount() >= 2);
+    QVERIFY(wizard.findChild<QLabel*>("predictionKey")->text().contains("Red"));
 }
 
 QTEST_MAIN(TestProcedureWizard)

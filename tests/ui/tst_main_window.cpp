@@ -2,6 +2,7 @@
 #include "AllanView.h"
 #include "ConnectionBar.h"
 #include "MainWindow.h"
+#include "NoiseTermText.h"
 #include "TimeSeriesView.h"
 
 #include "allan/Deviation.h"
@@ -155,9 +156,11 @@ void TestMainWindow::noiseTermsTable() {
     QVERIFY(std::abs(n.value / std::sqrt(0.01) - 30 * 0.00875) < 0.1 * 30 * 0.00875);
     const noise::TermUnits units = noise::termUnits(
         noise::Sensor::Gyroscope, noise::RateUnit::DegPerSecond, noise::NoiseTerm::N);
+    // In the datasheet's spelling (°/√h), the uncertainty to two digits (issue 15).
     const QString cell = view->termText(0, 2);
-    QVERIFY2(cell.contains(QString::fromStdString(units.primary.unit)), qPrintable(cell));
-    QVERIFY(cell.contains(QString::number(n.value * units.primary.factor, 'g', 4)));
+    QVERIFY2(cell.contains(ui::displayUnit(units.primary.unit)), qPrintable(cell));
+    QVERIFY(cell.startsWith(
+        ui::formatEstimate(n.value * units.primary.factor, n.sigma * units.primary.factor)));
 }
 
 void TestMainWindow::dropOpensTheFileAndRemembersIt() {
