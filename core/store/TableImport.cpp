@@ -81,21 +81,27 @@ private:
 // leave the resident set.
 class MappedRange {
 public:
-    MappedRange(int fd, std::uint64_t begin, std::uint64_t end, const std::string& path) {
+    // The first `populate` bytes from begin are prefaulted at once (one call instead of a
+    // page fault every few pages); the rest, a reserve for a line that runs on, only if read.
+    MappedRange(int fd, std::uint64_t begin, std::uint64_t end, std::uint64_t populate,
+                const std::string& path) {
         static const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
         const std::uint64_t aligned = begin - begin % page;
         bytes_ = static_cast<std::size_t>(end - aligned);
         if (bytes_ == 0) {
             return;
         }
-        // Populated at once: one call instead of a page fault every few pages.
-        base_ = ::mmap(nullptr, bytes_, PROT_READ, MAP_PRIVATE | MAP_POPULATE, fd,
-                       static_cast<off_t>(aligned));
+        base_ = ::mmap(nullptr, bytes_, PROT_READ, MAP_PRIVATE, fd, static_cast<off_t>(aligned));
         if (base_ == MAP_FAILED) {
             base_ = nullptr;
             throw io::InputError(path, 0, 0, std::string("read error: ") + std::strerror(errno));
         }
         ::madvise(base_, bytes_, MADV_SEQUENTIAL);
+#ifdef MADV_POPULATE_READ
+        // Failure (an older kernel) only means page faults instead.
+        ::madvise(base_, std::min<std::size_t>(bytes_, (begin - aligned) + populate),
+                  MADV_POPULATE_READ);
+#endif
         data_ = static_cast<const char*>(base_) + (begin - aligned);
         size_ = static_cast<std::size_t>(end - begin);
     }
@@ -106,8 +112,12 @@ public:
     }
     MappedRange(const MappedRange&) = delete;
     MappedRange& operator=(const MappedRange&) = delete;
-    [[nodiscard]] const char* data() const noexcept { return data_; }
-    [[nodiscard]] std::size_t size() const noexcept { return size_; }
+    [[nodiscard]] const char* data() const noexcept {
+        return data_;
+    }
+    [[nodiscard]] std::size_t size() const noexcept {
+        return size_;
+    }
 
 private:
     void* base_ = nullptr;
@@ -298,7 +308,7 @@ private:
         slot.bytes = end - begin;
         const std::uint64_t mapBegin = piece == 0 ? begin : begin - 1;
         const std::uint64_t mapEnd = std::min<std::uint64_t>(size, end + kMaxLineBytes + 2);
-        const MappedRange map(file_.fd(), mapBegin, mapEnd, path_);
+        const MappedRange map(file_.fd(), mapBegin, mapEnd, end - mapBegin, path_);
         const char* const data = map.data();
         const char* const limit = data + map.size();
         const char* const stop = data + (end - mapBegin); // lines starting before it are ours
