@@ -109,7 +109,8 @@ int run(CommandContext& context) {
                   {"rate", true, "HZ", "polling rate (default: device timestamps, else header)"},
                   {"tau0", true, "S", "polling period, instead of --rate"},
                   {"output", true, "OUT", "where to write the repaired series (required)"},
-                  logOptions()[0], logOptions()[1],
+                  logOptions()[0],
+                  logOptions()[1],
                   {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

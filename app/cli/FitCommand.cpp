@@ -147,6 +147,16 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
                                  " is not a unit of a " + std::string(noise::sensorName(*sensor)));
         }
         ch.unitSource = "--" + unitOption;
+    } else if (const std::string own = table.headerValue("unit_" + ch.column); !own.empty()) {
+        // A log's column in the unit its format defines (LogImport: rad/s, m/s^2, gauss).
+        unit = noise::parseRateUnit(own == "m/s^2" ? "m/s2" : own);
+        if (!unit) {
+            throw io::InputError(table.source, 0, 0,
+                                 "column " + ch.column + " is in " + own + ": give --" +
+                                     unitOption + " and --" + scaleOption + " (tesla: --" +
+                                     unitOption + " uT --" + scaleOption + " 1e6)");
+        }
+        ch.unitSource = "file";
     }
     if (!sensor) {
         sensor = unit ? noise::sensorOf(*unit) : sensorFromColumn(ch.column);
@@ -359,7 +369,8 @@ int run(CommandContext& context) {
          {"accel-file", true, "FILE", "file of --accel-column (default: FILE)"},
          {"accel-units", true, "g|m/s2", "unit of the accelerometer column"},
          {"accel-scale", true, "X", "multiply the accelerometer values by X"},
-         logOptions()[0], logOptions()[1],
+         logOptions()[0],
+         logOptions()[1],
          {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

@@ -136,7 +136,8 @@ int run(CommandContext& context) {
          {"tau0", true, "S", "polling period, instead of --rate"},
          {"format", true, "text|json", "output format (default text)"},
          {"output", true, "PATH", "write to PATH instead of standard output"},
-         logOptions()[0], logOptions()[1],
+         logOptions()[0],
+         logOptions()[1],
          {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

@@ -207,14 +207,15 @@ void TestLogCli::timingReportsDropout() {
 }
 
 void TestLogCli::fitReadsLogColumns() {
-    const CliRun r = runCli(
-        {"fit", q("imu_none.mcap"), "--column", "gx", "--units", "rad/s", "--format", "json"});
+    const CliRun r = runCli({"fit", q("imu_none.mcap"), "--column", "gx", "--format", "json"});
     QVERIFY2(r.status == 0, r.err.constData());
     const QJsonObject j = json(r);
     QCOMPARE(j["column"].toString(), QString("gx"));
     QCOMPARE(j["rate_hz"].toDouble(), kRate);
     QCOMPARE(j["rate_source"].toString(), QString("header"));
-    QCOMPARE(j["units"].toString(), QString("rad/s"));
+    QCOMPARE(j["units"].toString(), QString("rad/s")); // the format's unit, not deg/s
+    QCOMPARE(j["units_source"].toString(), QString("file"));
+    QCOMPARE(j["sensor"].toString(), QString("gyro"));
 }
 
 // repeats and dedup read through SensorTable: the log's timestamps become t_us.
