@@ -172,9 +172,11 @@ LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& 
 
 void checkCounts(const std::vector<std::pair<std::string, std::uint64_t>>& counts,
                  const std::vector<TopicInfo>& topics, std::vector<std::string>& warnings) {
-    for (const auto& [name, count] : counts) {
+    for (const auto& entry : counts) {
+        const std::string& name = entry.first;
+        const std::uint64_t count = entry.second;
         const auto it = std::find_if(topics.begin(), topics.end(),
-                                     [&](const TopicInfo& t) { return t.name == name; });
+                                     [&name](const TopicInfo& t) { return t.name == name; });
         const std::uint64_t seen = it == topics.end() ? 0 : it->messages + it->undecoded;
         if (seen != count) {
             warnings.push_back("metadata.yaml counts " + std::to_string(count) + " messages on " +

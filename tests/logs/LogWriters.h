@@ -820,6 +820,7 @@ struct SqliteOptions {
     bool definitionsTable = false; // Jazzy's message_definitions (else Humble's schema)
     bool metadataYaml = true;      // metadata.yaml next to the .db3
     bool shuffleTwo = false;       // rows 10 and 11 stored out of order
+    int pageSize = 4096;           // SQLite page size (the fuzz seeds use 512)
 };
 
 // Writes dir/name.db3 (and dir/metadata.yaml); returns the .db3 path.
@@ -832,6 +833,7 @@ inline std::string sqliteBag(const std::string& dir, const std::string& name,
     auto exec = [db](const std::string& sql) {
         sqlite3_exec(db, sql.c_str(), nullptr, nullptr, nullptr);
     };
+    exec("PRAGMA page_size=" + std::to_string(opt.pageSize));
     exec("PRAGMA journal_mode=OFF");
     exec("CREATE TABLE schema(schema_version INTEGER PRIMARY KEY,ros_distro TEXT NOT NULL)");
     exec(std::string("CREATE TABLE topics(id INTEGER PRIMARY KEY,name TEXT NOT NULL,type TEXT NOT "
