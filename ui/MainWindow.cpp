@@ -4,6 +4,8 @@
 #include "Banner.h"
 #include "ColumnMappingDialog.h"
 #include "ConnectionBar.h"
+#include "ElidedLabel.h"
+#include "InputErrorText.h"
 #include "LiveAnalysis.h"
 #include "PlotExporter.h"
 #include "ProcedureWizard.h"
@@ -128,6 +130,20 @@ MainWindow::MainWindow(QWidget* parent)
     clampToScreen(this);
     splitter_->restoreState(settings.value(QStringLiteral("window/splitter")).toByteArray());
     updateTitle();
+}
+
+void MainWindow::setRecordingIndicator(bool recording) {
+    // Permanent: a temporary message (an export's "Wrote ...") must not hide that recording
+    // goes on (issue 15).
+    if (recordingIndicator_ == nullptr) {
+        recordingIndicator_ = new ElidedLabel(this);
+        recordingIndicator_->setObjectName(QStringLiteral("recordingIndicator"));
+        recordingIndicator_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+        statusBar()->addPermanentWidget(recordingIndicator_);
+    }
+    recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(recordingPath_)
+                                           : tr("Not recording (last: %1)").arg(recordingPath_));
+    recordingIndicator_->setVisible(true);
 }
 
 MainWindow::~MainWindow() {
@@ -377,10 +393,12 @@ void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
 }
 
 void MainWindow::showError(const QString& message) {
-    // One banner, replaced by the next message: never a pile of modal dialogs.
-    error_->setText(message);
+    // One banner, replaced by the next message: never a pile of modal dialogs. A reader's
+    // "file:line:column: expected 2 cells, found 4" says what it means for the user first.
+    const QString shown = explainInputError(message);
+    error_->setText(shown);
     error_->show();
-    emit openFailed(message);
+    emit openFailed(shown);
 }
 
 void MainWindow::updateTitle() {
@@ -555,6 +573,7 @@ void MainWindow::connectToPort(const QString& port, int baud) {
     QSettings().setValue(QStringLiteral("connection/baud"), baud);
     updateTitle();
     statusBar()->showMessage(tr("Recording to %1").arg(recordingPath_));
+    setRecordingIndicator(true);
 }
 
 void MainWindow::disconnectFromPort() {
@@ -569,6 +588,7 @@ void MainWindow::disconnectFromPort() {
     bar_->setState(ConnectionBar::State::Disconnected);
     updateTitle();
     statusBar()->showMessage(tr("Recorded %1").arg(recordingPath_));
+    setRecordingIndicator(false);
 }
 
 void MainWindow::sessionStateChanged(serial::SessionState state, const QString& message) {

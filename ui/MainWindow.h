@@ -24,6 +24,7 @@ namespace imutester::ui {
 
 class AllanView;
 class Banner;
+class ElidedLabel;
 class ConnectionBar;
 class LiveAnalysis;
 class TimeSeriesView;
@@ -92,6 +93,7 @@ private:
     void loadFinished();
     void showDataSet(std::shared_ptr<const DataSet> data);
     void showError(const QString& message);
+    void setRecordingIndicator(bool recording);
     void updateTitle();
     void addRecentFile(const QString& path);
     void rebuildRecentMenu();
@@ -105,6 +107,7 @@ private:
 
     ConnectionBar* bar_ = nullptr;
     Banner* error_ = nullptr;
+    ElidedLabel* recordingIndicator_ = nullptr; // permanent in the status bar while connected
     QSplitter* splitter_ = nullptr;
     TimeSeriesView* series_ = nullptr;
     AllanView* allan_ = nullptr;

@@ -182,7 +182,13 @@ QString PlotExporter::exportTimeSeries(const TimeSeriesBuffer& buffer, const QSt
     if (range) {
         std::tie(begin, end) = buffer.indexRange(range->first, range->second);
     }
-    std::string text = "t_s";
+    // The units as a header line the window reads back (ui/DataSet.h, columnUnit).
+    std::string text = "# units: s";
+    for (const TimeSeriesBuffer::Column& c : buffer.columns()) {
+        text += ", ";
+        text += raw && c.scale != 1.0 ? "counts" : c.unit;
+    }
+    text += "\nt_s";
     for (const TimeSeriesBuffer::Column& c : buffer.columns()) {
         text += ',';
         text += c.name;

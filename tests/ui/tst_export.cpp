@@ -159,9 +159,10 @@ void TestExport::timeSeries() {
     QFile f(all);
     QVERIFY(f.open(QIODevice::ReadOnly | QIODevice::Text));
     const QStringList lines = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
-    QCOMPARE(lines.size(), 2001);
-    QCOMPARE(lines[0], QStringLiteral("t_s,gx,gy,gz,mx,my,mz,|B|"));
-    QCOMPARE(lines[1].split(',')[1].toDouble(), 5.0); // gx of the first row, counts as in file
+    QCOMPARE(lines.size(), 2002);
+    QVERIFY2(lines[0].startsWith(QStringLiteral("# units: s, ")), qPrintable(lines[0])); // #15
+    QCOMPARE(lines[1], QStringLiteral("t_s,gx,gy,gz,mx,my,mz,|B|"));
+    QCOMPARE(lines[2].split(',')[1].toDouble(), 5.0); // gx of the first row, counts as in file
 
     const QString part = dir_.filePath(QStringLiteral("part.csv"));
     QCOMPARE(ui::PlotExporter::exportTimeSeries(buffer, part, false, std::pair{2.0, 2.995}),
@@ -169,8 +170,8 @@ void TestExport::timeSeries() {
     QFile g(part);
     QVERIFY(g.open(QIODevice::ReadOnly | QIODevice::Text));
     const QStringList rows = QString::fromUtf8(g.readAll()).split('\n', Qt::SkipEmptyParts);
-    QCOMPARE(rows.size(), 101); // t = 2.00 .. 2.99 at 100 Hz
-    QCOMPARE(rows[1].split(',')[0].toDouble(), 2.0);
+    QCOMPARE(rows.size(), 102); // the units, the names, t = 2.00 .. 2.99 at 100 Hz
+    QCOMPARE(rows[2].split(',')[0].toDouble(), 2.0);
 }
 
 QTEST_MAIN(TestExport)

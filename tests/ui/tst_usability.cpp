@@ -3,8 +3,10 @@
 #include "AllanView.h"
 #include "ColumnMappingDialog.h"
 #include "ConnectionBar.h"
+#include "ElidedLabel.h"
 #include "MainWindow.h"
 #include "NoiseTermText.h"
+#include "PlotExporter.h"
 #include "TimeSeriesView.h"
 
 #include "io/TextTable.h"
@@ -49,6 +51,7 @@ private slots:
     void legendAndSlopeLabelsKeepOffTheData();
     void liveZoomSurvivesARefresh();
     void noiseTermsTableShowsEveryRowAndHeader();
+    void recordingStateErrorsAndExports();
 
 private:
     QTemporaryDir dir_;
@@ -511,6 +514,82 @@ void TestUsability::noiseTermsTableShowsEveryRowAndHeader() {
     const int needed = terms->horizontalHeader()->height() + 9 * terms->rowHeight(0);
     QVERIFY2(terms->viewport()->height() + terms->horizontalHeader()->height() >= needed,
              qPrintable(QString::number(terms->viewport()->height())));
+}
+
+// Issue 15 item 10: recording is a permanent indicator that an export's message does not hide;
+// a file that is not a table gets words for the user and a close button; the cursor readout
+// forgets the previous file's channels; the exported time series carries its units.
+void TestUsability::recordingStateErrorsAndExports() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    sim::BoardConfig board;
+    board.pollHz = 100.0;
+    window.setSimulatorConfig(board, 10.0);
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    window.connectToPort(QString::fromLatin1(serial::kSimulatedPortName), 115200);
+    QVERIFY(QTest::qWaitFor([&] { return window.timeSeriesBuffer().size() >= 200; }, 10000));
+    QVERIFY(window
+                .exportImage(dir_.filePath(QStringLiteral("shot.png")),
+                             ui::ImageExportDialog::Target::AllanPlot, QSize(400, 300), 96.0)
+                .isEmpty());
+    auto* indicator = window.findChild<ui::ElidedLabel*>(QStringLiteral("recordingIndicator"));
+    QVERIFY(indicator != nullptr && indicator->isVisible());
+    QVERIFY2(indicator->text().contains(QStringLiteral("Recording to ") + window.recordingPath()),
+             qPrintable(indicator->text()));
+    QVERIFY(anyContains(accessibleTexts(&window), QStringLiteral("Recording to")));
+    // The whole recording, with its units in a header line the window reads back.
+    const QString series = dir_.filePath(QStringLiteral("series.csv"));
+    QVERIFY(
+        ui::PlotExporter::exportTimeSeries(window.timeSeriesBuffer(), series, false, std::nullopt)
+            .isEmpty());
+    const std::size_t rows = window.timeSeriesBuffer().size();
+    window.disconnectFromPort();
+    QVERIFY(indicator->text().startsWith(QStringLiteral("Not recording")));
+    const io::TextTable exported = io::loadTextTable(series.toStdString());
+    QVERIFY(exported.rows >= rows);
+    QCOMPARE(exported.headerValue("units").substr(0, 12), std::string("s, g, g, g, "));
+    const auto gx = std::find(exported.fileColumns.begin(), exported.fileColumns.end(), "gx");
+    QVERIFY(gx != exported.fileColumns.end());
+    QCOMPARE(ui::columnUnit(exported.header, exported.fileColumns,
+                            static_cast<std::size_t>(gx - exported.fileColumns.begin())),
+             std::string("deg/s"));
+
+    // A text file that is not a table.
+    const QString garbage = dir_.filePath(QStringLiteral("garbage.txt"));
+    {
+        QFile f(garbage);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write("1 2\n3 4 5 6\n");
+    }
+    QSignalSpy failed(&window, &ui::MainWindow::openFailed);
+    window.openFile(garbage, ui::ColumnMapping{});
+    QVERIFY(failed.wait(5000));
+    const QString error = window.errorText();
+    QVERIFY2(error.startsWith(QStringLiteral("garbage.txt is not a table this window can read: "
+                                             "line 2 has 4 values where the rows before it have "
+                                             "2.")),
+             qPrintable(error));
+    QVERIFY(error.contains(QStringLiteral("garbage.txt:2:1: expected 2 cells, found 4")));
+    QToolButton* dismiss = nullptr;
+    for (QToolButton* b : window.findChildren<QToolButton*>()) {
+        if (b->accessibleName() == QStringLiteral("Dismiss") && b->isVisible()) {
+            dismiss = b;
+        }
+    }
+    QVERIFY(dismiss != nullptr);
+    QTest::mouseClick(dismiss, Qt::LeftButton);
+    QVERIFY(window.errorText().isEmpty());
+
+    // The readout forgets a file's channels when another is opened.
+    QVERIFY(openAndAnalyse(window, writeNineAxes(dir_)));
+    QCustomPlot* plot = window.timeSeriesView()->plot();
+    moveMouse(plot, QPoint(plot->width() / 2, plot->height() / 3));
+    QVERIFY(window.timeSeriesView()->readout().contains(QStringLiteral("mz")));
+    QVERIFY(
+        openAndAnalyse(window, writeTable(dir_, QStringLiteral("one.csv"), "# rate_hz: 10\n",
+                                          {QStringLiteral("p"), QStringLiteral("q")}, {}, 1, 100)));
+    QVERIFY(!window.timeSeriesView()->readout().contains(QStringLiteral("mz")));
 }
 
 QTEST_MAIN(TestUsability)
