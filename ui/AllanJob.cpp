@@ -15,6 +15,24 @@ void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, dou
     }
 }
 
+std::shared_ptr<const std::vector<double>> channelSamples(const AllanChannelInput& channel,
+                                                          std::size_t limit) {
+    if (channel.samples) {
+        return channel.samples;
+    }
+    if (!channel.store || channel.column < 0) {
+        return nullptr;
+    }
+    auto values = std::make_shared<std::vector<double>>(std::min(limit, channel.store->rows()));
+    channel.store->read(static_cast<std::size_t>(channel.column), 0, std::span<double>(*values));
+    if (channel.scale != 1.0) {
+        for (double& v : *values) {
+            v *= channel.scale;
+        }
+    }
+    return values;
+}
+
 AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settings,
                            const std::vector<AllanChannelInput>& channels,
                            const std::atomic<bool>* cancel) {
@@ -36,15 +54,27 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         AllanChannelResult r;
         r.name = channel.name;
         r.unit = channel.unit;
+        // A store column is read here and dropped after its channel: one column in memory.
+        std::shared_ptr<const std::vector<double>> samples;
+        try {
+            samples = channelSamples(channel);
+        } catch (const std::exception& e) {
+            r.error = e.what();
+            out.channels.push_back(std::move(r));
+            continue;
+        }
+        if (!samples) {
+            continue;
+        }
         try {
             const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
-            r.deviation = allan::computeDeviation(*channel.samples, settings.kind, settings.tau0,
-                                                  grid, options, settings.range);
+            r.deviation = allan::computeDeviation(*samples, settings.kind, settings.tau0, grid,
+                                                  options, settings.range);
         } catch (const std::exception& e) {
             // Too few samples for the grid is normal early in a recording: reported, not fatal.
             r.error = e.what();
         }
-        fitNoiseTerms(r, *channel.samples, settings.tau0);
+        fitNoiseTerms(r, *samples, settings.tau0);
         out.channels.push_back(std::move(r));
     }
     // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
@@ -56,10 +86,16 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
             return;
         }
         std::vector<std::span<const double>> axes;
+        std::vector<std::shared_ptr<const std::vector<double>>> held;
         std::vector<std::string> names;
         std::vector<std::string> units;
         for (const AllanChannelInput* channel : group) {
-            axes.emplace_back(*channel->samples);
+            try {
+                held.push_back(channelSamples(*channel, kOversamplingRows));
+            } catch (const std::exception&) {
+                return; // the channel's own error is in its result
+            }
+            axes.emplace_back(*held.back());
             names.push_back(channel->name);
             units.push_back(channel->unit);
         }
@@ -71,14 +107,14 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
         std::vector<const AllanChannelInput*> group;
         for (const AllanChannelInput& channel : channels) {
-            if (channel.sensor == sensor && channel.samples) {
+            if (channel.sensor == sensor && (channel.samples || channel.store)) {
                 group.push_back(&channel);
             }
         }
         analyse(sensor, group, {});
     }
     for (const AllanChannelInput& channel : channels) {
-        if (channel.sensor == Sensor::Other && channel.samples) {
+        if (channel.sensor == Sensor::Other && (channel.samples || channel.store)) {
             analyse(Sensor::Other, {&channel}, channel.name);
         }
     }

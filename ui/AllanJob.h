@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <memory>
 #include <optional>
 #include <span>
@@ -25,7 +26,23 @@ struct AllanChannelInput {
     std::shared_ptr<const std::vector<double>> samples;
     Sensor sensor = Sensor::Other;
     bool analyse = true; // false: only for the oversampling verdict of its sensor
+    // Without samples: where they are (a big file's store column), and the factor from stored
+    // values to physical units. The job reads the column when it computes it, one at a time.
+    std::shared_ptr<const store::SampleStore> store;
+    int column = -1;
+    double scale = 1.0;
 };
+
+// The samples of a channel, in physical units: its vector, or at most `limit` rows of its store
+// column read now (null when it has neither).
+[[nodiscard]] std::shared_ptr<const std::vector<double>>
+channelSamples(const AllanChannelInput& channel,
+               std::size_t limit = std::numeric_limits<std::size_t>::max());
+
+// The oversampling verdict of a store-backed channel looks at its first rows only: repeat
+// statistics settle within thousands of samples, and three axes of a whole overnight file in
+// memory would cost gigabytes.
+inline constexpr std::size_t kOversamplingRows = std::size_t{1} << 20;
 
 // The deviation of one channel, or why there is none.
 struct AllanChannelResult {

@@ -414,7 +414,10 @@ void AllanView::setChannelNames(const QStringList& names) {
     checked_ = names;
     channels_.clear();
     for (const QString& n : names) {
-        channels_.push_back({n.toStdString(), {}, nullptr, sensorOf(n.toStdString()), true});
+        AllanChannelInput c;
+        c.name = n.toStdString();
+        c.sensor = sensorOf(c.name);
+        channels_.push_back(std::move(c));
     }
     rebuildChannelMenu();
 }

@@ -295,7 +295,39 @@ ColumnMapping defaultMapping(const io::TextTable& table) {
     return mapping;
 }
 
-DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
+namespace {
+
+// Names and describes the channel of the table's loaded column k under mapping; returns the
+// factor from stored values to the channel's unit (1 when the values are that unit already).
+double describeChannel(const io::TextTable& table, const ColumnMapping& mapping, bool isRecording,
+                       std::size_t k, Channel& c) {
+    c.name = table.names[k];
+    c.sensor = sensorOf(c.name);
+    const double scale = isRecording ? recordingScale(table, c.sensor) : 0.0;
+    if (scale <= 0.0) {
+        // Not a board's raw counts: what the user said, else what the name and header say.
+        const auto given = std::find_if(mapping.kinds.begin(), mapping.kinds.end(),
+                                        [&](const auto& kind) { return kind.column == c.name; });
+        if (given != mapping.kinds.end()) {
+            c.unit = given->unit;
+            c.sensor = given->sensor;
+        } else {
+            const auto file = std::find(table.fileColumns.begin(), table.fileColumns.end(), c.name);
+            c.unit = columnUnit(table.header, table.fileColumns,
+                                static_cast<std::size_t>(file - table.fileColumns.begin()));
+            c.sensor = columnSensor(c.name, c.unit);
+        }
+        return 1.0;
+    }
+    if (mapping.physicalUnits) {
+        c.unit = physicalUnit(c.sensor);
+        return scale;
+    }
+    c.unit = "counts";
+    return 1.0;
+}
+
+DataSet dataSetFrame(const io::TextTable& table, const ColumnMapping& mapping) {
     if (!(mapping.sampleRateHz > 0.0) || !std::isfinite(mapping.sampleRateHz)) {
         throw io::InputError(table.source + ": the sample rate must be a positive number of Hz");
     }
@@ -305,41 +337,43 @@ DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
     set.header = table.header;
     set.isRecording = isImutesterRecording(table);
     set.rows = table.rows;
+    return set;
+}
+
+} // namespace
+
+DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
+    DataSet set = dataSetFrame(table, mapping);
     for (const std::string& selector : mapping.columns) {
         const std::size_t k = table.indexOf(selector); // throws InputError for unknown names
         Channel c;
-        c.name = table.names[k];
-        c.sensor = sensorOf(c.name);
-        const double scale = set.isRecording ? recordingScale(table, c.sensor) : 0.0;
-        if (scale <= 0.0) {
-            // Not a board's raw counts: what the user said, else what the name and header say.
-            const auto given =
-                std::find_if(mapping.kinds.begin(), mapping.kinds.end(),
-                             [&](const auto& kind) { return kind.column == c.name; });
-            if (given != mapping.kinds.end()) {
-                c.unit = given->unit;
-                c.sensor = given->sensor;
-            } else {
-                const auto file =
-                    std::find(table.fileColumns.begin(), table.fileColumns.end(), c.name);
-                c.unit = columnUnit(table.header, table.fileColumns,
-                                    static_cast<std::size_t>(file - table.fileColumns.begin()));
-                c.sensor = columnSensor(c.name, c.unit);
-            }
-            c.values = std::make_shared<const std::vector<double>>(table.columns[k]);
-            set.channels.push_back(std::move(c));
-            continue;
-        }
-        if (mapping.physicalUnits) {
+        const double scale = describeChannel(table, mapping, set.isRecording, k, c);
+        if (scale != 1.0) {
             auto values = std::make_shared<std::vector<double>>(table.columns[k]);
             for (double& v : *values) {
                 v *= scale;
             }
             c.values = std::move(values);
-            c.unit = physicalUnit(c.sensor);
         } else {
             c.values = std::make_shared<const std::vector<double>>(table.columns[k]);
-            c.unit = "counts";
+        }
+        set.channels.push_back(std::move(c));
+    }
+    return set;
+}
+
+DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping) {
+    const io::TextTable& table = imported.table;
+    DataSet set = dataSetFrame(table, mapping);
+    for (const std::string& selector : mapping.columns) {
+        const std::size_t k = table.indexOf(selector); // throws InputError for unknown names
+        Channel c;
+        c.scale = describeChannel(table, mapping, set.isRecording, k, c);
+        c.store = imported.store;
+        c.column = imported.store->columnIndex(table.names[k]);
+        if (c.column < 0) {
+            throw io::InputError(table.source + ": column '" + table.names[k] +
+                                 "' is not in its store");
         }
         set.channels.push_back(std::move(c));
     }

@@ -2,6 +2,8 @@
 
 #include "io/TextTable.h"
 #include "protocol/ScaleFactors.h"
+#include "store/SampleStore.h"
+#include "store/TableImport.h"
 
 #include <memory>
 #include <optional>
@@ -19,7 +21,12 @@ struct Channel {
     std::string name; // as in the file ("gx"), or "|B|"
     std::string unit; // "deg/s", "g", "gauss", "counts" or empty
     Sensor sensor = Sensor::Other;
+    // The samples, in physical units: in memory (values), or in a store column (a big file:
+    // store, column, and the scale from stored values to physical units).
     std::shared_ptr<const std::vector<double>> values;
+    std::shared_ptr<const store::SampleStore> store;
+    int column = -1;
+    double scale = 1.0;
 };
 
 // How to read a table: which columns are channels, at which rate, in which units.
@@ -60,6 +67,9 @@ struct DataSet {
 // The channels of table selected by mapping. Throws io::InputError for an unknown column or a
 // rate that is not positive.
 [[nodiscard]] DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping);
+// The same channels of a file imported into a store: the values stay in the store
+// (Channel::store, column and scale), so a file of any size costs no memory here.
+[[nodiscard]] DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping);
 // The sensor and physical unit a recording column name stands for.
 [[nodiscard]] Sensor sensorOf(const std::string& column) noexcept;
 // A unit as written in files ("rad s^-1", "°/s", "m/s^2", "µT", "dps") in the noise module's

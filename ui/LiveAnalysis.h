@@ -5,10 +5,10 @@
 
 #include "protocol/Sample.h"
 #include "protocol/ScaleFactors.h"
+#include "store/SampleStore.h"
 #include "streaming/RunningDeviation.h"
 
 #include <array>
-#include <chrono>
 #include <cstdint>
 #include <memory>
 #include <string>
@@ -23,39 +23,43 @@ struct LiveAnalysisRequest {
     std::vector<std::string> channels; // axes to analyse ("gx", ...)
     bool physicalUnits = true;
     protocol::ScaleFactors scale;
-    std::vector<protocol::Sample> samples; // the samples since the previous request
+    // The session's history and how much of it to take: rows [0, rows).
+    std::shared_ptr<const store::SampleStore> store;
+    std::size_t rows = 0;
 };
 
-// The Allan curves and oversampling verdicts of a running acquisition. Keeps the history of
-// every axis (raw counts) and one streaming::RunningDeviation per analysed axis, so a refresh
-// costs the new samples only; the engines are rebuilt from the history when the statistic, grid
-// or channels change. The repeat statistics look at the most recent samples (a bounded window).
-// Used by one background job at a time (the caller serialises the jobs); owns no Qt object.
+// The Allan curves, noise terms and oversampling verdicts of a running acquisition, read from
+// the session's store (the history on disk): one streaming::RunningDeviation per analysed axis,
+// so a refresh costs the new samples only and memory does not grow with the history; the
+// engines are rebuilt from the store when the statistic, grid or channels change. The noise fit
+// is made from the running overlapping Allan variances (noise::fitNoiseModel on variances, with
+// the covariance model), never from the samples. The repeat statistics look at the most recent
+// samples (a bounded window). Used by one background job at a time (the caller serialises the
+// jobs); owns no Qt object.
 class LiveAnalysis {
 public:
     // Samples in the window of the repeat statistics.
     static constexpr std::size_t kRepeatWindow = 20000;
 
     [[nodiscard]] AllanJobResult run(const LiveAnalysisRequest& request);
-    [[nodiscard]] std::size_t samples() const noexcept { return times_.size(); }
+    [[nodiscard]] std::size_t samples() const noexcept { return rows_; }
+    // Bytes the engines hold (does not grow with the history).
+    [[nodiscard]] std::size_t memoryBytes() const noexcept;
 
 private:
     struct Engine {
         std::string channel;
-        std::size_t axis = 0;
+        int column = -1;
         std::unique_ptr<streaming::RunningDeviation> deviation;
+        // OADEV at octaves for the noise fit, when the view shows another statistic or grid.
+        std::unique_ptr<streaming::RunningDeviation> fitVariances;
     };
 
-    std::array<std::vector<std::int32_t>, protocol::kAxisCount> history_;
-    std::vector<double> times_; // device seconds since the first sample
-    std::uint64_t t0Us_ = 0;
     std::vector<Engine> engines_;
     AllanSettings engineSettings_;
+    const store::SampleStore* engineStore_ = nullptr;
     bool haveEngines_ = false;
-    // The noise fit costs more than a refresh: redone at most every kFitInterval, else reused.
-    std::vector<AllanChannelResult> lastFits_;
-    std::chrono::steady_clock::time_point lastFit_{};
-    bool lastFitPhysical_ = true;
+    std::size_t rows_ = 0;
 };
 
 } // namespace imutester::ui

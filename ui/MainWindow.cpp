@@ -14,6 +14,7 @@
 
 #include "io/InputError.h"
 #include "recording/RecordingError.h"
+#include "store/TableImport.h"
 #include "serial/SimulatedTransport.h"
 
 #include "Version.h"
@@ -27,10 +28,13 @@
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QHBoxLayout>
+#include <QLabel>
+#include <QProgressBar>
+#include <QToolButton>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
-#include <QProgressDialog>
 #include <QScreen>
 #include <QSettings>
 #include <QSplitter>
@@ -49,6 +53,7 @@ namespace {
 
 constexpr int kMaxRecent = 8;
 constexpr int kDisplayTickMs = 33; // about 30 Hz
+constexpr qint64 kDisplayBudgetMs = 15; // reading new rows on one display tick, at most
 // Room for the title bar a window manager adds (unknown before the window is shown).
 constexpr int kFrameAllowance = 32;
 
@@ -99,6 +104,29 @@ MainWindow::MainWindow(QWidget* parent)
     buildMenus();
 
     connect(&loader_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::loadFinished);
+    loadWidget_ = new QWidget(this);
+    auto* loadLayout = new QHBoxLayout(loadWidget_);
+    loadLayout->setContentsMargins(0, 0, 0, 0);
+    loadLabel_ = new QLabel(loadWidget_);
+    loadBar_ = new QProgressBar(loadWidget_);
+    loadBar_->setRange(0, 1000);
+    loadBar_->setTextVisible(false);
+    loadBar_->setFixedWidth(160);
+    auto* cancelLoad = new QToolButton(loadWidget_);
+    cancelLoad->setText(tr("Cancel"));
+    cancelLoad->setAccessibleName(tr("Cancel opening the file"));
+    connect(cancelLoad, &QToolButton::clicked, this, &MainWindow::cancelLoading);
+    loadLayout->addWidget(loadLabel_);
+    loadLayout->addWidget(loadBar_);
+    loadLayout->addWidget(cancelLoad);
+    statusBar()->addPermanentWidget(loadWidget_);
+    loadWidget_->hide();
+    loadTimer_.setInterval(100);
+    connect(&loadTimer_, &QTimer::timeout, this, [this] {
+        if (loadProgress_) {
+            loadBar_->setValue(static_cast<int>(1000.0 * loadProgress_->load()));
+        }
+    });
     connect(bar_, &ConnectionBar::connectRequested, this, &MainWindow::connectToPort);
     connect(bar_, &ConnectionBar::disconnectRequested, this, &MainWindow::disconnectFromPort);
     connect(&displayTimer_, &QTimer::timeout, this, &MainWindow::displayTick);
@@ -111,7 +139,6 @@ MainWindow::MainWindow(QWidget* parent)
         analysisWanted_ = true;
         startLiveAnalysis();
     });
-    takeBuffer_.resize(4096);
 
     QSettings settings;
     bar_->setPort(settings
@@ -299,51 +326,71 @@ void MainWindow::closeEvent(QCloseEvent* event) {
 
 void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapping) {
     if (loader_.isRunning()) {
-        showError(tr("Still loading %1; open %2 when it is done.").arg(loadingPath_, path));
+        showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
+                      .arg(loadingPath_, path));
         return;
     }
     error_->hide();
     loadingPath_ = path;
     loadingMapping_ = std::move(mapping);
     const std::string file = path.toStdString();
-    loader_.setFuture(QtConcurrent::run([file]() {
-        LoadResult r;
-        try {
-            r.table = io::loadTextTable(file);
-        } catch (const std::exception& e) {
-            r.error = QString::fromStdString(e.what());
-        }
-        return r;
-    }));
-    // Shown only when loading takes longer than half a second.
-    progress_ = new QProgressDialog(tr("Loading %1\u2026").arg(QFileInfo(path).fileName()),
-                                    tr("Cancel"), 0, 0, this);
-    progress_->setWindowModality(Qt::WindowModal);
-    progress_->setMinimumDuration(500);
-    connect(progress_, &QProgressDialog::canceled, this, [this] {
-        // The reader cannot be interrupted; its answer is dropped when it arrives.
-        loadingPath_.clear();
-    });
+    loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
+    loadCancel_ = std::make_shared<std::atomic<bool>>(false);
+    store::ImportOptions options = importOptions_;
+    // A small file parses in a blink: only big ones leave a cached store behind (as the CLI).
+    if (QFileInfo(path).size() < (qint64{16} << 20) && options.cacheFolder.empty()) {
+        options.useCache = false;
+    }
+    // Parsed once into a store (both cores, cached by size and mtime, so reopening is
+    // immediate): nothing of the file is held in memory here (issue 12).
+    loader_.setFuture(QtConcurrent::run(
+        [file, options, progress = loadProgress_, cancel = loadCancel_]() {
+            LoadResult r;
+            store::ImportProgress report;
+            report.progress = [progress](double fraction) { progress->store(fraction); };
+            report.cancel = cancel.get();
+            try {
+                r.imported = store::importTable(file, options, report);
+            } catch (const store::ImportCancelled&) {
+                r.cancelled = true;
+            } catch (const std::exception& e) {
+                r.error = QString::fromStdString(e.what());
+            }
+            return r;
+        }));
+    // Progress in the status bar, not a dialog: the column mapping that follows is the only
+    // modal step of opening a file (issue 15: two modal dialogs competed).
+    loadLabel_->setText(tr("Opening %1…").arg(QFileInfo(path).fileName()));
+    loadBar_->setValue(0);
+    loadWidget_->show();
+    loadTimer_.start();
+}
+
+void MainWindow::cancelLoading() {
+    if (loadCancel_) {
+        loadCancel_->store(true);
+    }
 }
 
 void MainWindow::loadFinished() {
-    if (progress_ != nullptr) {
-        progress_->deleteLater();
-        progress_ = nullptr;
-    }
+    loadTimer_.stop();
+    loadWidget_->hide();
     LoadResult r = loader_.result();
     const QString path = loadingPath_;
-    if (path.isEmpty()) {
-        return; // cancelled
+    loadingPath_.clear();
+    if (r.cancelled) {
+        statusBar()->showMessage(tr("Opening %1 cancelled").arg(path), 5000);
+        return;
     }
-    if (!r.table) {
+    if (!r.imported) {
         showError(r.error);
         return;
     }
+    const io::TextTable& table = r.imported->table;
     ColumnMapping mapping;
     if (loadingMapping_) {
         // Blanks in a given mapping mean "as the file proposes".
-        const ColumnMapping proposal = defaultMapping(*r.table);
+        const ColumnMapping proposal = defaultMapping(table);
         mapping = *loadingMapping_;
         if (mapping.columns.empty()) {
             mapping.columns = proposal.columns;
@@ -352,7 +399,14 @@ void MainWindow::loadFinished() {
             mapping.sampleRateHz = proposal.sampleRateHz;
         }
     } else {
-        ColumnMappingDialog dialog(*r.table, defaultMapping(*r.table), this);
+        // The dialog previews the first rows: only those are read from the store.
+        io::TextTable preview = table;
+        const std::size_t rows = std::min<std::size_t>(table.rows, 6);
+        preview.columns.assign(table.names.size(), std::vector<double>(rows));
+        for (std::size_t k = 0; k < table.names.size(); ++k) {
+            r.imported->store->read(k, 0, std::span<double>(preview.columns[k]));
+        }
+        ColumnMappingDialog dialog(preview, defaultMapping(table), this);
         if (dialog.exec() != QDialog::Accepted) {
             return;
         }
@@ -363,7 +417,7 @@ void MainWindow::loadFinished() {
         return;
     }
     try {
-        showDataSet(std::make_shared<const DataSet>(makeDataSet(*r.table, mapping)));
+        showDataSet(std::make_shared<const DataSet>(makeDataSet(*r.imported, mapping)));
     } catch (const std::exception& e) {
         showError(QString::fromStdString(e.what()));
         return;
@@ -378,7 +432,7 @@ void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
     data_ = std::move(data);
     std::vector<AllanChannelInput> inputs;
     for (const Channel& c : data_->channels) {
-        inputs.push_back({c.name, c.unit, c.values, c.sensor, true});
+        inputs.push_back({c.name, c.unit, c.values, c.sensor, true, c.store, c.column, c.scale});
     }
     allan_->setChannels(std::move(inputs), data_->tau0());
     buffer_.resetFromDataSet(*data_);
@@ -527,7 +581,10 @@ void MainWindow::connectToPort(const QString& port, int baud) {
     settings.port.baud = baud;
     settings.recordingPath = recordingPath_.toStdString();
     settings.appVersion = kVersion;
-    settings.sampleBufferCapacity = 1 << 18; // seconds of margin at 1 kHz if the GUI stalls
+    // The plots and the live analysis read the history from the store beside the CSV: nothing
+    // of it is kept in memory (issue 12), so no samples are handed over.
+    settings.storePath = store::storeFolderBeside(recordingPath_.toStdString());
+    settings.keepSamples = false;
     serial::TransportFactory factory;
     const bool simulated = port == QLatin1String(serial::kSimulatedPortName);
     if (simulated) {
@@ -554,12 +611,12 @@ void MainWindow::connectToPort(const QString& port, int baud) {
     data_.reset();
     haveBoardScale_ = false;
     scale_ = protocol::ScaleFactors{};
-    buffer_.resetForBoard(scale_);
+    buffer_.resetForBoard(session_->history(), scale_);
+    storeErrorShown_ = false;
     series_->setWindowSeconds(series_->windowSeconds() > 0.0 ? series_->windowSeconds() : 30.0);
     series_->setPaused(false);
     series_->setBuffer(&buffer_);
     live_ = std::make_shared<LiveAnalysis>();
-    pendingAnalysis_.clear();
     allan_->setLiveMode(true);
     QStringList names;
     for (const std::string_view n : protocol::kAxisNames) {
@@ -632,26 +689,31 @@ void MainWindow::displayTick() {
     if (!session_) {
         return;
     }
-    // Hand-over on the display tick: everything the worker kept since the last tick.
+    // On the display tick: the rows the worker published to the store since the last tick
+    // (at most kDisplayBudget of reading, so a backlog after a stall is taken over a few ticks).
+    QElapsedTimer budget;
+    budget.start();
     std::size_t taken = 0;
-    for (;;) {
-        const std::size_t n = session_->takeSamples(takeBuffer_);
-        if (n == 0) {
+    while (const std::size_t n = buffer_.update()) {
+        taken += n;
+        if (budget.elapsed() >= kDisplayBudgetMs) {
             break;
         }
-        const std::span<const protocol::Sample> chunk(takeBuffer_.data(), n);
-        buffer_.append(chunk);
-        pendingAnalysis_.insert(pendingAnalysis_.end(), chunk.begin(), chunk.end());
-        taken += n;
     }
     if (!haveBoardScale_) {
         if (const auto board = session_->board()) {
             scale_ = board->scale;
             buffer_.setBoardScale(scale_);
             haveBoardScale_ = true;
+            bar_->setBoard(*board); // names the board and its firmware
         }
     }
-    bar_->setCounters(session_->counters());
+    const serial::SessionCounters counters = session_->counters();
+    bar_->setCounters(counters);
+    if (!counters.storeError.empty() && !storeErrorShown_) {
+        storeErrorShown_ = true; // once: the recording goes on, the plots stop where it failed
+        showError(QString::fromStdString(counters.storeError));
+    }
     if (taken > 0) {
         series_->refresh();
         if (live_ && live_->samples() == 0 && !liveWatcher_.isRunning()) {
@@ -691,8 +753,8 @@ void MainWindow::startLiveAnalysis() {
     }
     request.physicalUnits = !series_->rawCounts();
     request.scale = scale_;
-    request.samples = std::move(pendingAnalysis_);
-    pendingAnalysis_.clear();
+    request.store = buffer_.store();
+    request.rows = buffer_.size();
     liveWatcher_.setFuture(QtConcurrent::run(
         [live = live_, request = std::move(request)]() { return live->run(request); }));
 }

@@ -7,17 +7,20 @@
 
 #include "serial/AcquisitionSession.h"
 #include "sim/Board.h"
+#include "store/TableImport.h"
 
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QMainWindow>
 #include <QTimer>
 
+#include <atomic>
 #include <memory>
 #include <optional>
 
 class QMenu;
-class QProgressDialog;
+class QLabel;
+class QProgressBar;
 class QSplitter;
 
 namespace imutester::ui {
@@ -38,8 +41,12 @@ public:
     explicit MainWindow(QWidget* parent = nullptr);
     ~MainWindow() override;
 
-    // Opens a file in the background; asks for the column mapping unless one is given.
+    // Opens a file in the background (imported into a cached store, progress and Cancel in the
+    // status bar); asks for the column mapping unless one is given.
     void openFile(const QString& path, std::optional<ColumnMapping> mapping = std::nullopt);
+    // Where opened files' stores are cached, and how many threads parse (benchmarks, tests).
+    void setImportOptions(const store::ImportOptions& options) { importOptions_ = options; }
+    [[nodiscard]] bool isOpening() const { return loader_.isRunning(); }
     [[nodiscard]] const DataSet* dataSet() const noexcept { return data_.get(); }
 
     // Connects to a port (or serial::kSimulatedPortName) and records to the recording folder.
@@ -85,12 +92,14 @@ protected:
 
 private:
     struct LoadResult {
-        std::optional<io::TextTable> table;
+        std::optional<store::ImportedTable> imported;
         QString error;
+        bool cancelled = false;
     };
 
     void buildMenus();
     void loadFinished();
+    void cancelLoading();
     void showDataSet(std::shared_ptr<const DataSet> data);
     void showError(const QString& message);
     void setRecordingIndicator(bool recording);
@@ -116,9 +125,15 @@ private:
     TimeSeriesBuffer buffer_;
 
     QFutureWatcher<LoadResult> loader_;
-    QProgressDialog* progress_ = nullptr;
     QString loadingPath_;
     std::optional<ColumnMapping> loadingMapping_;
+    std::shared_ptr<std::atomic<double>> loadProgress_;
+    std::shared_ptr<std::atomic<bool>> loadCancel_;
+    store::ImportOptions importOptions_;
+    QWidget* loadWidget_ = nullptr; // in the status bar while a file is opened
+    QLabel* loadLabel_ = nullptr;
+    QProgressBar* loadBar_ = nullptr;
+    QTimer loadTimer_;
 
     // Live acquisition. The session's threads post state changes to this object (queued).
     std::unique_ptr<serial::AcquisitionSession> session_;
@@ -131,14 +146,13 @@ private:
     QString recordingPath_;
     bool errorShownThisAttempt_ = false;
     bool haveBoardScale_ = false;
+    bool storeErrorShown_ = false;
     protocol::ScaleFactors scale_;
     QTimer displayTimer_;
-    std::vector<protocol::Sample> takeBuffer_;
 
     // Live Allan: one background job at a time; samples queue up between jobs.
     std::shared_ptr<LiveAnalysis> live_;
     QFutureWatcher<AllanJobResult> liveWatcher_;
-    std::vector<protocol::Sample> pendingAnalysis_;
     QTimer analysisTimer_;
     std::uint64_t liveGeneration_ = 0;
     bool analysisWanted_ = false;

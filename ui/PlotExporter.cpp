@@ -196,10 +196,11 @@ QString PlotExporter::exportTimeSeries(const TimeSeriesBuffer& buffer, const QSt
     text += '\n';
     text.reserve(text.size() + (end - begin) * (buffer.columns().size() + 1) * 12);
     for (std::size_t i = begin; i < end; ++i) {
-        text += csvNumber(buffer.time()[i]);
-        for (const TimeSeriesBuffer::Column& c : buffer.columns()) {
+        text += csvNumber(buffer.timeAt(i));
+        for (std::size_t k = 0; k < buffer.columns().size(); ++k) {
+            const TimeSeriesBuffer::Column& c = buffer.columns()[k];
             text += ',';
-            text += csvNumber(static_cast<double>(c.values[i]) * (raw ? 1.0 : c.scale));
+            text += csvNumber(buffer.valueAt(static_cast<int>(k), i) * (raw ? 1.0 : c.scale));
         }
         text += '\n';
     }

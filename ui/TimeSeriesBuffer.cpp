@@ -6,6 +6,12 @@
 #include <cmath>
 
 namespace imutester::ui {
+namespace {
+
+constexpr std::size_t kBlock = BlockPyramid::kBlock;
+constexpr std::size_t kUpdateRows = 65536; // rows read from the store at once in update()
+
+} // namespace
 
 void TimeSeriesBuffer::addColumn(std::string name, std::string unit, Sensor sensor, double scale) {
     Column c;
@@ -17,20 +23,36 @@ void TimeSeriesBuffer::addColumn(std::string name, std::string unit, Sensor sens
 }
 
 void TimeSeriesBuffer::clear() {
-    time_.clear();
-    seq_.clear();
+    views_.clear();
+    store_.reset();
     columns_.clear();
-    haveT0_ = false;
+    rows_ = 0;
+    timeColumn_ = -1;
+    rateHz_ = 0.0;
+    t0Us_ = 0.0;
+    blockTime_.clear();
+    buckets_ = {};
 }
 
-void TimeSeriesBuffer::resetForBoard(const protocol::ScaleFactors& scale) {
+void TimeSeriesBuffer::resetForBoard(std::shared_ptr<const store::SampleStore> store,
+                                     const protocol::ScaleFactors& scale) {
     clear();
+    store_ = std::move(store);
     for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
         const std::string name(protocol::kAxisNames[k]);
         const Sensor sensor = sensorOf(name);
         addColumn(name, physicalUnit(sensor), sensor, countScale(sensor, scale));
+        columns_.back().storeColumn = store_ ? store_->columnIndex(name) : -1;
     }
     addColumn("|B|", "gauss", Sensor::Magnetometer, scale.magGaussPerLsb);
+    if (store_) {
+        columns_.back().magnitudeOf = {store_->columnIndex("mx"), store_->columnIndex("my"),
+                                       store_->columnIndex("mz")};
+        timeColumn_ = store_->columnIndex("t_us");
+        for (std::size_t k = 0; k < store_->columns().size(); ++k) {
+            views_.emplace_back(store_, k);
+        }
+    }
 }
 
 void TimeSeriesBuffer::setBoardScale(const protocol::ScaleFactors& scale) {
@@ -41,56 +63,149 @@ void TimeSeriesBuffer::setBoardScale(const protocol::ScaleFactors& scale) {
 
 void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
     clear();
+    rateHz_ = data.sampleRateHz;
     bool anyMag = false;
     for (const Channel& c : data.channels) {
-        addColumn(c.name, c.unit, c.sensor, 1.0);
+        if (c.store && !store_) {
+            store_ = c.store;
+        }
+    }
+    if (store_) {
+        for (std::size_t k = 0; k < store_->columns().size(); ++k) {
+            views_.emplace_back(store_, k);
+        }
+    }
+    for (const Channel& c : data.channels) {
+        const bool inStore = c.store && c.store == store_ && c.column >= 0;
+        addColumn(c.name, c.unit, c.sensor, inStore ? c.scale : 1.0);
         Column& col = columns_.back();
-        col.values.assign(c.values->begin(), c.values->end());
-        col.pyramid.append(col.values);
+        if (inStore) {
+            col.storeColumn = c.column;
+        } else {
+            col.values = c.values;
+        }
         anyMag = anyMag || c.sensor == Sensor::Magnetometer;
     }
-    time_.resize(data.rows);
-    for (std::size_t i = 0; i < data.rows; ++i) {
-        time_[i] = static_cast<double>(i) / data.sampleRateHz;
-    }
-    // |B| when the three magnetometer axes are there.
-    const Channel* mx = data.channel("mx");
-    const Channel* my = data.channel("my");
-    const Channel* mz = data.channel("mz");
-    if (anyMag && mx != nullptr && my != nullptr && mz != nullptr) {
-        addColumn("|B|", mx->unit, Sensor::Magnetometer, 1.0);
-        Column& col = columns_.back();
-        col.values.resize(data.rows);
-        for (std::size_t i = 0; i < data.rows; ++i) {
-            col.values[i] = static_cast<float>(std::sqrt((*mx->values)[i] * (*mx->values)[i] +
-                                                         (*my->values)[i] * (*my->values)[i] +
-                                                         (*mz->values)[i] * (*mz->values)[i]));
+    // |B| when the three magnetometer axes are there, of one kind (all in the store, same scale).
+    const Channel* m[3] = {data.channel("mx"), data.channel("my"), data.channel("mz")};
+    if (anyMag && m[0] != nullptr && m[1] != nullptr && m[2] != nullptr) {
+        const bool inStore = m[0]->store && m[0]->store == store_ && m[1]->store == store_ &&
+                             m[2]->store == store_ && m[0]->scale == m[1]->scale &&
+                             m[0]->scale == m[2]->scale;
+        if (inStore) {
+            addColumn("|B|", m[0]->unit, Sensor::Magnetometer, m[0]->scale);
+            columns_.back().magnitudeOf = {m[0]->column, m[1]->column, m[2]->column};
+        } else if (m[0]->values && m[1]->values && m[2]->values) {
+            auto values = std::make_shared<std::vector<double>>(data.rows);
+            for (std::size_t i = 0; i < data.rows; ++i) {
+                const double x = (*m[0]->values)[i];
+                const double y = (*m[1]->values)[i];
+                const double z = (*m[2]->values)[i];
+                (*values)[i] = std::sqrt(x * x + y * y + z * z);
+            }
+            addColumn("|B|", m[0]->unit, Sensor::Magnetometer, 1.0);
+            columns_.back().values = std::move(values);
         }
-        col.pyramid.append(col.values);
+    }
+    // A file's rows are all there: take them now.
+    const std::size_t rows = data.rows;
+    while (rows_ < rows) {
+        const std::size_t before = rows_;
+        (void)update();
+        if (rows_ == before) {
+            break;
+        }
     }
 }
 
-void TimeSeriesBuffer::append(std::span<const protocol::Sample> samples) {
-    if (samples.empty() || columns_.size() < protocol::kAxisCount + 1) {
-        return;
-    }
-    const std::size_t first = time_.size();
-    if (!haveT0_) {
-        t0Us_ = samples.front().tUs;
-        haveT0_ = true;
-    }
-    for (const protocol::Sample& s : samples) {
-        time_.push_back(static_cast<double>(s.tUs - t0Us_) * 1e-6);
-        seq_.push_back(s.seq);
-        for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
-            columns_[k].values.push_back(static_cast<float>(s.axes[k]));
+std::size_t TimeSeriesBuffer::update() {
+    std::size_t available = 0;
+    if (rateHz_ > 0.0) {
+        // A file: every row is there from the start.
+        available = std::numeric_limits<std::size_t>::max();
+        for (const Column& c : columns_) {
+            if (c.values) {
+                available = std::min(available, c.values->size());
+            } else if (store_) {
+                available = std::min(available, store_->rows());
+            }
         }
-        columns_[protocol::kAxisCount].values.push_back(static_cast<float>(
-            std::sqrt(s.axes[6] * s.axes[6] + s.axes[7] * s.axes[7] + s.axes[8] * s.axes[8])));
+        if (available == std::numeric_limits<std::size_t>::max()) {
+            available = 0;
+        }
+    } else if (store_) {
+        available = store_->rows();
+    }
+    if (available <= rows_ || columns_.empty()) {
+        return 0;
+    }
+    const std::size_t begin = rows_;
+    const std::size_t end = std::min(available, begin + kUpdateRows);
+    const std::size_t n = end - begin;
+    // Time index: one entry per 64 rows.
+    if (timeColumn_ >= 0) {
+        scratch_.resize(n);
+        store_->read(static_cast<std::size_t>(timeColumn_), begin, std::span<double>(scratch_));
+        if (begin == 0) {
+            t0Us_ = scratch_.front();
+        }
+        for (std::size_t i = (begin + kBlock - 1) / kBlock * kBlock; i < end; i += kBlock) {
+            blockTime_.push_back((scratch_[i - begin] - t0Us_) * 1e-6);
+        }
+    } else {
+        for (std::size_t i = (begin + kBlock - 1) / kBlock * kBlock; i < end; i += kBlock) {
+            blockTime_.push_back(static_cast<double>(i) / rateHz_);
+        }
     }
     for (Column& c : columns_) {
-        c.pyramid.append(std::span<const float>(c.values).subspan(first));
+        if (c.values) {
+            c.pyramid.append(c.values->data() + begin, n);
+        } else if (c.storeColumn >= 0) {
+            scratch_.resize(n);
+            store_->read(static_cast<std::size_t>(c.storeColumn), begin,
+                         std::span<double>(scratch_));
+            c.pyramid.append(scratch_.data(), n);
+        } else if (c.magnitudeOf[0] >= 0) {
+            scratch_.resize(n);
+            scratch2_.resize(n);
+            scratch3_.resize(n);
+            store_->read(static_cast<std::size_t>(c.magnitudeOf[0]), begin,
+                         std::span<double>(scratch_));
+            store_->read(static_cast<std::size_t>(c.magnitudeOf[1]), begin,
+                         std::span<double>(scratch2_));
+            store_->read(static_cast<std::size_t>(c.magnitudeOf[2]), begin,
+                         std::span<double>(scratch3_));
+            for (std::size_t i = 0; i < n; ++i) {
+                scratch_[i] = std::sqrt(scratch_[i] * scratch_[i] + scratch2_[i] * scratch2_[i] +
+                                        scratch3_[i] * scratch3_[i]);
+            }
+            c.pyramid.append(scratch_.data(), n);
+        }
     }
+    rows_ = end;
+    // More than one block of reads may be waiting (a file, or a long stall): the caller loops.
+    return n;
+}
+
+std::size_t TimeSeriesBuffer::memoryBytes() const noexcept {
+    std::size_t bytes = sizeof(*this) + blockTime_.capacity() * sizeof(double);
+    for (const Column& c : columns_) {
+        // Each level is 1/16 of the one below: about 16/15 of the base level.
+        bytes += (c.pyramid.blocks() * 16 / 15 + 1) * sizeof(std::pair<double, double>);
+    }
+    return bytes;
+}
+
+std::vector<std::uint64_t> TimeSeriesBuffer::sequence() const {
+    std::vector<std::uint64_t> out;
+    const int column = store_ ? store_->columnIndex("seq") : -1;
+    if (column < 0 || rows_ == 0) {
+        return out;
+    }
+    std::vector<std::int64_t> seq(rows_);
+    store_->read(static_cast<std::size_t>(column), 0, std::span<std::int64_t>(seq));
+    out.assign(seq.begin(), seq.end());
+    return out;
 }
 
 int TimeSeriesBuffer::columnIndex(const std::string& name) const noexcept {
@@ -102,25 +217,91 @@ int TimeSeriesBuffer::columnIndex(const std::string& name) const noexcept {
     return -1;
 }
 
+double TimeSeriesBuffer::timeAt(std::size_t i) const {
+    if (timeColumn_ < 0) {
+        return rateHz_ > 0.0 ? static_cast<double>(i) / rateHz_ : 0.0;
+    }
+    if (i % kBlock == 0 && i / kBlock < blockTime_.size()) {
+        return blockTime_[i / kBlock];
+    }
+    return (views_[static_cast<std::size_t>(timeColumn_)].at(i) - t0Us_) * 1e-6;
+}
+
+double TimeSeriesBuffer::valueAt(int column, std::size_t i) const {
+    const Column& c = columns_[static_cast<std::size_t>(column)];
+    if (c.values) {
+        return (*c.values)[i];
+    }
+    if (c.storeColumn >= 0) {
+        return views_[static_cast<std::size_t>(c.storeColumn)].at(i);
+    }
+    const double x = views_[static_cast<std::size_t>(c.magnitudeOf[0])].at(i);
+    const double y = views_[static_cast<std::size_t>(c.magnitudeOf[1])].at(i);
+    const double z = views_[static_cast<std::size_t>(c.magnitudeOf[2])].at(i);
+    return std::sqrt(x * x + y * y + z * z);
+}
+
+std::pair<double, double> TimeSeriesBuffer::extremes(int column, std::size_t begin,
+                                                     std::size_t end) const {
+    const Column& c = columns_[static_cast<std::size_t>(column)];
+    return c.pyramid.range(begin, end, [&](std::size_t i) { return valueAt(column, i); });
+}
+
+// The first row in [from, to) with time >= t (to when none): the time index narrows it to one
+// block of 64 rows, searched in the rows.
+std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size_t to) const {
+    if (from >= to) {
+        return to;
+    }
+    if (timeColumn_ < 0) {
+        const double r = std::ceil(t * rateHz_ - 1e-9);
+        if (!(r > static_cast<double>(from))) {
+            return from;
+        }
+        return r >= static_cast<double>(to) ? to : static_cast<std::size_t>(r);
+    }
+    // Blocks whose first row is before t: the answer is in the last of them or right after.
+    const std::size_t firstBlock = from / kBlock;
+    const std::size_t lastBlock = std::min(blockTime_.size(), (to + kBlock - 1) / kBlock);
+    const auto it = std::lower_bound(blockTime_.begin() + static_cast<std::ptrdiff_t>(firstBlock),
+                                     blockTime_.begin() + static_cast<std::ptrdiff_t>(lastBlock), t);
+    const auto block = static_cast<std::size_t>(it - blockTime_.begin());
+    std::size_t lo = block == 0 ? 0 : (block - 1) * kBlock;
+    std::size_t hi = std::min(to, block * kBlock + 1);
+    lo = std::max(lo, from);
+    // Binary search within [lo, hi) for the first time >= t.
+    while (lo < hi) {
+        const std::size_t mid = lo + (hi - lo) / 2;
+        if (timeAt(mid) < t) {
+            lo = mid + 1;
+        } else {
+            hi = mid;
+        }
+    }
+    return lo;
+}
+
 std::pair<std::size_t, std::size_t> TimeSeriesBuffer::indexRange(double tBegin,
-                                                                 double tEnd) const noexcept {
-    const auto b = std::lower_bound(time_.begin(), time_.end(), tBegin);
-    const auto e = std::upper_bound(b, time_.end(), tEnd);
-    return {static_cast<std::size_t>(b - time_.begin()),
-            static_cast<std::size_t>(e - time_.begin())};
+                                                                 double tEnd) const {
+    const std::size_t b = rowAtOrAfter(tBegin, 0, rows_);
+    // upper bound of tEnd: first row with time > tEnd.
+    std::size_t e = rowAtOrAfter(std::nextafter(tEnd, std::numeric_limits<double>::infinity()), b,
+                                 rows_);
+    return {b, e};
 }
 
 void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixels, double factor,
                                 QVector<QCPGraphData>& out) const {
     out.clear();
-    if (column < 0 || static_cast<std::size_t>(column) >= columns_.size() || pixels <= 0) {
+    if (column < 0 || static_cast<std::size_t>(column) >= columns_.size() || pixels <= 0 ||
+        rows_ == 0) {
         return;
     }
     const Column& c = columns_[static_cast<std::size_t>(column)];
     auto [begin, end] = indexRange(tBegin, tEnd);
     // One sample beyond each edge, so the line runs to the border of the plot.
     begin = begin > 0 ? begin - 1 : begin;
-    end = std::min(end + 1, time_.size());
+    end = std::min(end + 1, rows_);
     if (begin >= end) {
         return;
     }
@@ -129,31 +310,34 @@ void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixe
     if (count <= 2 * buckets) {
         out.reserve(static_cast<int>(count));
         for (std::size_t i = begin; i < end; ++i) {
-            out.append(QCPGraphData(time_[i], c.values[i] * factor));
+            out.append(QCPGraphData(timeAt(i), valueAt(column, i) * factor));
         }
         return;
     }
     out.reserve(static_cast<int>(2 * buckets));
     if (buckets_.tBegin != tBegin || buckets_.tEnd != tEnd || buckets_.pixels != pixels ||
-        buckets_.rows != time_.size()) {
-        // Equal time spans per pixel; the boundaries are found once for all the columns.
-        buckets_ = {tBegin, tEnd, pixels, time_.size(), {}};
-        buckets_.bounds.reserve(buckets + 1);
-        buckets_.bounds.push_back(begin);
-        const double t0 = time_[begin];
-        const double width = (time_[end - 1] - t0) / static_cast<double>(buckets);
+        buckets_.rows != rows_) {
+        // Equal time spans per pixel; the boundaries are found once for all the columns. Wide
+        // buckets start on a block boundary, so that the pyramid alone answers them.
+        buckets_ = {tBegin, tEnd, pixels, rows_, {}, count >= buckets * 16 * kBlock};
+        std::vector<std::size_t>& bounds = buckets_.bounds;
+        bounds.reserve(buckets + 1);
+        bounds.push_back(begin);
+        const double t0 = timeAt(begin);
+        const double width = (timeAt(end - 1) - t0) / static_cast<double>(buckets);
         std::size_t i = begin;
         for (std::size_t b = 1; b < buckets; ++b) {
-            const double bucketEnd = t0 + width * static_cast<double>(b);
-            i = static_cast<std::size_t>(
-                std::upper_bound(time_.begin() + static_cast<std::ptrdiff_t>(i),
-                                 time_.begin() + static_cast<std::ptrdiff_t>(end), bucketEnd) -
-                time_.begin());
-            buckets_.bounds.push_back(i);
+            i = rowAtOrAfter(t0 + width * static_cast<double>(b), i, end);
+            if (buckets_.snapped) {
+                const std::size_t snapped = (i + kBlock / 2) / kBlock * kBlock;
+                i = std::clamp(snapped, bounds.back(), end);
+            }
+            bounds.push_back(i);
         }
-        buckets_.bounds.push_back(end);
+        bounds.push_back(end);
     }
     const std::vector<std::size_t>& bounds = buckets_.bounds;
+    const auto rowAt = [&](std::size_t i) { return valueAt(column, i); };
     bool first = true;
     double last = 0.0; // where the line left the previous column
     for (std::size_t b = 0; b + 1 < bounds.size(); ++b) {
@@ -162,14 +346,14 @@ void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixe
         if (j <= i) {
             continue;
         }
-        const auto [lo, hi] = c.pyramid.range(c.values, i, j);
-        const double t = time_[i];
+        const auto [lo, hi] = c.pyramid.range(i, j, rowAt);
+        const double t = timeAt(i);
         // Each column is drawn from the extreme nearer to where the line left the previous one
         // (the first column: from its first value's side). The step between columns stays
         // short, so a column of noise is painted once, not up to three times: the raster of
         // dense traces is what a replot spends most of its time on.
         const bool hiFirst =
-            first ? c.values[i] > (lo + hi) / 2 : std::abs(hi - last) < std::abs(lo - last);
+            first ? rowAt(i) > (lo + hi) / 2 : std::abs(hi - last) < std::abs(lo - last);
         first = false;
         if (hiFirst) {
             out.append(QCPGraphData(t, hi * factor));

@@ -1,26 +1,32 @@
 #pragma once
 
+#include "BlockPyramid.h"
 #include "DataSet.h"
-#include "MinMaxPyramid.h"
 
 #include "protocol/Sample.h"
 #include "protocol/ScaleFactors.h"
+#include "store/SampleStore.h"
 
 #include <QVector>
 
 #include <qcustomplot.h>
 
+#include <array>
 #include <cstddef>
+#include <limits>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
 
 namespace imutester::ui {
 
-// The samples the time-series plots draw, on the GUI thread: device time and one float column
-// per channel (the nine axes and the magnetometer's |B| for the board), each with a min/max
-// pyramid for per-pixel decimation. Values are stored as received (raw counts from the board);
-// scale() turns them into physical units.
+// What the time-series plots draw, on the GUI thread. The rows live where they are: in the
+// session's store (live, or a file imported into a store) or, for a small in-memory data set,
+// in its vectors; this object keeps only a min/max pyramid per channel over blocks of 64 rows
+// and the time of every 64th row, so memory grows by about 1.5 bytes a row for ten channels and
+// any zoom of any length of history draws from the pixels, not the rows. Values are the stored
+// ones (raw counts from the board); scale turns them into physical units.
 class TimeSeriesBuffer {
 public:
     struct Column {
@@ -28,45 +34,76 @@ public:
         std::string unit; // physical unit
         Sensor sensor = Sensor::Other;
         double scale = 1.0; // physical value per stored value
-        std::vector<float> values;
-        MinMaxPyramid pyramid;
+        // Where the values are: a store column, |B| of three store columns, or a vector.
+        int storeColumn = -1;
+        std::array<int, 3> magnitudeOf{-1, -1, -1};
+        std::shared_ptr<const std::vector<double>> values;
+        BlockPyramid pyramid;
     };
 
-    // Columns ax..mz and |B| for samples from the board, with its scale factors.
-    void resetForBoard(const protocol::ScaleFactors& scale);
-    // The channels of a loaded file (time from the sample rate).
+    // Columns ax..mz and |B| over the session's store (columns seq, t_us, ax..mz), with the
+    // board's scale factors; call update() on every display tick.
+    void resetForBoard(std::shared_ptr<const store::SampleStore> store,
+                       const protocol::ScaleFactors& scale);
+    // The channels of a loaded file (time from the sample rate): in its store when it has one,
+    // else in the data set's vectors.
     void resetFromDataSet(const DataSet& data);
     void clear();
     // The board's scale factors, once its banner told them.
     void setBoardScale(const protocol::ScaleFactors& scale);
 
-    // Appends board samples (raw counts; time from the device's microseconds).
-    void append(std::span<const protocol::Sample> samples);
+    // Takes the rows the store published since the last call; returns how many.
+    std::size_t update();
 
-    [[nodiscard]] std::size_t size() const noexcept { return time_.size(); }
-    [[nodiscard]] const std::vector<double>& time() const noexcept { return time_; }
+    [[nodiscard]] std::size_t size() const noexcept { return rows_; }
     [[nodiscard]] const std::vector<Column>& columns() const noexcept { return columns_; }
     [[nodiscard]] int columnIndex(const std::string& name) const noexcept;
-    [[nodiscard]] double firstTime() const noexcept { return time_.empty() ? 0.0 : time_.front(); }
-    [[nodiscard]] double lastTime() const noexcept { return time_.empty() ? 0.0 : time_.back(); }
-    // The device sequence number of each row (board samples only; empty for files).
-    [[nodiscard]] const std::vector<std::uint64_t>& sequence() const noexcept { return seq_; }
+    [[nodiscard]] double firstTime() const noexcept { return 0.0; }
+    [[nodiscard]] double lastTime() const noexcept { return rows_ == 0 ? 0.0 : timeAt(rows_ - 1); }
+    // Seconds since the first row, of row i < size().
+    [[nodiscard]] double timeAt(std::size_t i) const;
+    // The stored value of a column at row i < size() (times scale for physical units).
+    [[nodiscard]] double valueAt(int column, std::size_t i) const;
+    // The store behind the rows, when there is one (the device sequence is its "seq" column).
+    [[nodiscard]] const std::shared_ptr<const store::SampleStore>& store() const noexcept {
+        return store_;
+    }
+    // The device sequence numbers of rows [0, size()) from the store's "seq" column (empty
+    // without one): a copy, for checks that no row was lost.
+    [[nodiscard]] std::vector<std::uint64_t> sequence() const;
+    // Bytes this object holds in memory (pyramids and the time index).
+    [[nodiscard]] std::size_t memoryBytes() const noexcept;
 
-    // Index range of the rows with tBegin <= time < tEnd.
+    // Index range of the rows with tBegin <= time < tEnd (time ascending).
     [[nodiscard]] std::pair<std::size_t, std::size_t> indexRange(double tBegin,
-                                                                 double tEnd) const noexcept;
+                                                                 double tEnd) const;
     // Per-pixel min/max decimation of a column over [tBegin, tEnd] into about `pixels` buckets:
     // two points (min, max) per bucket, or the samples themselves when there are fewer than two
-    // per bucket. factor multiplies the values (1 for raw, scale for physical).
+    // per bucket. factor multiplies the values (1 for raw, scale for physical). Buckets wider
+    // than 16 blocks of the pyramid start and end on block boundaries (less than 1/32 of a
+    // bucket away from equal time spans: invisible), so they come from the pyramid alone.
     void decimate(int column, double tBegin, double tEnd, int pixels, double factor,
                   QVector<QCPGraphData>& out) const;
+    // The extremes of a column over rows [begin, end), exact (for tests and readouts).
+    [[nodiscard]] std::pair<double, double> extremes(int column, std::size_t begin,
+                                                     std::size_t end) const;
 
 private:
     void addColumn(std::string name, std::string unit, Sensor sensor, double scale);
+    [[nodiscard]] std::size_t rowAtOrAfter(double t, std::size_t from, std::size_t to) const;
 
-    std::vector<double> time_; // seconds since the first sample
-    std::vector<std::uint64_t> seq_;
+    std::shared_ptr<const store::SampleStore> store_;
     std::vector<Column> columns_;
+    std::size_t rows_ = 0;
+    // Time: from the store's t_us column (live), or row / rate (files).
+    int timeColumn_ = -1;
+    double rateHz_ = 0.0;
+    double t0Us_ = 0.0;
+    std::vector<double> blockTime_; // time of rows 0, 64, 128, ... taken so far
+    mutable std::vector<store::ColumnView> views_; // per store column, for random access
+    std::vector<double> scratch_;                   // one column of new rows in update()
+    std::vector<double> scratch2_;
+    std::vector<double> scratch3_;
     // Bucket boundaries of the last decimation, shared by every column of one redraw.
     struct Buckets {
         double tBegin = 0.0;
@@ -74,10 +111,9 @@ private:
         int pixels = 0;
         std::size_t rows = 0;
         std::vector<std::size_t> bounds;
+        bool snapped = false;
     };
     mutable Buckets buckets_;
-    std::uint64_t t0Us_ = 0;
-    bool haveT0_ = false;
 };
 
 } // namespace imutester::ui

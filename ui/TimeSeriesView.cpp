@@ -337,11 +337,11 @@ void TimeSeriesView::mouseMoved(QMouseEvent* event) {
     const auto [i, unused] = buffer_->indexRange(t, t);
     Q_UNUSED(unused);
     const std::size_t row = std::min(i, buffer_->size() - 1);
-    QString text = tr("t = %1 s").arg(buffer_->time()[row], 0, 'f', 3);
+    QString text = tr("t = %1 s").arg(buffer_->timeAt(row), 0, 'f', 3);
     for (const Trace& trace : traces_) {
         const TimeSeriesBuffer::Column& c =
             buffer_->columns()[static_cast<std::size_t>(trace.column)];
-        const double v = c.values[row] * (raw_ ? 1.0 : c.scale);
+        const double v = buffer_->valueAt(trace.column, row) * (raw_ ? 1.0 : c.scale);
         text += QStringLiteral("  %1 %2").arg(trace.graph->name(), QString::number(v, 'g', 5));
     }
     readout_->setText(text);

@@ -137,6 +137,9 @@ double coefficientVariance(const MatrixXd& a, std::vector<Index> free, Index j) 
     return std::isfinite(v) && v > 0.0 ? v : std::numeric_limits<double>::infinity();
 }
 
+NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::size_t samples,
+                          double tau0, const NoiseFitOptions& options);
+
 } // namespace
 
 NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
@@ -183,7 +186,43 @@ NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series, const NoiseFitOpti
     }
     const std::vector<allan::VariancePoint> measured =
         allan::computeVariances(series, allan::Statistic::Oadev, factors);
+    return fitMeasured(measured, series.inputSamples(), tau0, options);
+}
 
+NoiseModelFit fitNoiseModel(std::span<const allan::VariancePoint> oadev, std::size_t samples,
+                            double tau0, const NoiseFitOptions& options) {
+    if (!(tau0 > 0.0) || !std::isfinite(tau0)) {
+        throw io::InputError("the sample period must be positive and finite");
+    }
+    // The factors the batch fit takes: octaves up to Stable32's limit, within the tau range.
+    const std::int64_t largest = allan::largestGridFactor(allan::Statistic::Oadev, samples + 1,
+                                                          allan::GridRange::Stable32);
+    std::vector<allan::VariancePoint> measured;
+    for (const allan::VariancePoint& v : oadev) {
+        const double tau = static_cast<double>(v.m) * tau0;
+        if (v.m < 1 || v.m > largest || (v.m & (v.m - 1)) != 0 ||
+            (options.tauMin > 0.0 && tau < options.tauMin * (1.0 - 1e-9)) ||
+            (options.tauMax > 0.0 && tau > options.tauMax * (1.0 + 1e-9))) {
+            continue;
+        }
+        measured.push_back(v);
+    }
+    if (measured.size() < 3) {
+        throw io::InputError("the fit needs at least three octave-spaced tau in its range, got " +
+                             std::to_string(measured.size()) +
+                             ": record longer or widen --tau-min/--tau-max");
+    }
+    return fitMeasured(measured, samples, tau0, options);
+}
+
+namespace {
+
+NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::size_t samples,
+                          double tau0, const NoiseFitOptions& options) {
+    std::vector<std::int64_t> factors;
+    for (const allan::VariancePoint& v : measured) {
+        factors.push_back(v.m);
+    }
     const Index p = static_cast<Index>(factors.size());
     VectorXd y(p);
     for (Index i = 0; i < p; ++i) {
@@ -215,7 +254,6 @@ NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series, const NoiseFitOpti
         }
     }
 
-    const std::size_t samples = series.size() - 1;
     const AllanCovariance model(samples, tau0, factors);
 
     // Start: independent points with the white-noise EDF n/m, which only sets the order of
@@ -252,7 +290,7 @@ NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series, const NoiseFitOpti
 
     NoiseModelFit fit;
     fit.tau0 = tau0;
-    fit.samples = series.inputSamples();
+    fit.samples = samples;
     fit.iterations = iterations;
     fit.coefficients = toCoefficients(c, terms);
     fit.tauMin = static_cast<double>(factors.front()) * tau0;
@@ -334,5 +372,7 @@ NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series, const NoiseFitOpti
     }
     return fit;
 }
+
+} // namespace
 
 } // namespace imutester::noise

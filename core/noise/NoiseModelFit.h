@@ -1,5 +1,6 @@
 #pragma once
 
+#include "allan/Deviation.h"
 #include "allan/PhaseSeries.h"
 #include "noise/NoiseCoefficients.h"
 
@@ -73,6 +74,13 @@ struct NoiseModelFit {
 [[nodiscard]] NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
                                           const NoiseFitOptions& options = {});
 [[nodiscard]] NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series,
+                                          const NoiseFitOptions& options = {});
+// The same fit from overlapping Allan variances already computed (a live session's running
+// sums) over `samples` rate samples: the points at octave factors within Stable32's limit and
+// the options' tau range are used, the others ignored, so given the batch engine's variances it
+// returns the batch fit.
+[[nodiscard]] NoiseModelFit fitNoiseModel(std::span<const allan::VariancePoint> oadev,
+                                          std::size_t samples, double tau0,
                                           const NoiseFitOptions& options = {});
 
 } // namespace imutester::noise

@@ -4,6 +4,7 @@
 #include "recording/RecordingError.h"
 #include "serial/Ports.h"
 #include "serial/SerialError.h"
+#include "store/SampleStore.h"
 
 #include <algorithm>
 #include <charconv>
@@ -19,6 +20,8 @@ constexpr auto kReadTimeout = std::chrono::milliseconds(100);
 constexpr auto kWriteTimeout = std::chrono::milliseconds(500);
 constexpr auto kPublishInterval = std::chrono::milliseconds(50);
 constexpr auto kWorkerIdle = std::chrono::milliseconds(5);
+// The history store publishes at least this often (the display tick is 33 ms).
+constexpr auto kStoreFlushInterval = std::chrono::milliseconds(20);
 
 std::string now() {
     return recording::isoTimeUtc(std::chrono::system_clock::now());
@@ -205,7 +208,22 @@ public:
             }
             r->append(sample);
         }
+        if (auto* st = s_.store_.get(); st != nullptr && !st->failed()) {
+            try {
+                st->put(0, static_cast<std::int64_t>(sample.seq));
+                st->put(1, static_cast<std::int64_t>(sample.tUs));
+                for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
+                    st->put(2 + k, sample.axes[k]);
+                }
+                st->endRow();
+            } catch (const store::StoreError& e) {
+                s_.storeFailed(e.what());
+            }
+        }
         ++recorded;
+        if (!s_.settings_.keepSamples) {
+            return;
+        }
         if (s_.paused_.load(std::memory_order_relaxed) || !s_.samples_.push(sample)) {
             ++consumerDropped;
         }
@@ -304,6 +322,23 @@ void AcquisitionSession::start() {
     if (!settings_.recordingPath.empty()) {
         recorder_ = std::make_unique<recording::Recorder>(settings_.recordingPath);
     }
+    if (!settings_.storePath.empty()) {
+        // Raw counts as int32 (protocol v1); a generic board's numbers as printed, in float64.
+        const store::ValueType axis = settings_.format == protocol::StreamFormat::ImutesterV1
+                                          ? store::ValueType::Int32
+                                          : store::ValueType::Float64;
+        std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
+                                               {"t_us", store::ValueType::Int64}};
+        for (const std::string_view name : protocol::kAxisNames) {
+            columns.push_back({std::string(name), axis});
+        }
+        try {
+            store_ = std::make_unique<store::StoreWriter>(settings_.storePath, std::move(columns));
+            history_ = store_->store();
+        } catch (const store::StoreError& e) {
+            storeFailed(e.what());
+        }
+    }
     started_ = true;
     setState(SessionState::Connecting, settings_.port.port);
     worker_ = std::thread([this] { workerLoop(); });
@@ -344,6 +379,19 @@ SessionCounters AcquisitionSession::counters() const {
 std::optional<protocol::BoardInfo> AcquisitionSession::board() const {
     const std::lock_guard lock(mutex_);
     return board_;
+}
+
+std::shared_ptr<const store::SampleStore> AcquisitionSession::history() const {
+    return history_;
+}
+
+void AcquisitionSession::storeFailed(const std::string& message) {
+    const std::lock_guard lock(mutex_);
+    if (storeError_.empty()) {
+        storeError_ = "the history store stopped (plots and live analysis end here; the "
+                      "recording goes on): " +
+                      message;
+    }
 }
 
 std::size_t AcquisitionSession::takeSamples(std::span<protocol::Sample> out) {
@@ -500,6 +548,18 @@ void AcquisitionSession::workerLoop() {
         published_.configurationChanges = sink.configurationChanges;
         published_.overflowBytes = overflowBytes_.load();
         published_.connects = connects_.load();
+        published_.storedRows = history_ ? history_->rows() : 0;
+        published_.storeError = storeError_;
+    };
+    auto lastStoreFlush = std::chrono::steady_clock::now();
+    const auto flushStore = [&] {
+        if (store_ && !store_->failed()) {
+            try {
+                store_->flush();
+            } catch (const store::StoreError& e) {
+                storeFailed(e.what());
+            }
+        }
     };
     auto lastPublish = std::chrono::steady_clock::now();
     bool failed = false;
@@ -555,6 +615,10 @@ void AcquisitionSession::workerLoop() {
                 recorder_->tick();
             }
             const auto t = std::chrono::steady_clock::now();
+            if (t - lastStoreFlush >= kStoreFlushInterval) {
+                flushStore();
+                lastStoreFlush = t;
+            }
             if (t - lastPublish >= kPublishInterval) {
                 publish();
                 lastPublish = t;
@@ -571,6 +635,14 @@ void AcquisitionSession::workerLoop() {
         // An unterminated line left at a stop was cut by us, not damaged by the link: it is
         // neither recorded nor counted as malformed.
         sink.configured(true);
+        flushStore();
+        if (store_ && !store_->failed()) {
+            try {
+                store_->finish();
+            } catch (const store::StoreError& e) {
+                storeFailed(e.what());
+            }
+        }
         if (recorder_) {
             recorder_->close();
             // A session that never received a sample leaves no empty file behind.

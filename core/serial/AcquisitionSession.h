@@ -20,6 +20,10 @@
 namespace imutester::recording {
 class Recorder;
 }
+namespace imutester::store {
+class SampleStore;
+class StoreWriter;
+} // namespace imutester::store
 
 namespace imutester::serial {
 
@@ -58,11 +62,17 @@ struct SessionSettings {
     protocol::StreamFormat format = protocol::StreamFormat::ImutesterV1;
     protocol::GenericConfig generic;
     std::string recordingPath; // the CSV; empty only for benchmarks
+    // The history store (a folder, store::SampleStore): every recorded row, for the plots and
+    // the live analysis to read. Empty: none. Its failure (disk full, the folder gone) is
+    // reported (counters().storeError) and ends the store, not the acquisition or the CSV.
+    std::string storePath;
     ReconnectPolicy reconnect;
     double stopAfterDeviceSeconds = 0.0;      // stop after this much device time; 0: run on
     std::vector<std::string> startupCommands; // sent after each connect, e.g. "RATE 1000"
     std::string appVersion;
     std::size_t sampleBufferCapacity = 1 << 16; // samples kept for takeSamples()
+    // False: no samples are kept for takeSamples() (a reader of history() needs none).
+    bool keepSamples = true;
 };
 
 // A snapshot of what a session counted.
@@ -76,6 +86,8 @@ struct SessionCounters {
                                                // startup commands (taken at old settings)
     std::uint64_t configurationChanges = 0;    // banners with other rates or scale factors
                                                // than the header's (each marked "# config:")
+    std::uint64_t storedRows = 0;              // rows in the history store
+    std::string storeError;                    // why the store stopped, empty while it works
 };
 
 // Makes the transport for a port; openTransport by default, simulatedTransportFactory for the
@@ -116,6 +128,10 @@ public:
     [[nodiscard]] SessionCounters counters() const;
     // The board's banner, once received.
     [[nodiscard]] std::optional<protocol::BoardInfo> board() const;
+    // The history store, once start() created it (null without SessionSettings::storePath or
+    // when it could not be created: counters().storeError says why). Its rows grow while the
+    // session runs; readers on any thread see a consistent prefix.
+    [[nodiscard]] std::shared_ptr<const store::SampleStore> history() const;
 
     // Moves up to out.size() samples (oldest first) into out; returns how many. One consumer
     // thread only.
@@ -143,11 +159,15 @@ private:
     void fail(StopReason reason, const std::string& message);
     void pushMarker(Chunk::Kind kind, const std::string& text);
     void sleepUnlessStopped(std::chrono::milliseconds delay);
+    void storeFailed(const std::string& message);
 
     SessionSettings settings_;
     TransportFactory factory_;
     std::function<void(SessionState, const std::string&)> callback_;
     std::unique_ptr<recording::Recorder> recorder_; // used by the worker thread only
+    std::unique_ptr<store::StoreWriter> store_;     // used by the worker thread only
+    std::shared_ptr<const store::SampleStore> history_; // set in start(), then constant
+    std::string storeError_;                             // guarded by mutex_
     SpscRing<Chunk> bytes_;                         // reader -> worker
     SpscRing<protocol::Sample> samples_;            // worker -> consumer
     std::thread reader_;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
@@ -44,6 +45,17 @@ bool parseType(std::string_view text, ValueType& type) {
         return false;
     }
     return true;
+}
+
+// A number of the meta file; anything else there is damage.
+template <class T>
+T parseNumber(const std::string& text, const std::string& metaPath, const std::string& line) {
+    T value{};
+    const auto [end, error] = std::from_chars(text.data(), text.data() + text.size(), value);
+    if (error != std::errc() || end != text.data() + text.size()) {
+        throw StoreError(StoreError::Kind::Damaged, metaPath + ": bad number in '" + line + "'");
+    }
+    return value;
 }
 
 template <class T, class S>
@@ -197,16 +209,16 @@ std::shared_ptr<SampleStore> SampleStore::open(const std::string& folder) {
             c.name = value.substr(0, space);
             s->columns_.push_back(std::move(c));
         } else if (key == "chunk_rows") {
-            s->chunkRows_ = std::stoull(value);
+            s->chunkRows_ = parseNumber<std::size_t>(value, metaPath, line);
         } else if (key == "rows") {
-            rows = std::stoull(value);
+            rows = parseNumber<std::size_t>(value, metaPath, line);
             finished = true;
         } else if (key == "source") {
             s->source_.path = value;
         } else if (key == "source_size") {
-            s->source_.size = std::stoull(value);
+            s->source_.size = parseNumber<std::uint64_t>(value, metaPath, line);
         } else if (key == "source_mtime_ns") {
-            s->source_.mtimeNs = std::stoll(value);
+            s->source_.mtimeNs = parseNumber<std::int64_t>(value, metaPath, line);
         } else if (key.starts_with("attr ")) {
             s->source_.attributes.emplace_back(key.substr(5), value);
         }
@@ -283,7 +295,7 @@ const std::byte* ColumnView::chunkData(std::size_t chunk) const {
     for (int k = 0; k < 2; ++k) {
         if (maps_[k].chunk == chunk) {
             lastUsed_ = k;
-            return maps_[k].data;
+            return maps_[k].data + maps_[k].skip;
         }
     }
     const int slot = 1 - lastUsed_;
@@ -293,15 +305,19 @@ const std::byte* ColumnView::chunkData(std::size_t chunk) const {
         m = Mapping{};
     }
     const std::size_t bytes = store_->chunkRows() * width_;
-    void* p = ::mmap(nullptr, bytes, PROT_READ, MAP_SHARED, store_->fds_[column_],
-                     static_cast<off_t>(chunk * bytes));
+    // mmap wants a page-aligned offset: map from the page the chunk starts in.
+    static const auto page = static_cast<std::size_t>(::sysconf(_SC_PAGESIZE));
+    const std::size_t offset = chunk * bytes;
+    const std::size_t skip = offset % page;
+    void* p = ::mmap(nullptr, bytes + skip, PROT_READ, MAP_SHARED, store_->fds_[column_],
+                     static_cast<off_t>(offset - skip));
     if (p == MAP_FAILED) {
         throw StoreError(StoreError::Kind::Io, columnFile(store_->folder(), column_) +
                                                    ": cannot map: " + reason(errno));
     }
-    m = {chunk, static_cast<const std::byte*>(p), bytes};
+    m = {chunk, static_cast<const std::byte*>(p), bytes + skip, skip};
     lastUsed_ = slot;
-    return m.data;
+    return m.data + skip;
 }
 
 double ColumnView::decode(const std::byte* p) const noexcept {

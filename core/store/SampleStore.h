@@ -120,8 +120,9 @@ public:
 private:
     struct Mapping {
         std::size_t chunk = static_cast<std::size_t>(-1);
-        const std::byte* data = nullptr;
+        const std::byte* data = nullptr; // the mapping (from the page the chunk starts in)
         std::size_t bytes = 0;
+        std::size_t skip = 0; // bytes before the chunk's first value
     };
     const std::byte* chunkData(std::size_t chunk) const;
     double decode(const std::byte* p) const noexcept;

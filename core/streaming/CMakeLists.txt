@@ -1,1 +1,1 @@
-imutester_core_module(streaming DEPS imutester_allan)
+imutester_core_module(streaming DEPS imutester_allan imutester_store)

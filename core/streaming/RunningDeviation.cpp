@@ -19,68 +19,193 @@ bool isStrided(allan::Statistic s) noexcept {
     return s == allan::Statistic::Adev || s == allan::Statistic::Hdev;
 }
 
+constexpr std::size_t kCursorBlock = 1024; // values a cursor reads at once (8 KiB)
+
 } // namespace
 
-RunningDeviation::RunningDeviation(allan::Statistic statistic, allan::AveragingGrid grid,
-                                   double tau0)
-    : statistic_(statistic)
-    , grid_(std::move(grid))
-    , tau0_(tau0) {}
+// Walks the column forward, carrying the phase at its position: x_p = sum_{k<p} (y_k - c).
+class RunningDeviation::Cursor {
+public:
+    Cursor(const std::shared_ptr<const store::SampleStore>& store, std::size_t column,
+           double offset)
+        : values_(store, column, 0, kCursorBlock)
+        , offset_(offset) {}
 
-void RunningDeviation::append(std::span<const double> rate) {
-    if (rate.empty()) {
-        return;
-    }
-    if (x_.empty()) {
-        offset_ = std::round(rate.front());
-        x_.push_back(0.0);
-        sumX_ = {0.0, 0.0}; // sums of no point and of x_0 = 0
-    }
-    // Grow geometrically: reserving exactly the new size on every append would copy the whole
-    // history each time, quadratic over a live session (issue #8: the soak test's 1.2e6 samples
-    // in display-tick chunks took 28 s of appends).
-    if (x_.capacity() < x_.size() + rate.size()) {
-        x_.reserve(std::max(2 * x_.capacity(), x_.size() + rate.size()));
-    }
-    for (const double y : rate) {
-        x_.push_back(x_.back() + (y - offset_));
-        if (isModified(statistic_)) {
-            sumX_.push_back(sumX_.back() + x_.back());
+    // Moves to row p (p <= the rows taken so far), reading the samples in between.
+    void advanceTo(std::size_t p) {
+        while (position_ < p) {
+            x_ += values_.next() - offset_;
+            ++position_;
         }
     }
+    [[nodiscard]] double x() const noexcept { return x_; }
+
+private:
+    store::ColumnCursor<double> values_;
+    double offset_;
+    double x_ = 0.0;
+    std::size_t position_ = 0;
+};
+
+struct RunningDeviation::Factor {
+    std::int64_t m = 0;
+    double sum = 0.0;
+    std::int64_t terms = 0;
+    std::size_t next = 0; // the start index of the next term
+    std::vector<Cursor> cursors;
+    // MDEV/TDEV: the inner sum S_i of eq. (14) for the last term added, and how far its first
+    // term (S_0, built sample by sample) has come.
+    double inner = 0.0;
+    std::size_t innerBuilt = 0;
+};
+
+RunningDeviation::RunningDeviation(allan::Statistic statistic, allan::AveragingGrid grid,
+                                   double tau0, std::shared_ptr<const store::SampleStore> store,
+                                   std::size_t column)
+    : statistic_(statistic)
+    , grid_(std::move(grid))
+    , tau0_(tau0)
+    , store_(std::move(store))
+    , column_(column) {}
+
+RunningDeviation::~RunningDeviation() = default;
+
+void RunningDeviation::advanceTo(std::size_t rows) {
+    rows = std::min(rows, store_->rows());
+    if (rows > rows_ && !haveOffset_) {
+        double first = 0.0;
+        store_->read(column_, 0, std::span<double>(&first, 1));
+        offset_ = std::round(first);
+        haveOffset_ = true;
+    }
+    rows_ = std::max(rows_, rows);
 }
 
-double RunningDeviation::term(std::size_t i, std::int64_t m) const noexcept {
-    const auto k = static_cast<std::size_t>(m);
+std::size_t RunningDeviation::memoryBytes() const noexcept {
+    std::size_t bytes = sizeof(*this);
+    for (const auto& f : factors_) {
+        bytes += sizeof(Factor) + f->cursors.size() * (sizeof(Cursor) + kCursorBlock * 8);
+    }
+    return bytes;
+}
+
+RunningDeviation::Factor& RunningDeviation::factor(std::int64_t m) {
+    for (const auto& f : factors_) {
+        if (f->m == m) {
+            return *f;
+        }
+    }
+    auto f = std::make_unique<Factor>();
+    f->m = m;
+    const std::size_t cursors = isModified(statistic_) || isHadamard(statistic_) ? 4 : 3;
+    for (std::size_t j = 0; j < cursors; ++j) {
+        f->cursors.emplace_back(store_, column_, offset_);
+    }
+    factors_.push_back(std::move(f));
+    return *factors_.back();
+}
+
+void RunningDeviation::extend(Factor& f) {
+    const auto m = static_cast<std::size_t>(f.m);
+    std::vector<Cursor>& c = f.cursors;
     if (isModified(statistic_)) {
-        // SP 1065 eq. (14): the inner sum over j of second differences, from prefix sums.
-        const double inner = (sumX_[i + 3 * k] - sumX_[i + 2 * k]) -
-                             2.0 * (sumX_[i + 2 * k] - sumX_[i + k]) + (sumX_[i + k] - sumX_[i]);
-        return inner * inner;
+        // Term i needs x up to i + 3m - 1, so i + 3m <= rows + 1 (as SP 1065 eq. 14 sums).
+        // S_0 = sum_{j<m} d2(j), d2(j) = x_{j+2m} - 2 x_{j+m} + x_j, with cursors 1..3 at
+        // j, j + m, j + 2m; then S_{i+1} = S_i - d2(i) + d2(i + m) with cursors 0..3 at i,
+        // i + m, i + 2m, i + 3m.
+        while (f.innerBuilt < m && f.innerBuilt + 2 * m <= rows_) {
+            const std::size_t j = f.innerBuilt;
+            c[1].advanceTo(j);
+            c[2].advanceTo(j + m);
+            c[3].advanceTo(j + 2 * m);
+            f.inner += c[3].x() - 2.0 * c[2].x() + c[1].x();
+            ++f.innerBuilt;
+        }
+        if (f.innerBuilt < m) {
+            return;
+        }
+        if (f.terms == 0) {
+            f.sum = f.inner * f.inner;
+            f.terms = 1;
+            f.next = 1;
+        }
+        while (f.next + 3 * m <= rows_ + 1) {
+            const std::size_t i = f.next - 1;
+            c[0].advanceTo(i);
+            c[1].advanceTo(i + m);
+            c[2].advanceTo(i + 2 * m);
+            c[3].advanceTo(i + 3 * m);
+            const double out = c[2].x() - 2.0 * c[1].x() + c[0].x();
+            const double in = c[3].x() - 2.0 * c[2].x() + c[1].x();
+            f.inner += in - out;
+            f.sum += f.inner * f.inner;
+            ++f.terms;
+            ++f.next;
+        }
+        return;
     }
-    if (isHadamard(statistic_)) {
-        const double d = x_[i + 3 * k] - 3.0 * x_[i + 2 * k] + 3.0 * x_[i + k] - x_[i];
-        return d * d;
-    }
-    const double d = x_[i + 2 * k] - 2.0 * x_[i + k] + x_[i];
-    return d * d;
-}
-
-void RunningDeviation::extend(Factor& f) const {
-    const auto k = static_cast<std::size_t>(f.m);
-    const std::size_t n = x_.size();
-    // Window length in phase points of one term.
-    const std::size_t span = isModified(statistic_)   ? 3 * k
-                             : isHadamard(statistic_) ? 3 * k
-                                                      : 2 * k;
-    // MDEV needs sumX_ up to i + 3m, i.e. x up to i + 3m - 1: one point fewer than the others.
-    const std::size_t last = isModified(statistic_) ? n + 1 : n; // terms need i + span < last
-    const std::size_t stride = isStrided(statistic_) ? k : 1;
-    for (std::size_t i = f.next; i + span < last; i += stride) {
-        f.sum += term(i, f.m);
+    const std::size_t span = isHadamard(statistic_) ? 3 * m : 2 * m;
+    const std::size_t stride = isStrided(statistic_) ? m : 1;
+    while (f.next + span <= rows_) {
+        const std::size_t i = f.next;
+        for (std::size_t j = 0; j < c.size(); ++j) {
+            c[j].advanceTo(i + j * m);
+        }
+        double d = 0.0;
+        if (isHadamard(statistic_)) {
+            d = c[3].x() - 3.0 * c[2].x() + 3.0 * c[1].x() - c[0].x();
+        } else {
+            d = c[2].x() - 2.0 * c[1].x() + c[0].x();
+        }
+        f.sum += d * d;
         ++f.terms;
         f.next = i + stride;
     }
+}
+
+std::vector<allan::VariancePoint> RunningDeviation::variances() {
+    std::vector<allan::VariancePoint> out;
+    if (rows_ < 2) {
+        return out;
+    }
+    std::vector<std::int64_t> wanted;
+    try {
+        wanted = allan::averagingFactors(grid_, statistic_, rows_ + 1);
+    } catch (const std::exception&) {
+        return out; // too short for the grid yet
+    }
+    if (statistic_ == allan::Statistic::Totdev) {
+        // Not incremental: eq. (25) reflects the series at both ends.
+        const std::size_t n = std::min(rows_, kTotdevWindow);
+        std::vector<double> rate(n);
+        store_->read(column_, rows_ - n, std::span<double>(rate));
+        const allan::PhaseSeries series = allan::PhaseSeries::fromRate(rate, tau0_);
+        try {
+            wanted = allan::averagingFactors(grid_, statistic_, n + 1);
+        } catch (const std::exception&) {
+            return out;
+        }
+        return allan::computeVariances(series, statistic_, wanted, 1);
+    }
+    for (const std::int64_t m : wanted) {
+        Factor& f = factor(m);
+        extend(f);
+        if (f.terms == 0) {
+            continue;
+        }
+        const auto md = static_cast<double>(m);
+        const auto n = static_cast<double>(f.terms);
+        double variance = 0.0;
+        if (isModified(statistic_)) {
+            variance = f.sum / (2.0 * md * md * md * md * n);
+        } else if (isHadamard(statistic_)) {
+            variance = f.sum / (6.0 * md * md * n);
+        } else {
+            variance = f.sum / (2.0 * md * md * n);
+        }
+        out.push_back({m, f.terms, variance});
+    }
+    return out;
 }
 
 allan::DeviationResult RunningDeviation::result() {
@@ -88,66 +213,14 @@ allan::DeviationResult RunningDeviation::result() {
     r.statistic = statistic_;
     r.data = allan::DataKind::Rate;
     r.tau0 = tau0_;
-    r.samples = samples();
+    r.samples = statistic_ == allan::Statistic::Totdev ? std::min(rows_, kTotdevWindow) : rows_;
     r.confidence = 0.0;
-    if (x_.size() < 3) {
-        return r;
-    }
-    std::vector<std::int64_t> wanted;
-    try {
-        wanted = allan::averagingFactors(grid_, statistic_, x_.size());
-    } catch (const std::exception&) {
-        return r; // too short for the grid yet
-    }
-    if (statistic_ == allan::Statistic::Totdev) {
-        // Not incremental: eq. (25) reflects the series at both ends.
-        std::vector<double> rate(x_.size() - 1);
-        for (std::size_t i = 0; i + 1 < x_.size(); ++i) {
-            rate[i] = x_[i + 1] - x_[i] + offset_;
-        }
-        allan::DeviationOptions options;
-        options.statistic = statistic_;
-        options.confidence = 0.0;
-        options.threads = 1;
-        const allan::PhaseSeries series = allan::PhaseSeries::fromRate(rate, tau0_);
-        const auto variances = allan::computeVariances(series, statistic_, wanted, 1);
-        for (const allan::VariancePoint& v : variances) {
-            allan::DeviationPoint p;
-            p.m = v.m;
-            p.n = v.n;
-            p.tau = static_cast<double>(v.m) * tau0_;
-            p.dev = std::sqrt(v.variance);
-            p.devLow = p.devHigh = p.dev;
-            r.points.push_back(p);
-        }
-        return r;
-    }
-    for (const std::int64_t m : wanted) {
-        auto it = std::find_if(factors_.begin(), factors_.end(),
-                               [m](const Factor& f) { return f.m == m; });
-        if (it == factors_.end()) {
-            factors_.push_back({m, 0.0, 0, 0});
-            it = factors_.end() - 1;
-        }
-        extend(*it);
-        if (it->terms == 0) {
-            continue;
-        }
-        const auto md = static_cast<double>(m);
-        const auto n = static_cast<double>(it->terms);
-        double variance = 0.0;
-        if (isModified(statistic_)) {
-            variance = it->sum / (2.0 * md * md * md * md * n);
-        } else if (isHadamard(statistic_)) {
-            variance = it->sum / (6.0 * md * md * n);
-        } else {
-            variance = it->sum / (2.0 * md * md * n);
-        }
+    for (const allan::VariancePoint& v : variances()) {
         allan::DeviationPoint p;
-        p.m = m;
-        p.n = it->terms;
-        p.tau = md * tau0_;
-        p.dev = std::sqrt(variance);
+        p.m = v.m;
+        p.n = v.n;
+        p.tau = static_cast<double>(v.m) * tau0_;
+        p.dev = std::sqrt(v.variance);
         if (statistic_ == allan::Statistic::Tdev) {
             p.dev *= p.tau / std::sqrt(3.0);
         }

@@ -1,13 +1,14 @@
 // Soak test (issue #8): the simulated board at 2 kHz for 10 simulated minutes through the whole
 // pipeline -- the in-process transport (speed times faster than the wall clock), the reader and
-// worker threads, the line decoder, the recorder, and the live Allan engine fed from
-// takeSamples() as the live view does -- with no row lost anywhere and bounded memory.
+// worker threads, the line decoder, the recorder, the history store, and the live Allan engine
+// reading the store as the live view does -- with no row lost anywhere and bounded memory.
 // IMUTESTER_SOAK_SPEED sets the speed (default 20: 30 s of wall time; 10 under AddressSanitizer).
 #include "allan/AveragingGrid.h"
 #include "allan/Deviation.h"
 #include "io/TextTable.h"
 #include "serial/AcquisitionSession.h"
 #include "serial/SimulatedTransport.h"
+#include "store/SampleStore.h"
 #include "streaming/RunningDeviation.h"
 
 #include <QtTest>
@@ -76,7 +77,6 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     constexpr double kPollHz = 2000.0;
     constexpr double kSeconds = 600.0;
     constexpr std::uint64_t kRows = 1'200'000; // kPollHz * kSeconds
-    constexpr std::size_t kGx = 3;             // axes: ax ay az gx gy gz mx my mz
     const double speed = soakSpeed();
 
     sim::BoardConfig board;
@@ -90,13 +90,13 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     settings.recordingPath = dir_.filePath("soak.csv").toStdString();
     settings.stopAfterDeviceSeconds = kSeconds;
     settings.appVersion = "soak";
+    settings.storePath = store::storeFolderBeside(settings.recordingPath);
+    settings.keepSamples = false;
     serial::AcquisitionSession session(settings, serial::simulatedTransportFactory(board, speed));
 
     const double tau0 = 1.0 / kPollHz;
-    streaming::RunningDeviation live(allan::Statistic::Oadev, allan::parseAveragingGrid("octave"),
-                                     tau0);
-    std::vector<protocol::Sample> buffer(4096);
-    std::vector<double> rate;
+    std::unique_ptr<streaming::RunningDeviation> live;
+    std::vector<std::int64_t> seq;
     std::uint64_t taken = 0;
     std::uint64_t expectedSeq = 0;
     std::uint64_t outOfOrder = 0;
@@ -109,30 +109,35 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     const long rssBefore = statusKiB("VmRSS");
     const auto wallStart = std::chrono::steady_clock::now();
     session.start();
+    const std::shared_ptr<const store::SampleStore> history = session.history();
+    QVERIFY(history != nullptr);
+    live = std::make_unique<streaming::RunningDeviation>(
+        allan::Statistic::Oadev, allan::parseAveragingGrid("octave"), tau0, history,
+        static_cast<std::size_t>(history->columnIndex("gx")));
     auto lastRefresh = wallStart;
-    // The display tick of the live window: take what arrived, feed the live Allan engine,
-    // refresh it about twice a second.
+    // The display tick of the live window: take what the store published, check the device's
+    // sequence, advance the live Allan engine, refresh it about twice a second.
     while (true) {
         const bool finished = session.finished();
-        std::size_t n = 0;
-        while ((n = session.takeSamples(buffer)) > 0) {
-            rate.clear();
-            for (std::size_t i = 0; i < n; ++i) {
-                outOfOrder += buffer[i].seq == expectedSeq ? 0 : 1;
-                expectedSeq = buffer[i].seq + 1;
-                rate.push_back(buffer[i].axes[kGx] * 0.00875); // L3G4200D dps per LSB
+        const std::size_t rows = history->rows();
+        if (rows > taken) {
+            seq.resize(rows - taken);
+            history->read(0, taken, std::span<std::int64_t>(seq));
+            for (const std::int64_t s : seq) {
+                outOfOrder += static_cast<std::uint64_t>(s) == expectedSeq ? 0 : 1;
+                expectedSeq = static_cast<std::uint64_t>(s) + 1;
             }
             const auto a = std::chrono::steady_clock::now();
-            live.append(rate);
+            live->advanceTo(rows);
             appendSeconds +=
                 std::chrono::duration<double>(std::chrono::steady_clock::now() - a).count();
-            taken += n;
+            taken = rows;
         }
         const auto t = std::chrono::steady_clock::now();
         if (t - lastRefresh >= 500ms) {
             lastRefresh = t;
-            if (live.samples() > 16) {
-                const allan::DeviationResult r = live.result();
+            if (live->samples() > 16) {
+                const allan::DeviationResult r = live->result();
                 refreshSeconds +=
                     std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
                 QVERIFY(!r.points.empty());
@@ -157,8 +162,8 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     const long peakKiB = statusKiB("VmHWM"); // before the verification below loads the file
     maxRss = std::max(maxRss, statusKiB("VmRSS"));
 
-    // Bounded memory: the rings are fixed; what grows is the live engine's history (one double
-    // of phase per sample, 9.6 MB here, up to twice that while its vector grows).
+    // Bounded memory: the rings are fixed, the history is in the store (on disk), and the live
+    // engine holds its sums and cursors only.
     const double growthMiB = static_cast<double>(maxRss - rssAtOneMinute) / 1024.0;
     std::printf("soak: %llu rows at %.0f Hz (%.0f s simulated) in %.1f s wall (speed %.0f, "
                 "%.0f rows/s); RSS before %.1f MiB, at 1 min %.1f MiB, max %.1f MiB, peak (VmHWM) "
@@ -180,7 +185,9 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     QCOMPARE(c.configurationChanges, std::uint64_t{0});
     QCOMPARE(taken, kRows);
     QCOMPARE(outOfOrder, std::uint64_t{0});
-    QCOMPARE(live.samples(), static_cast<std::size_t>(kRows));
+    QCOMPARE(live->samples(), static_cast<std::size_t>(kRows));
+    QCOMPARE(c.storedRows, kRows);
+    QVERIFY2(c.storeError.empty(), c.storeError.c_str());
     QVERIFY(std::abs(c.decoder.rateHz() - kPollHz) < 1e-6 * kPollHz);
     QVERIFY(refreshes >= 10);
 
@@ -199,7 +206,8 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     }
     QCOMPARE(badSteps, std::size_t{0});
 
-    // The live engine's Allan deviation is the file's, computed afresh (SP 1065 eq. 11).
+    // The live engine's Allan deviation (raw counts, scaled here) is the file's, computed afresh
+    // (SP 1065 eq. 11).
     std::vector<double> gx(rec.columns[2].size());
     for (std::size_t i = 0; i < gx.size(); ++i) {
         gx[i] = rec.columns[2][i] * 0.00875;
@@ -209,7 +217,10 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     deviation.confidence = 0.0;
     const allan::DeviationResult fromFile = allan::computeDeviation(
         gx, allan::DataKind::Rate, tau0, allan::parseAveragingGrid("octave"), deviation);
-    const allan::DeviationResult fromLive = live.result();
+    allan::DeviationResult fromLive = live->result();
+    for (allan::DeviationPoint& p : fromLive.points) {
+        p.dev *= 0.00875; // L3G4200D dps per LSB
+    }
     QCOMPARE(fromLive.points.size(), fromFile.points.size());
     QVERIFY(fromFile.points.size() >= 15); // m = 1 ... 2^17 at 1.2e6 samples
     for (std::size_t i = 0; i < fromFile.points.size(); ++i) {
@@ -224,8 +235,9 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
 
     QVERIFY(rssAtOneMinute > 0);
     if (!kSanitized) { // AddressSanitizer's quarantine and shadow memory say nothing about ours
-        QVERIFY2(growthMiB < 48.0, qPrintable(QString("grew %1 MiB").arg(growthMiB)));
-        QVERIFY2(peakKiB < 160 * 1024, qPrintable(QString("peak %1 KiB").arg(peakKiB)));
+        // Before the store: 48 MiB of growth and 160 MiB of peak were allowed.
+        QVERIFY2(growthMiB < 16.0, qPrintable(QString("grew %1 MiB").arg(growthMiB)));
+        QVERIFY2(peakKiB < 120 * 1024, qPrintable(QString("peak %1 KiB").arg(peakKiB)));
     }
 }
 

@@ -2,7 +2,9 @@
 #include "streaming/RunningDeviation.h"
 
 #include "allan/Deviation.h"
+#include "store/SampleStore.h"
 
+#include <QTemporaryDir>
 #include <QTest>
 
 #include <cmath>
@@ -15,7 +17,7 @@ class TestRunningDeviation : public QObject {
 private slots:
     void equalsTheEngine_data();
     void equalsTheEngine();
-    void historyGrowsGeometrically();
+    void memoryDoesNotGrowWithTheHistory();
 };
 
 void TestRunningDeviation::equalsTheEngine_data() {
@@ -42,12 +44,23 @@ void TestRunningDeviation::equalsTheEngine() {
         s = std::round(812.0 + 20.0 * normal(rng) + walk);
     }
     const double tau0 = 0.001;
-    streaming::RunningDeviation running(stat, allan::parseAveragingGrid(grid.toStdString()), tau0);
-    // Uneven chunks, with a refresh after each as the live view does.
+    // The samples go to a store as the acquisition writes it (int32 counts), published in
+    // uneven blocks; the engine takes each published prefix with a refresh, as the live view.
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    store::StoreWriter writer(dir.filePath("s").toStdString(), {{"gx", store::ValueType::Int32}},
+                              /*blockRows=*/100000);
+    streaming::RunningDeviation running(stat, allan::parseAveragingGrid(grid.toStdString()), tau0,
+                                        writer.store(), 0);
     std::size_t at = 0;
     for (const std::size_t chunk : {7u, 300u, 1u, 1200u, 2492u, 1000u}) {
-        running.append(std::span<const double>(samples).subspan(at, chunk));
+        for (std::size_t i = at; i < at + chunk; ++i) {
+            writer.put(0, static_cast<std::int64_t>(samples[i]));
+            writer.endRow();
+        }
+        writer.flush();
         at += chunk;
+        running.advanceTo(writer.store()->rows());
         (void)running.result();
     }
     QCOMPARE(at, samples.size());
@@ -71,25 +84,35 @@ void TestRunningDeviation::equalsTheEngine() {
     }
 }
 
-// Issue #8 (found by tests/reliability/tst_soak): append() reserved exactly the new size, so
-// every display tick copied the whole history -- quadratic over a live session. Appended one
-// sample at a time, the history must grow geometrically: about log2(N) reallocations.
-void TestRunningDeviation::historyGrowsGeometrically() {
-    streaming::RunningDeviation running(allan::Statistic::Oadev,
-                                        allan::parseAveragingGrid("octave"), 0.001);
-    std::size_t reallocations = 0;
-    std::size_t capacity = running.capacity();
-    for (int i = 0; i < 100000; ++i) {
-        const double y = 812.0 + (i % 7);
-        running.append(std::span<const double>(&y, 1));
-        if (running.capacity() != capacity) {
-            ++reallocations;
-            capacity = running.capacity();
+// Issue #12: the engine reads its history from the store; what it holds itself (the sums and
+// the cursors' blocks) must not grow with the samples. 1e5 and 1e6 samples of the same noise:
+// the same octave factors up to 2^14 exist in both, a few more in the longer one.
+void TestRunningDeviation::memoryDoesNotGrowWithTheHistory() {
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    store::StoreWriter writer(dir.filePath("s").toStdString(), {{"ax", store::ValueType::Int32}});
+    streaming::RunningDeviation running(allan::Statistic::Mdev, allan::parseAveragingGrid("octave"),
+                                        0.001, writer.store(), 0);
+    std::size_t atShort = 0;
+    for (std::int64_t i = 0; i < 1000000; ++i) {
+        writer.put(0, std::int64_t{812 + (i * 7919) % 13});
+        writer.endRow();
+        if (i + 1 == 100000) {
+            writer.flush();
+            running.advanceTo(writer.store()->rows());
+            QVERIFY(!running.result().points.empty());
+            atShort = running.memoryBytes();
         }
     }
-    QCOMPARE(running.samples(), std::size_t{100000});
-    QVERIFY2(reallocations <= 40, qPrintable(QString::number(reallocations)));
-    QVERIFY(capacity < 2 * 100001 + 16);
+    writer.flush();
+    running.advanceTo(writer.store()->rows());
+    const auto r = running.result();
+    QCOMPARE(running.samples(), std::size_t{1000000});
+    QVERIFY(!r.points.empty());
+    // Four cursors of 8 KiB per factor, and only three more octave factors in the longer series.
+    QVERIFY2(running.memoryBytes() < 2 * atShort,
+             qPrintable(QStringLiteral("%1 -> %2 bytes").arg(atShort).arg(running.memoryBytes())));
+    QVERIFY2(running.memoryBytes() < 1000000, qPrintable(QString::number(running.memoryBytes())));
 }
 
 QTEST_APPLESS_MAIN(TestRunningDeviation)

@@ -66,9 +66,10 @@ void TestLiveWindow::samplesArriveInThePlots() {
     // Gravity on the resting board: |a| about 1 g in physical units.
     const ui::TimeSeriesBuffer& b = window.timeSeriesBuffer();
     const auto& cols = b.columns();
-    const double ax = cols[0].values.back() * cols[0].scale;
-    const double ay = cols[1].values.back() * cols[1].scale;
-    const double az = cols[2].values.back() * cols[2].scale;
+    const std::size_t last = b.size() - 1;
+    const double ax = b.valueAt(0, last) * cols[0].scale;
+    const double ay = b.valueAt(1, last) * cols[1].scale;
+    const double az = b.valueAt(2, last) * cols[2].scale;
     QVERIFY(std::abs(std::sqrt(ax * ax + ay * ay + az * az) - 1.0) < 0.1);
     // The device rate, from the board's timestamps.
     QVERIFY(std::abs(window.session()->counters().decoder.rateHz() - 1000.0) < 5.0);

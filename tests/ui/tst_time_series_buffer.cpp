@@ -1,10 +1,15 @@
-// The time-series decimation: per-pixel extremes from the min/max pyramid equal a plain scan.
-#include "MinMaxPyramid.h"
+// The time-series decimation over the store (issue 12): the block pyramid's extremes equal a
+// plain scan, and the buffer reading the rows from a store keeps every extreme.
+#include "BlockPyramid.h"
 #include "TimeSeriesBuffer.h"
 
+#include "store/SampleStore.h"
+
+#include <QTemporaryDir>
 #include <QTest>
 
 #include <algorithm>
+#include <cmath>
 #include <random>
 
 using namespace imutester;
@@ -14,35 +19,44 @@ class TestTimeSeriesBuffer : public QObject {
 private slots:
     void pyramidEqualsScan_data();
     void pyramidEqualsScan();
+    void storeBufferEqualsScan();
     void decimationKeepsExtremes();
 };
 
 void TestTimeSeriesBuffer::pyramidEqualsScan_data() {
     QTest::addColumn<int>("size");
     QTest::newRow("15") << 15;
-    QTest::newRow("16") << 16;
-    QTest::newRow("257") << 257;
+    QTest::newRow("64") << 64;
+    QTest::newRow("1025") << 1025;
     QTest::newRow("70001") << 70001;
-    QTest::newRow("16^5 + 1") << 1048577; // five levels
+    QTest::newRow("64 * 16^3 + 1") << 262145; // four levels
 }
 
 void TestTimeSeriesBuffer::pyramidEqualsScan() {
     QFETCH(int, size);
     std::mt19937 rng(3);
-    std::uniform_real_distribution<float> u(-1000.0f, 1000.0f);
-    std::vector<float> values(static_cast<std::size_t>(size));
-    for (float& v : values) {
+    std::uniform_real_distribution<double> u(-1000.0, 1000.0);
+    std::vector<double> values(static_cast<std::size_t>(size));
+    for (double& v : values) {
         v = u(rng);
     }
-    ui::MinMaxPyramid pyramid;
+    ui::BlockPyramid pyramid;
     // Appended in uneven chunks, as display ticks deliver them.
     std::size_t at = 0;
     while (at < values.size()) {
         const std::size_t n = std::min<std::size_t>(values.size() - at, 1 + at % 977);
-        pyramid.append(std::span<const float>(values).subspan(at, n));
+        pyramid.append(values.data() + at, n);
         at += n;
     }
     QCOMPARE(pyramid.size(), values.size());
+    QCOMPARE(pyramid.blocks(), values.size() / ui::BlockPyramid::kBlock);
+    const auto rowAt = [&](std::size_t i) { return values[i]; };
+    const auto check = [&](std::size_t a, std::size_t b) {
+        const auto [lo, hi] = pyramid.range(a, b, rowAt);
+        const auto [mn, mx] = std::minmax_element(values.begin() + static_cast<std::ptrdiff_t>(a),
+                                                  values.begin() + static_cast<std::ptrdiff_t>(b));
+        return lo == *mn && hi == *mx;
+    };
     std::uniform_int_distribution<std::size_t> pick(0, values.size() - 1);
     for (int trial = 0; trial < 500; ++trial) {
         std::size_t a = pick(rng);
@@ -50,54 +64,142 @@ void TestTimeSeriesBuffer::pyramidEqualsScan() {
         if (a > b) {
             std::swap(a, b);
         }
-        ++b;
-        const auto [lo, hi] = pyramid.range(values, a, b);
-        const auto [mn, mx] = std::minmax_element(values.begin() + static_cast<std::ptrdiff_t>(a),
-                                                  values.begin() + static_cast<std::ptrdiff_t>(b));
-        QCOMPARE(lo, *mn);
-        QCOMPARE(hi, *mx);
+        QVERIFY2(check(a, b + 1), qPrintable(QString("[%1, %2)").arg(a).arg(b + 1)));
     }
-    // Every short range (up to three blocks) around block boundaries, and the whole series.
-    for (std::size_t a = 0; a < values.size(); a += a < 600 ? 1 : 4093) {
-        for (std::size_t b = a + 1; b <= std::min(values.size(), a + 48); ++b) {
-            const auto [lo, hi] = pyramid.range(values, a, b);
-            const auto [mn, mx] =
-                std::minmax_element(values.begin() + static_cast<std::ptrdiff_t>(a),
-                                    values.begin() + static_cast<std::ptrdiff_t>(b));
-            QVERIFY2(lo == *mn && hi == *mx, qPrintable(QString("[%1, %2)").arg(a).arg(b)));
+    // Every short range around block boundaries, and the whole series.
+    for (std::size_t a = 0; a < values.size(); a += a < 300 ? 1 : 4093) {
+        for (std::size_t b = a + 1; b <= std::min(values.size(), a + 200); b += 7) {
+            QVERIFY2(check(a, b), qPrintable(QString("[%1, %2)").arg(a).arg(b)));
         }
     }
-    const auto [lo, hi] = pyramid.range(values, 0, values.size());
-    const auto [mn, mx] = std::minmax_element(values.begin(), values.end());
-    QCOMPARE(lo, *mn);
-    QCOMPARE(hi, *mx);
+    QVERIFY(check(0, values.size()));
+}
+
+namespace {
+
+// A store as a session writes it: seq, t_us, the nine axes (int32), rows at 1 kHz.
+std::shared_ptr<const store::SampleStore>
+writeSession(const QString& folder, std::size_t rows,
+             const std::function<std::int64_t(std::size_t, std::size_t)>& axis) {
+    std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
+                                           {"t_us", store::ValueType::Int64}};
+    for (const std::string_view name : protocol::kAxisNames) {
+        columns.push_back({std::string(name), store::ValueType::Int32});
+    }
+    store::StoreWriter w(folder.toStdString(), columns, 8192);
+    for (std::size_t i = 0; i < rows; ++i) {
+        w.put(0, static_cast<std::int64_t>(i));
+        w.put(1, static_cast<std::int64_t>(5'000'000 + i * 1000));
+        for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
+            w.put(2 + k, axis(i, k));
+        }
+        w.endRow();
+    }
+    w.flush();
+    return w.store();
+}
+
+} // namespace
+
+// The buffer over a store (the live path): rows taken in display-tick chunks while the store
+// grows, then exact extremes over random ranges against a scan of the store's rows, |B|
+// included, and times from the t_us column.
+void TestTimeSeriesBuffer::storeBufferEqualsScan() {
+    QTemporaryDir dir;
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> noise(-3000, 3000);
+    std::vector<std::array<std::int64_t, 9>> axes(200000);
+    for (auto& row : axes) {
+        for (auto& v : row) {
+            v = noise(rng);
+        }
+    }
+    const auto store = writeSession(dir.filePath("s"), axes.size(),
+                                    [&](std::size_t i, std::size_t k) { return axes[i][k]; });
+    ui::TimeSeriesBuffer buffer;
+    buffer.resetForBoard(store, {});
+    std::size_t taken = 0;
+    while (const std::size_t n = buffer.update()) {
+        taken += n;
+    }
+    QCOMPARE(taken, axes.size());
+    QCOMPARE(buffer.size(), axes.size());
+    QCOMPARE(buffer.timeAt(0), 0.0);
+    QCOMPARE(buffer.timeAt(12345), 12.345);
+    QCOMPARE(buffer.lastTime(), 199.999);
+    const auto [b, e] = buffer.indexRange(10.0, 20.0);
+    QCOMPARE(b, std::size_t{10000});
+    QCOMPARE(e, std::size_t{20001});
+    const int gx = buffer.columnIndex("gx");
+    const int mag = buffer.columnIndex("|B|");
+    QVERIFY(gx >= 0 && mag >= 0);
+    std::uniform_int_distribution<std::size_t> pick(0, axes.size() - 1);
+    for (int trial = 0; trial < 300; ++trial) {
+        std::size_t a = pick(rng);
+        std::size_t z = pick(rng);
+        if (a > z) {
+            std::swap(a, z);
+        }
+        ++z;
+        double lo = 1e300, hi = -1e300, blo = 1e300, bhi = -1e300;
+        for (std::size_t i = a; i < z; ++i) {
+            lo = std::min(lo, static_cast<double>(axes[i][3]));
+            hi = std::max(hi, static_cast<double>(axes[i][3]));
+            const double m =
+                std::sqrt(static_cast<double>(axes[i][6] * axes[i][6] + axes[i][7] * axes[i][7] +
+                                              axes[i][8] * axes[i][8]));
+            blo = std::min(blo, m);
+            bhi = std::max(bhi, m);
+        }
+        QCOMPARE(buffer.extremes(gx, a, z), std::make_pair(lo, hi));
+        QCOMPARE(buffer.extremes(mag, a, z), std::make_pair(blo, bhi));
+    }
+    // The memory it holds: the pyramids and the time index, not the rows (200000 rows x 10
+    // columns would be 16 MB as doubles).
+    QVERIFY2(buffer.memoryBytes() < 600000, qPrintable(QString::number(buffer.memoryBytes())));
 }
 
 void TestTimeSeriesBuffer::decimationKeepsExtremes() {
-    // One hour at 1 kHz of a slow sine with one spike: the spike must survive decimation.
+    // 20 minutes at 1 kHz of a slow sine with one spike in a store: the spike must survive
+    // decimation into 1000 columns, drawn from the pyramid alone (wide buckets), and into 200
+    // columns of a 40 s zoom (narrow buckets, read from the rows).
+    QTemporaryDir dir;
+    const std::size_t rows = 1'200'000;
+    const auto store = writeSession(dir.filePath("s"), rows, [](std::size_t i, std::size_t k) {
+        if (k == 3 && i == 1'034'567) {
+            return std::int64_t{5000};
+        }
+        return k == 3 ? static_cast<std::int64_t>(
+                            std::lround(100.0 * std::sin(static_cast<double>(i) * 1e-4)))
+                      : std::int64_t{0};
+    });
     ui::TimeSeriesBuffer buffer;
-    buffer.resetForBoard({});
-    std::vector<protocol::Sample> samples(3'600'000);
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-        samples[i].seq = i;
-        samples[i].tUs = i * 1000;
-        samples[i].axes[3] = std::round(100.0 * std::sin(static_cast<double>(i) * 1e-4));
+    buffer.resetForBoard(store, {});
+    while (buffer.update() > 0) {
     }
-    samples[1'234'567].axes[3] = 5000.0;
-    buffer.append(samples);
-    QCOMPARE(buffer.size(), samples.size());
-    QVector<QCPGraphData> out;
-    buffer.decimate(buffer.columnIndex("gx"), 0.0, 3600.0, 1000, 1.0, out);
-    QVERIFY(out.size() <= 2 * 1000 + 2);
-    QVERIFY(out.size() >= 1000);
-    double hi = -1e300;
-    double lo = 1e300;
-    for (const QCPGraphData& d : out) {
-        hi = std::max(hi, d.value);
-        lo = std::min(lo, d.value);
+    QCOMPARE(buffer.size(), rows);
+    for (const auto& [t0, t1, pixels] :
+         {std::tuple{0.0, 1200.0, 1000}, std::tuple{1020.0, 1060.0, 200}}) {
+        QVector<QCPGraphData> out;
+        buffer.decimate(buffer.columnIndex("gx"), t0, t1, pixels, 1.0, out);
+        QVERIFY(out.size() <= 2 * pixels + 2);
+        QVERIFY(out.size() >= pixels);
+        double hi = -1e300;
+        double lo = 1e300;
+        for (const QCPGraphData& d : out) {
+            hi = std::max(hi, d.value);
+            lo = std::min(lo, d.value);
+            QVERIFY(d.key >= t0 - 1.0 && d.key <= t1 + 1.0);
+        }
+        QCOMPARE(hi, 5000.0);
+        // The decimation takes one row beyond each end, so the line runs to the border.
+        auto [first, last] = buffer.indexRange(t0, t1);
+        first = first > 0 ? first - 1 : first;
+        last = std::min(last + 1, buffer.size());
+        const auto [slo, shi] = buffer.extremes(buffer.columnIndex("gx"), first, last);
+        QCOMPARE(lo, slo);
+        QCOMPARE(shi, 5000.0);
     }
-    QCOMPARE(hi, 5000.0);
-    QCOMPARE(lo, -100.0);
 }
 
 QTEST_APPLESS_MAIN(TestTimeSeriesBuffer)

@@ -6,3 +6,7 @@ endif()
 add_executable(bench_desktop bench_desktop.cpp)
 set_target_properties(bench_desktop PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
 target_link_libraries(bench_desktop PRIVATE imutester_ui Qt6::Test imutester_warnings)
+# Long sessions (issue 12): eight simulated hours live, and an overnight file opened.
+add_executable(bench_long_session bench_long_session.cpp)
+set_target_properties(bench_long_session PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+target_link_libraries(bench_long_session PRIVATE imutester_ui Qt6::Test imutester_warnings)

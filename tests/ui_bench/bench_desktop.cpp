@@ -11,6 +11,7 @@
 
 #include "protocol/LineProtocol.h"
 #include "serial/SimulatedTransport.h"
+#include "store/SampleStore.h"
 
 #include <QApplication>
 #include <QElapsedTimer>
@@ -47,21 +48,31 @@ double percentile(std::vector<double> v, double p) {
 }
 
 void benchReplot() {
-    ui::TimeSeriesBuffer buffer;
-    buffer.resetForBoard({});
-    std::vector<protocol::Sample> samples(3'600'000);
+    // An hour at 1 kHz as a session's store holds it; the buffer reads it from there.
+    QTemporaryDir dir;
+    std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
+                                           {"t_us", store::ValueType::Int64}};
+    for (const std::string_view name : protocol::kAxisNames) {
+        columns.push_back({std::string(name), store::ValueType::Int32});
+    }
+    store::StoreWriter writer(dir.filePath("s").toStdString(), columns, 65536);
     std::mt19937 rng(1);
     std::normal_distribution<double> n(0.0, 30.0);
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-        samples[i].seq = i;
-        samples[i].tUs = i * 1000;
+    for (std::size_t i = 0; i < 3'600'000; ++i) {
+        writer.put(0, static_cast<std::int64_t>(i));
+        writer.put(1, static_cast<std::int64_t>(i * 1000));
         for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
-            samples[i].axes[k] = std::round(n(rng));
+            writer.put(2 + k, std::round(n(rng)));
         }
+        writer.endRow();
     }
+    writer.flush();
+    ui::TimeSeriesBuffer buffer;
+    buffer.resetForBoard(writer.store(), {});
     QElapsedTimer fill;
     fill.start();
-    buffer.append(samples);
+    while (buffer.update() > 0) {
+    }
     const double appendMs = static_cast<double>(fill.nsecsElapsed()) * 1e-6;
     ui::TimeSeriesView view;
     view.resize(1600, 1000);

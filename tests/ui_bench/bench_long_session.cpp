@@ -1,0 +1,322 @@
+// Benchmark of long sessions (issue 12), on the real window offscreen; never a test.
+//   bench_long_session live [--hours H] [--speed S] [--rate HZ] [--folder DIR] [--format json]
+//     The in-process simulated board (nine axes at HZ, S times real time) into MainWindow for H
+//     simulated hours: resident memory, store and CSV size every simulated hour, the worst gap
+//     of a 10 ms timer on the GUI thread (how long it was blocked), and at the end whether every
+//     row arrived (the device sequence in the store, the session's counters).
+//   bench_long_session open FILE [--cache DIR] [--format json]
+//     Opens FILE in the window with its nine axes: time until the file is opened, until all nine
+//     Allan curves are on screen, peak resident memory (VmHWM, mapped file pages included), then
+//     the same again from the cache.
+#include "AllanView.h"
+#include "MainWindow.h"
+
+#include "serial/SimulatedTransport.h"
+#include "store/SampleStore.h"
+#include "store/TableImport.h"
+
+#include <QApplication>
+#include <QElapsedTimer>
+#include <QStandardPaths>
+#include <QTemporaryDir>
+#include <QTest>
+#include <QTimer>
+
+#include <algorithm>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+using namespace imutester;
+
+namespace {
+
+// A /proc/self/status field in MiB ("VmRSS", "VmHWM").
+double statusMiB(const char* key) {
+    std::ifstream in("/proc/self/status");
+    std::string line;
+    const std::string prefix = std::string(key) + ":";
+    while (std::getline(in, line)) {
+        if (line.rfind(prefix, 0) == 0) {
+            return std::stod(line.substr(prefix.size())) / 1024.0;
+        }
+    }
+    return -1.0;
+}
+
+double fileMiB(const std::string& path) {
+    std::error_code ec;
+    const auto size = std::filesystem::file_size(path, ec);
+    return ec ? 0.0 : static_cast<double>(size) / (1024.0 * 1024.0);
+}
+
+QString option(const QStringList& args, const QString& name, const QString& fallback) {
+    const int i = args.indexOf(name);
+    return i >= 0 && i + 1 < args.size() ? args[i + 1] : fallback;
+}
+
+// The worst time the GUI thread did not run a 10 ms timer, since the last take().
+class StallMeter {
+public:
+    StallMeter() {
+        clock_.start();
+        QObject::connect(&timer_, &QTimer::timeout, [this] {
+            const qint64 now = clock_.nsecsElapsed();
+            if (last_ > 0) {
+                const double gap = static_cast<double>(now - last_) * 1e-6;
+                window_ = std::max(window_, gap);
+                worst_ = std::max(worst_, gap);
+            }
+            last_ = now;
+        });
+        timer_.setTimerType(Qt::PreciseTimer);
+        timer_.start(10);
+    }
+    double take() {
+        const double w = window_;
+        window_ = 0.0;
+        return w;
+    }
+    [[nodiscard]] double worst() const { return worst_; }
+
+private:
+    QTimer timer_;
+    QElapsedTimer clock_;
+    qint64 last_ = 0;
+    double window_ = 0.0;
+    double worst_ = 0.0;
+};
+
+struct HourRow {
+    double hours = 0.0;
+    double rssMiB = 0.0;
+    double storeMiB = 0.0;
+    double csvMiB = 0.0;
+    double worstGapMs = 0.0;
+    double wallSeconds = 0.0;
+    std::size_t rows = 0;
+};
+
+int runLive(const QStringList& args, bool json) {
+    const double hours = option(args, "--hours", "8").toDouble();
+    const double speed = option(args, "--speed", "100").toDouble();
+    const double rate = option(args, "--rate", "1000").toDouble();
+    QTemporaryDir temp;
+    const QString folder = option(args, "--folder", temp.path());
+
+    ui::MainWindow window;
+    window.resize(1600, 1000);
+    window.show();
+    sim::BoardConfig config;
+    config.pollHz = rate;
+    config.accelOdrHz = 800.0;
+    config.gyroOdrHz = 800.0;
+    config.magOdrHz = 75.0;
+    window.setSimulatorConfig(config, speed);
+    window.setRecordingFolder(folder);
+    window.setAnalysisInterval(3000);
+    const double rssStart = statusMiB("VmRSS");
+    StallMeter stalls;
+    QElapsedTimer wall;
+    wall.start();
+    window.connectToPort(QString::fromLatin1(serial::kSimulatedPortName), 115200);
+    std::vector<HourRow> table;
+    double nextReport = 0.25;
+    const auto sample = [&](double h) {
+        HourRow row;
+        row.hours = h;
+        row.rssMiB = statusMiB("VmRSS");
+        const auto history = window.session() ? window.session()->history() : nullptr;
+        row.storeMiB = history ? static_cast<double>(history->bytesOnDisk()) / 1048576.0 : 0.0;
+        row.csvMiB = fileMiB(window.recordingPath().toStdString());
+        row.worstGapMs = stalls.take();
+        row.wallSeconds = static_cast<double>(wall.elapsed()) / 1000.0;
+        row.rows = window.timeSeriesBuffer().size();
+        table.push_back(row);
+        if (!json) {
+            std::printf("%6.2f h  rss %7.1f MiB  store %8.1f MiB  csv %8.1f MiB  worst GUI gap "
+                        "%6.1f ms  rows %zu  wall %.0f s\n",
+                        row.hours, row.rssMiB, row.storeMiB, row.csvMiB, row.worstGapMs, row.rows,
+                        row.wallSeconds);
+            std::fflush(stdout);
+        }
+    };
+    while (true) {
+        QTest::qWait(200);
+        const double h = window.timeSeriesBuffer().lastTime() / 3600.0;
+        if (h >= nextReport) {
+            sample(h);
+            nextReport = nextReport < 1.0 ? nextReport * 2.0 : nextReport + 1.0;
+        }
+        if (h >= hours || !window.session() || window.session()->finished()) {
+            break;
+        }
+    }
+    sample(window.timeSeriesBuffer().lastTime() / 3600.0);
+    const serial::SessionCounters counters = window.session() ? window.session()->counters()
+                                                              : serial::SessionCounters{};
+    const auto history = window.session() ? window.session()->history() : nullptr;
+    window.disconnectFromPort();
+    // Every row: the device sequence in the store without a hole, and the counters agree.
+    std::size_t holes = 0;
+    std::size_t rows = history ? history->rows() : 0;
+    if (history) {
+        std::vector<std::int64_t> seq(1 << 20);
+        std::int64_t expected = -1;
+        for (std::size_t at = 0; at < rows; at += seq.size()) {
+            const std::size_t n = std::min(seq.size(), rows - at);
+            history->read(0, at, std::span<std::int64_t>(seq.data(), n));
+            for (std::size_t i = 0; i < n; ++i) {
+                holes += expected >= 0 && seq[i] != expected ? 1 : 0;
+                expected = seq[i] + 1;
+            }
+        }
+    }
+    const double growthPerHour =
+        table.size() >= 2 && table.back().hours > 1.0
+            ? (table.back().rssMiB - table[1].rssMiB) / (table.back().hours - table[1].hours)
+            : 0.0;
+    double worstAfterStart = 0.0;
+    for (std::size_t i = 1; i < table.size(); ++i) {
+        worstAfterStart = std::max(worstAfterStart, table[i].worstGapMs);
+    }
+    if (json) {
+        std::printf("{\"benchmark\":\"live\",\"hours\":%.3f,\"speed\":%g,\"rate_hz\":%g,"
+                    "\"rss_start_mib\":%.1f,\"rss_end_mib\":%.1f,\"rss_growth_mib_per_hour\":%.2f,"
+                    "\"worst_gui_gap_ms\":%.1f,\"store_mib\":%.1f,\"csv_mib\":%.1f,"
+                    "\"rows\":%zu,\"recorded_rows\":%llu,\"sequence_holes\":%zu,"
+                    "\"decoder_gaps\":%llu,\"store_error\":\"%s\",\"wall_s\":%.1f,\"hourly\":[",
+                    table.back().hours, speed, rate, rssStart, table.back().rssMiB, growthPerHour,
+                    stalls.worst(), table.back().storeMiB, table.back().csvMiB, rows,
+                    static_cast<unsigned long long>(counters.recordedRows), holes,
+                    static_cast<unsigned long long>(counters.decoder.gaps),
+                    counters.storeError.c_str(), table.back().wallSeconds);
+        for (std::size_t i = 0; i < table.size(); ++i) {
+            std::printf("%s{\"hours\":%.3f,\"rss_mib\":%.1f,\"store_mib\":%.1f,\"csv_mib\":%.1f,"
+                        "\"worst_gui_gap_ms\":%.1f,\"wall_s\":%.1f}",
+                        i == 0 ? "" : ",", table[i].hours, table[i].rssMiB, table[i].storeMiB,
+                        table[i].csvMiB, table[i].worstGapMs, table[i].wallSeconds);
+        }
+        std::printf("]}\n");
+    } else {
+        std::printf("live: %.2f simulated hours at %g Hz (speed %g) in %.0f s: rss %.1f -> %.1f MiB "
+                    "(%.2f MiB per hour after the first), worst GUI gap %.1f ms (%.1f ms after the "
+                    "first quarter hour), store %.0f MiB, csv %.0f MiB, %zu rows (recorded %llu), "
+                    "%zu holes in the sequence, %llu decoder gaps%s%s\n",
+                    table.back().hours, rate, speed, table.back().wallSeconds, rssStart,
+                    table.back().rssMiB, growthPerHour, stalls.worst(), worstAfterStart,
+                    table.back().storeMiB, table.back().csvMiB, rows,
+                    static_cast<unsigned long long>(counters.recordedRows), holes,
+                    static_cast<unsigned long long>(counters.decoder.gaps),
+                    counters.storeError.empty() ? "" : ", store error: ",
+                    counters.storeError.c_str());
+    }
+    return holes == 0 && counters.recordedRows == rows ? 0 : 1;
+}
+
+// Waits for the window to show a result with n channels that have points; seconds, or -1.
+double waitForCurves(ui::MainWindow& window, std::size_t n, const QElapsedTimer& clock,
+                     double limitSeconds) {
+    while (static_cast<double>(clock.elapsed()) / 1000.0 < limitSeconds) {
+        const ui::AllanJobResult& r = window.allanView()->result();
+        std::size_t withPoints = 0;
+        for (const ui::AllanChannelResult& c : r.channels) {
+            withPoints += c.deviation.points.empty() ? 0 : 1;
+        }
+        if (withPoints >= n) {
+            return static_cast<double>(clock.elapsed()) / 1000.0;
+        }
+        QTest::qWait(5);
+    }
+    return -1.0;
+}
+
+int runOpen(const QStringList& args, bool json) {
+    if (args.size() < 2) {
+        std::fprintf(stderr, "bench_long_session open FILE\n");
+        return 2;
+    }
+    const QString file = args[1];
+    QTemporaryDir temp;
+    store::ImportOptions options;
+    options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
+    ui::ColumnMapping mapping;
+    for (const std::string_view axis : protocol::kAxisNames) {
+        mapping.columns.emplace_back(axis);
+    }
+    mapping.sampleRateHz = 0.0; // as the header says
+    struct Run {
+        double opened = -1.0;
+        double curves = -1.0;
+    };
+    std::vector<Run> runs;
+    double hwmAfterFirst = 0.0;
+    for (int pass = 0; pass < 2; ++pass) {
+        ui::MainWindow window;
+        window.setImportOptions(options);
+        window.resize(1600, 1000);
+        window.show();
+        QTest::qWait(50);
+        Run run;
+        QElapsedTimer clock;
+        bool failed = false;
+        QObject::connect(&window, &ui::MainWindow::fileOpened, [&] {
+            run.opened = static_cast<double>(clock.elapsed()) / 1000.0;
+        });
+        QObject::connect(&window, &ui::MainWindow::openFailed, [&](const QString& m) {
+            std::fprintf(stderr, "open failed: %s\n", qPrintable(m));
+            failed = true;
+        });
+        clock.start();
+        window.openFile(file, mapping);
+        while (run.opened < 0.0 && !failed && clock.elapsed() < 600000) {
+            QTest::qWait(2);
+        }
+        if (failed) {
+            return 1;
+        }
+        run.curves = waitForCurves(window, protocol::kAxisCount, clock, 600.0);
+        if (pass == 0) {
+            hwmAfterFirst = statusMiB("VmHWM");
+        }
+        runs.push_back(run);
+    }
+    if (json) {
+        std::printf("{\"benchmark\":\"open\",\"file\":\"%s\",\"file_mib\":%.1f,"
+                    "\"opened_s\":%.2f,\"nine_curves_s\":%.2f,\"peak_rss_mib\":%.1f,"
+                    "\"reopened_s\":%.2f,\"reopen_nine_curves_s\":%.2f}\n",
+                    qPrintable(file), fileMiB(file.toStdString()), runs[0].opened, runs[0].curves,
+                    hwmAfterFirst, runs[1].opened, runs[1].curves);
+    } else {
+        std::printf("open %s (%.0f MiB): opened after %.2f s, nine Allan curves after %.2f s, peak "
+                    "resident %.0f MiB (VmHWM); from the cache: opened after %.2f s, curves after "
+                    "%.2f s\n",
+                    qPrintable(file), fileMiB(file.toStdString()), runs[0].opened, runs[0].curves,
+                    hwmAfterFirst, runs[1].opened, runs[1].curves);
+    }
+    return 0;
+}
+
+} // namespace
+
+int main(int argc, char* argv[]) {
+    if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
+        qputenv("QT_QPA_PLATFORM", "offscreen");
+    }
+    QApplication app(argc, argv);
+    QStandardPaths::setTestModeEnabled(true);
+    const QStringList args = QCoreApplication::arguments().mid(1);
+    const bool json = option(args, "--format", "text") == QLatin1String("json");
+    if (!args.isEmpty() && args[0] == QLatin1String("live")) {
+        return runLive(args, json);
+    }
+    if (!args.isEmpty() && args[0] == QLatin1String("open")) {
+        return runOpen(args, json);
+    }
+    std::fprintf(stderr, "usage: bench_long_session live [--hours H] [--speed S] [--rate HZ] "
+                         "[--folder DIR] [--format json]\n"
+                         "       bench_long_session open FILE [--cache DIR] [--format json]\n");
+    return 2;
+}

@@ -1,0 +1,67 @@
+#pragma once
+
+#include <cstddef>
+#include <utility>
+#include <vector>
+
+namespace imutester::ui {
+
+// Minimum and maximum of every block of 64, 1024, 16384, ... rows of a growing series, kept in
+// memory while the rows themselves stay in the store: 0.13 bytes a row (an 8-hour session at
+// 1 kHz: 3.8 MB a column), so the extremes of any long range come from a few dozen lookups and
+// only the pieces of a range shorter than a block are read from the rows.
+class BlockPyramid {
+public:
+    static constexpr std::size_t kBlockShift = 6; // rows per base block: 64
+    static constexpr std::size_t kBlock = std::size_t{1} << kBlockShift;
+    static constexpr std::size_t kShift = 4; // blocks per block one level up: 16
+    static constexpr std::size_t kFanOut = std::size_t{1} << kShift;
+
+    // Extends the pyramid by rows continuing the series given so far.
+    void append(const double* values, std::size_t count);
+    void clear();
+    [[nodiscard]] std::size_t size() const noexcept { return rows_; }
+    // Complete base blocks.
+    [[nodiscard]] std::size_t blocks() const noexcept {
+        return levels_.empty() ? 0 : levels_[0].size();
+    }
+
+    // The extremes of base blocks [a, b) (b <= blocks(), a < b).
+    [[nodiscard]] std::pair<double, double> blockRange(std::size_t a, std::size_t b) const noexcept;
+    // The extremes of rows [begin, end) (end <= size(), begin < end): whole blocks from the
+    // pyramid, the pieces at both ends from rowAt(i) (the rows, in the store).
+    template <class RowAt>
+    [[nodiscard]] std::pair<double, double> range(std::size_t begin, std::size_t end,
+                                                  const RowAt& rowAt) const {
+        double lo = rowAt(begin);
+        double hi = lo;
+        const auto rows = [&](std::size_t x, std::size_t y) {
+            for (std::size_t i = x; i < y; ++i) {
+                const double v = rowAt(i);
+                lo = v < lo ? v : lo;
+                hi = v > hi ? v : hi;
+            }
+        };
+        const std::size_t a = (begin + kBlock - 1) >> kBlockShift;
+        const std::size_t b = std::min(end >> kBlockShift, blocks());
+        if (a >= b) {
+            rows(begin + 1, end);
+            return {lo, hi};
+        }
+        rows(begin + 1, a << kBlockShift);
+        rows(b << kBlockShift, end);
+        const auto [blo, bhi] = blockRange(a, b);
+        return {blo < lo ? blo : lo, bhi > hi ? bhi : hi};
+    }
+
+private:
+    void pushBlock(std::pair<double, double> extremes);
+
+    // levels_[k]: extremes of blocks of 64 * 16^k rows; complete blocks only at level 0, the
+    // last entry of a higher level may cover a partial block (never used for a range past it).
+    std::vector<std::vector<std::pair<double, double>>> levels_;
+    std::pair<double, double> partial_{0.0, 0.0}; // the rows of the unfinished base block
+    std::size_t rows_ = 0;
+};
+
+} // namespace imutester::ui
