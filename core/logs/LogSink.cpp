@@ -235,7 +235,7 @@ LogContents LogSink::contents() const {
     return c;
 }
 
-LogTable LogSink::table() const {
+LogTable LogSink::table() {
     const LogContents c = contents();
     if (!selected_) {
         const bool named = read_ != nullptr && byName_.count(read_->topic) > 0;
@@ -263,8 +263,9 @@ LogTable LogSink::table() const {
     for (const std::int64_t ns : timesNs_) {
         table.time.push_back(static_cast<double>(ns - table.originNs) * 1e-9);
     }
+    std::vector<std::int64_t>().swap(timesNs_);
     table.info = pickedInfo_;
-    table.columns = columns_;
+    table.columns = std::move(columns_);
     for (std::size_t k = 0; k < gapsNs_.size(); ++k) {
         table.gaps.push_back({static_cast<double>(gapsNs_[k].first - table.originNs) * 1e-9,
                               static_cast<double>(gapsNs_[k].second) * 1e-9, gapReasons_[k]});

@@ -34,9 +34,10 @@ public:
     void warn(const std::string& text);
 
     [[nodiscard]] LogContents contents() const;
-    // The selected topic's table. Throws io::InputError when the topic is not in the log (naming
-    // the topics it has) or none of its messages decoded.
-    [[nodiscard]] LogTable table() const;
+    // The selected topic's table; its columns move out of the sink (call once). Throws
+    // io::InputError when the topic is not in the log (naming the topics it has) or none of its
+    // messages decoded.
+    [[nodiscard]] LogTable table();
 
 private:
     struct Topic {

@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 #include <sys/resource.h>
@@ -186,6 +187,7 @@ int main(int argc, char** argv) {
         "| samples/s | peak MB |\n|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& f : formats) {
         const std::string path = writeLog(dir, f, mib << 20);
+        ::sync(); // the reads below do not compete with the write-back of the file
         const double mb = static_cast<double>(fs::file_size(path)) / 1e6;
         const std::string topic = f == "ulog"             ? "sensor_combined"
                                   : f.starts_with("bag")  ? "/imu/data"
@@ -201,7 +203,9 @@ int main(int argc, char** argv) {
                     static_cast<double>(read.messages) / read.seconds,
                     static_cast<double>(read.peakKiB) / 1024.0);
         std::fflush(stdout);
-        fs::remove(path);
+        if (std::getenv("BENCH_LOGS_KEEP") == nullptr) {
+            fs::remove(path);
+        }
     }
     return 0;
 }
