@@ -18,13 +18,6 @@
     </p>
   </description>
   <launchable type="desktop-id">io.github.imutester.IMUTester.desktop</launchable>
-  <screenshots>
-    <screenshot type="default">
-      <caption>Live Allan deviation of the simulated board, with the oversampling warning</caption>
-      <image>https://imutester.github.io/screenshot.png</image>
-    </screenshot>
-  </screenshots>
-  <url type="homepage">https://imutester.github.io/</url>
   <developer_name>The IMUTester developers</developer_name>
   <categories>
     <category>Science</category>

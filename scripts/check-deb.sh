@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Builds the Debian package (cpack -G DEB) and checks that it installs into a clean Debian 12
-# root with apt and that the installed programs run (issue #8; not part of CI: it downloads a
+# root with apt and that the installed programs run, after lintian finds no error or warning in
+# it (issues #8, #15; not part of CI: it downloads a
 # minimal bookworm with debootstrap and takes minutes). Needs root (debootstrap, chroot).
 # Usage: scripts/check-deb.sh [BUILD_DIR (default build-deb)] [MIRROR (default deb.debian.org)]
 # Without a reachable mirror it says so and exits 3; IMUTESTER_DEB_FALLBACK=1 then installs the
@@ -36,9 +37,13 @@ echo "ldd: every library of the three programs resolves"
 printf "0\n1\n2\n3\n4\n5\n6\n7\n8\n9\n" > /tmp/ten.txt
 imutester-cli adev /tmp/ten.txt --rate 1 --taus list:1 --format json'
 
-if ! command -v debootstrap >/dev/null; then
-  apt-get install -y debootstrap >/dev/null
+if ! command -v debootstrap >/dev/null || ! command -v lintian >/dev/null; then
+  apt-get install -y debootstrap lintian >/dev/null
 fi
+# Debian's own checks of the package (copyright file, doc folder, Depends, man pages, ...).
+echo "== lintian"
+lintian --fail-on error,warning "$deb"
+echo "lintian: no errors or warnings"
 target="$(mktemp -d "${TMPDIR:-/tmp}/imutester-deb-root.XXXXXX")"
 cleanup() {
   for m in proc dev/pts dev; do
