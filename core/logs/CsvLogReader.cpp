@@ -411,14 +411,21 @@ done:
             throw io::InputError(source.name(), 0, 0,
                                  "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
         }
-        ns[k] = whole + times[k].nano * scale / 1'000'000'000;
+        if (__builtin_add_overflow(whole, times[k].nano * scale / 1'000'000'000, &ns[k])) {
+            throw io::InputError(source.name(), 0, 0,
+                                 "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
+        }
     }
     table.timeSource = "column '" + timeName + "' in " + std::string(timeUnitName(how.unit)) +
                        " (unit from " + how.how + ")";
     table.originNs = ns.front();
     table.time.resize(ns.size());
     for (std::size_t k = 0; k < ns.size(); ++k) {
-        table.time[k] = static_cast<double>(ns[k] - table.originNs) * 1e-9;
+        std::int64_t d = 0;
+        table.time[k] =
+            __builtin_sub_overflow(ns[k], table.originNs, &d)
+                ? (static_cast<double>(ns[k]) - static_cast<double>(table.originNs)) * 1e-9
+                : static_cast<double>(d) * 1e-9;
     }
     return table;
 }

@@ -158,7 +158,10 @@ LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& 
     info.type = "csv (time " + std::string(timeUnitName(how.unit)) + ", unit from " + how.how + ")";
     info.messages = t.rows();
     info.firstNs = t.originNs;
-    info.lastNs = t.originNs + static_cast<std::int64_t>(std::llround(t.time.back() * 1e9));
+    const double spanNs = std::min(t.time.back() * 1e9, 9e18);
+    if (__builtin_add_overflow(t.originNs, static_cast<std::int64_t>(spanNs), &info.lastNs)) {
+        info.lastNs = t.originNs;
+    }
     for (const LogColumn& col : t.info) {
         info.fields.push_back(col.name);
         if (!col.axis.empty()) {

@@ -13,6 +13,16 @@ int indexOf(const std::vector<std::string>& names, std::string_view name) {
     return it == names.end() ? -1 : static_cast<int>(it - names.begin());
 }
 
+// (to - from) in seconds; exact in integer nanoseconds unless the difference overflows (a
+// damaged log mixing times of both signs), then through doubles.
+double secondsBetween(std::int64_t from, std::int64_t to) noexcept {
+    std::int64_t d = 0;
+    if (__builtin_sub_overflow(to, from, &d)) {
+        return (static_cast<double>(to) - static_cast<double>(from)) * 1e-9;
+    }
+    return static_cast<double>(d) * 1e-9;
+}
+
 std::string topicList(const std::vector<TopicInfo>& topics) {
     if (topics.empty()) {
         return "none";
@@ -168,7 +178,8 @@ void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
     } else if (t.stampSec >= 0 && t.stampNsec >= 0) {
         const double sec = scratch_[static_cast<std::size_t>(t.stampSec)];
         const double nsec = scratch_[static_cast<std::size_t>(t.stampNsec)];
-        if ((sec != 0.0 || nsec != 0.0) && std::fabs(sec) < 9.2e9) {
+        // ROS times are 32-bit seconds: anything else is damage (and must not overflow).
+        if ((sec != 0.0 || nsec != 0.0) && std::fabs(sec) < 4.3e9 && nsec >= 0.0 && nsec < 4.3e9) {
             ns = static_cast<std::int64_t>(sec) * 1000000000 + static_cast<std::int64_t>(nsec);
             fromStamp = true;
         } else {
@@ -261,13 +272,13 @@ LogTable LogSink::table() {
     table.originNs = timesNs_.front();
     table.time.reserve(timesNs_.size());
     for (const std::int64_t ns : timesNs_) {
-        table.time.push_back(static_cast<double>(ns - table.originNs) * 1e-9);
+        table.time.push_back(secondsBetween(table.originNs, ns));
     }
     std::vector<std::int64_t>().swap(timesNs_);
     table.info = pickedInfo_;
     table.columns = std::move(columns_);
     for (std::size_t k = 0; k < gapsNs_.size(); ++k) {
-        table.gaps.push_back({static_cast<double>(gapsNs_[k].first - table.originNs) * 1e-9,
+        table.gaps.push_back({secondsBetween(table.originNs, gapsNs_[k].first),
                               static_cast<double>(gapsNs_[k].second) * 1e-9, gapReasons_[k]});
     }
     table.warnings = c.warnings;

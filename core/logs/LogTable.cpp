@@ -21,7 +21,14 @@ std::string_view formatName(LogFormat format) noexcept {
 }
 
 double TopicInfo::spanS() const noexcept {
-    return messages > 0 ? static_cast<double>(lastNs - firstNs) * 1e-9 : 0.0;
+    std::int64_t d = 0;
+    if (messages == 0) {
+        return 0.0;
+    }
+    // A damaged log may hold times of both signs: no overflowing subtraction.
+    return __builtin_sub_overflow(lastNs, firstNs, &d)
+               ? (static_cast<double>(lastNs) - static_cast<double>(firstNs)) * 1e-9
+               : static_cast<double>(d) * 1e-9;
 }
 
 double TopicInfo::rateHz() const noexcept {

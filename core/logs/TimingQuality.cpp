@@ -159,7 +159,11 @@ TimingQuality repairTiming(LogTable& table) {
     for (double& t : table.time) {
         t -= shift;
     }
-    table.originNs += static_cast<std::int64_t>(std::llround(shift * 1e9));
+    const double shiftNs = std::min(std::max(shift * 1e9, -9e18), 9e18);
+    if (__builtin_add_overflow(table.originNs, static_cast<std::int64_t>(shiftNs),
+                               &table.originNs)) {
+        table.originNs = 0; // only a damaged log's times get here
+    }
     return q;
 }
 
