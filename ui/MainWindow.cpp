@@ -166,6 +166,7 @@ void MainWindow::setRecordingIndicator(bool recording) {
         recordingIndicator_ = new ElidedLabel(this);
         recordingIndicator_->setObjectName(QStringLiteral("recordingIndicator"));
         recordingIndicator_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
+        recordingIndicator_->setMinimumWidth(30 * fontMetrics().averageCharWidth());
         statusBar()->addPermanentWidget(recordingIndicator_);
     }
     recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(recordingPath_)
@@ -640,7 +641,7 @@ void MainWindow::disconnectFromPort() {
     displayTimer_.stop();
     analysisTimer_.stop();
     session_->stop();
-    displayTick(); // after stop: the last samples recorded are in the view too
+    takeRows(true); // after stop: the last samples recorded are in the view too
     session_.reset();
     bar_->setState(ConnectionBar::State::Disconnected);
     updateTitle();
@@ -677,7 +678,7 @@ void MainWindow::sessionStateChanged(serial::SessionState state, const QString& 
                 bar_->port(),
                 message.isEmpty() ? QString::fromStdString(session_->lastError()) : message));
         }
-        displayTick();
+        takeRows(true);
         displayTimer_.stop();
         analysisTimer_.stop();
         bar_->setState(ConnectionBar::State::Disconnected, message);
@@ -686,6 +687,10 @@ void MainWindow::sessionStateChanged(serial::SessionState state, const QString& 
 }
 
 void MainWindow::displayTick() {
+    takeRows(false);
+}
+
+void MainWindow::takeRows(bool forceReplot) {
     if (!session_) {
         return;
     }
@@ -714,7 +719,17 @@ void MainWindow::displayTick() {
         storeErrorShown_ = true; // once: the recording goes on, the plots stop where it failed
         showError(QString::fromStdString(counters.storeError));
     }
-    if (taken > 0) {
+    // The plot follows on every tick unless its own replots take the GUI thread for more than
+    // a third of the time (a slow machine, a huge window): then it skips ticks, so input and
+    // the 30 Hz timer still get their turn. Acquisition and recording never wait on it.
+    const double replotMs =
+        series_->lastRefreshMs() + series_->plot()->replotTime(/*average=*/true);
+    pendingReplot_ = pendingReplot_ || taken > 0;
+    const bool due = forceReplot || !sinceReplot_.isValid() ||
+                     static_cast<double>(sinceReplot_.elapsed()) >= 3.0 * replotMs;
+    if (pendingReplot_ && due) {
+        pendingReplot_ = false;
+        sinceReplot_.restart();
         series_->refresh();
         if (live_ && live_->samples() == 0 && !liveWatcher_.isRunning()) {
             startLiveAnalysis(); // the first curve as soon as there are samples

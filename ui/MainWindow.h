@@ -111,6 +111,8 @@ private:
 
     void sessionStateChanged(serial::SessionState state, const QString& message);
     void displayTick();
+    // Takes the rows the store published; replots unless the plot's own cost says wait.
+    void takeRows(bool forceReplot);
     void startLiveAnalysis();
     void liveAnalysisFinished();
 
@@ -147,6 +149,8 @@ private:
     bool errorShownThisAttempt_ = false;
     bool haveBoardScale_ = false;
     bool storeErrorShown_ = false;
+    QElapsedTimer sinceReplot_; // since the time series last followed the data
+    bool pendingReplot_ = false; // rows came while a replot was not due
     protocol::ScaleFactors scale_;
     QTimer displayTimer_;
 

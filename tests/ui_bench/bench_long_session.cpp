@@ -169,7 +169,8 @@ int runLive(const QStringList& args, bool json) {
             const std::size_t n = std::min(seq.size(), rows - at);
             history->read(0, at, std::span<std::int64_t>(seq.data(), n));
             for (std::size_t i = 0; i < n; ++i) {
-                holes += expected >= 0 && seq[i] != expected ? 1 : 0;
+                // The device counts from 0: a row lost at the start is a hole too.
+                holes += seq[i] != (expected < 0 ? 0 : expected) ? 1 : 0;
                 expected = seq[i] + 1;
             }
         }
@@ -213,7 +214,7 @@ int runLive(const QStringList& args, bool json) {
                     counters.storeError.empty() ? "" : ", store error: ",
                     counters.storeError.c_str());
     }
-    return holes == 0 && counters.recordedRows == rows ? 0 : 1;
+    return holes == 0 && counters.decoder.gaps == 0 && counters.storeError.empty() ? 0 : 1;
 }
 
 // Waits for the window to show a result with n channels that have points; seconds, or -1.
