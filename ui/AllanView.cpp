@@ -236,6 +236,7 @@ AllanView::AllanView(QWidget* parent)
     split->addWidget(tabs);
     split->setStretchFactor(0, 3);
     split->setStretchFactor(1, 1);
+    split->setSizes({700, 230}); // the plot first; applied in proportion when laid out
     split->setChildrenCollapsible(false);
     layout->addWidget(split, 1);
 

@@ -167,6 +167,7 @@ void MainWindow::setRecordingIndicator(bool recording) {
         recordingIndicator_->setObjectName(QStringLiteral("recordingIndicator"));
         recordingIndicator_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
         recordingIndicator_->setMinimumWidth(30 * fontMetrics().averageCharWidth());
+        recordingIndicator_->setMinimumWidth(30 * fontMetrics().averageCharWidth());
         statusBar()->addPermanentWidget(recordingIndicator_);
     }
     recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(recordingPath_)
