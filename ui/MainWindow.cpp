@@ -48,6 +48,10 @@
 #include <algorithm>
 #include <exception>
 
+#include <sys/resource.h>
+#include <sys/syscall.h>
+#include <unistd.h>
+
 namespace imutester::ui {
 namespace {
 
@@ -81,6 +85,7 @@ MainWindow::MainWindow(QWidget* parent)
     : QMainWindow(parent) {
     setObjectName(QStringLiteral("mainWindow"));
     setAcceptDrops(true);
+    livePool_.setMaxThreadCount(1);
     auto* central = new QWidget(this);
     auto* layout = new QVBoxLayout(central);
     layout->setContentsMargins(4, 2, 4, 4);
@@ -166,7 +171,6 @@ void MainWindow::setRecordingIndicator(bool recording) {
         recordingIndicator_ = new ElidedLabel(this);
         recordingIndicator_->setObjectName(QStringLiteral("recordingIndicator"));
         recordingIndicator_->setSizePolicy(QSizePolicy::Preferred, QSizePolicy::Preferred);
-        recordingIndicator_->setMinimumWidth(30 * fontMetrics().averageCharWidth());
         recordingIndicator_->setMinimumWidth(30 * fontMetrics().averageCharWidth());
         statusBar()->addPermanentWidget(recordingIndicator_);
     }
@@ -771,8 +775,14 @@ void MainWindow::startLiveAnalysis() {
     request.scale = scale_;
     request.store = buffer_.store();
     request.rows = buffer_.size();
-    liveWatcher_.setFuture(QtConcurrent::run(
-        [live = live_, request = std::move(request)]() { return live->run(request); }));
+    liveWatcher_.setFuture(
+        QtConcurrent::run(&livePool_, [live = live_, request = std::move(request)]() {
+            // Background work on its own thread, below the GUI thread (nice 10: raising a
+            // thread's nice needs no privilege, lowering it would, hence a thread of its own),
+            // so a busy machine delays the curves, not the window.
+            (void)::setpriority(PRIO_PROCESS, static_cast<id_t>(::syscall(SYS_gettid)), 10);
+            return live->run(request);
+        }));
 }
 
 void MainWindow::liveAnalysisFinished() {

@@ -12,6 +12,7 @@
 #include <QElapsedTimer>
 #include <QFutureWatcher>
 #include <QMainWindow>
+#include <QThreadPool>
 #include <QTimer>
 
 #include <atomic>
@@ -156,6 +157,7 @@ private:
 
     // Live Allan: one background job at a time; samples queue up between jobs.
     std::shared_ptr<LiveAnalysis> live_;
+    QThreadPool livePool_; // one low-priority thread for the live analysis
     QFutureWatcher<AllanJobResult> liveWatcher_;
     QTimer analysisTimer_;
     std::uint64_t liveGeneration_ = 0;
