@@ -48,6 +48,7 @@ private slots:
     void boardWithoutCommandsIsAskedForTheRate();
     void toolsMenuOpensTheWizard();
     void defaultsEstimateAboutThirtySixMinutes();
+    void estimateMatchesTheRun();
     void backAfterStartingLeavesNoRunFolder();
     void noApplicableRowNamesNoBestCell();
 };
@@ -81,10 +82,6 @@ void TestProcedureWizard::everyPageOnTheSimulatedBoard() {
     QCOMPARE(status.step, procedure::DriverStep::Recorded);
     QCOMPARE(status.posesDone, std::size_t{3});
     QCOMPARE(status.progress, 1.0);
-    // The estimate matches the run within 10 % (device time: the machine's load does not count).
-    QVERIFY2(std::abs(status.deviceSeconds - planned) <= 0.1 * planned,
-             qPrintable(
-                 QStringLiteral("ran %1 s, planned %2 s").arg(status.deviceSeconds).arg(planned)));
     QCOMPARE(wizard.findChild<QProgressBar*>()->value(), 1000);
     QVERIFY(wizard.findChild<QLabel*>("prompt")->text().startsWith("Done: 3 poses"));
     QVERIFY(wizard.button(QWizard::NextButton)->isEnabled());
@@ -200,6 +197,37 @@ void TestProcedureWizard::defaultsEstimateAboutThirtySixMinutes() {
     QVERIFY2(text.startsWith("About 36 min"), qPrintable(text));
     QVERIFY(wizard.findChild<QToolButton*>("browseFolder") != nullptr);
     QVERIFY(wizard.findChild<QToolButton*>("browsePorts") != nullptr);
+}
+
+// Issue 15: the setup page's estimate matches the run within 10 % (in device time, so the
+// machine's load does not count; at 20 times real time a command waits at most a few timer
+// ticks, a small part of the run).
+void TestProcedureWizard::estimateMatchesTheRun() {
+    QTemporaryDir dir;
+    QVERIFY(dir.isValid());
+    ui::ProcedureWizardOptions options = fastBoard();
+    options.simulatedSpeed = 20.0;
+    ui::ProcedureWizard wizard(nullptr, options);
+    wizard.setRun(kSimulated, 15.0, 1, 2, 1000, 200, dir.path());
+    const double planned = procedure::plannedDeviceSeconds(wizard.driverSettings());
+    QCOMPARE(wizard.estimatedSeconds(), planned / 20.0);
+    wizard.show();
+    QSignalSpy finished(&wizard, &ui::ProcedureWizard::runFinished);
+    wizard.next();
+    QVERIFY(finished.wait(60000));
+    QCOMPARE(finished.takeFirst().at(0).toBool(), true);
+    const procedure::DriverStatus status = wizard.driver()->status();
+    const double ran = status.deviceSeconds;
+    // The plan is what the run takes at least; a recording the driver restarted (the board
+    // still moving after a turn) is not in it: at most one static recording's time each.
+    QVERIFY2(ran >= 0.98 * planned,
+             qPrintable(QStringLiteral("ran %1 s, planned %2 s").arg(ran).arg(planned)));
+    const double restarted = static_cast<double>(status.restarts) * 1000.0 / 15.0;
+    QVERIFY2(ran <= 1.1 * planned + restarted,
+             qPrintable(QStringLiteral("ran %1 s, planned %2 s, %3 restarts")
+                            .arg(ran)
+                            .arg(planned)
+                            .arg(status.restarts)));
 }
 
 // Issue 15: Back from a started run stops it and removes the folder it created.
