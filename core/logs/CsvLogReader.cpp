@@ -24,6 +24,17 @@ std::string_view trim(std::string_view s) noexcept {
     return s;
 }
 
+// A cell quoted in a one-line message: control characters become '?'.
+std::string printable(std::string_view s) {
+    std::string out(s);
+    for (char& c : out) {
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+            c = '?';
+        }
+    }
+    return out;
+}
+
 std::string lower(std::string_view s) {
     std::string out(s);
     std::transform(out.begin(), out.end(), out.begin(),
@@ -314,7 +325,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
         Decimal t;
         if (!parseDecimal(cells[timeColumn], t)) {
             throw io::InputError(source.name(), lineNo, timeColumn + 1,
-                                 "timestamp '" + std::string(cells[timeColumn].substr(0, 40)) +
+                                 "timestamp '" + printable(cells[timeColumn].substr(0, 40)) +
                                      "' is not a number");
         }
         std::size_t c = 0;
@@ -336,7 +347,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                     goto done;
                 }
                 throw io::InputError(source.name(), lineNo, k + 1,
-                                     "'" + std::string(cells[k].substr(0, 40)) +
+                                     "'" + printable(cells[k].substr(0, 40)) +
                                          "' is not a finite number");
             }
             table.columns[c++].push_back(v);

@@ -13,6 +13,16 @@ int indexOf(const std::vector<std::string>& names, std::string_view name) {
     return it == names.end() ? -1 : static_cast<int>(it - names.begin());
 }
 
+// Names and texts taken from a file go into one-line messages: control characters become '?'.
+std::string printable(std::string text) {
+    for (char& c : text) {
+        if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F) {
+            c = '?';
+        }
+    }
+    return text;
+}
+
 // (to - from) in seconds; exact in integer nanoseconds unless the difference overflows (a
 // damaged log mixing times of both signs), then through doubles.
 double secondsBetween(std::int64_t from, std::int64_t to) noexcept {
@@ -45,8 +55,10 @@ LogSink::LogSink(std::string source, LogFormat format, const ReadOptions* read)
     , format_(format)
     , read_(read) {}
 
-std::size_t LogSink::declare(const std::string& topic, const std::string& type,
+std::size_t LogSink::declare(const std::string& rawTopic, const std::string& rawType,
                              std::shared_ptr<const MessageLayout> layout) {
+    const std::string topic = printable(rawTopic);
+    const std::string type = printable(rawType);
     if (const auto it = byName_.find(topic); it != byName_.end()) {
         Topic& t = topics_[it->second];
         if (!t.layout && layout) {
@@ -117,7 +129,7 @@ void LogSink::select(Topic& t) {
                 }
                 throw io::InputError(source_, 0, 0,
                                      "topic " + t.info.name + " has no field or axis '" + selector +
-                                         "'; its fields: " + have);
+                                         "'; its fields: " + printable(have));
             }
             pick(static_cast<std::size_t>(k));
         }
@@ -225,7 +237,7 @@ void LogSink::dropout(std::int64_t durationNs, const std::string& reason) {
 void LogSink::warn(const std::string& text) {
     // A damaged log could repeat the same complaint per message: keep the list readable.
     if (warnings_.size() < 50) {
-        warnings_.push_back(text);
+        warnings_.push_back(printable(text));
     } else if (warnings_.size() == 50) {
         warnings_.push_back("more warnings left out");
     }
