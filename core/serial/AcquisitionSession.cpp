@@ -334,6 +334,8 @@ void AcquisitionSession::start() {
         }
         try {
             store_ = std::make_unique<store::StoreWriter>(settings_.storePath, std::move(columns));
+            // A cache of the CSV (which is synced): no fdatasync of gigabytes at the stop.
+            store_->setSyncOnFinish(false);
             history_ = store_->store();
         } catch (const store::StoreError& e) {
             storeFailed(e.what());
