@@ -7,6 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   qt6-base-dev qt6-svg-dev libqt6svg6-dev libqcustomplot-dev
   libeigen3-dev libserialport-dev libfast-float-dev
+  libzstd-dev liblz4-dev libbz2-dev libsqlite3-dev
   clang libclang-rt-14-dev
   xvfb xauth imagemagick
   desktop-file-utils appstream dpkg-dev fakeroot
