@@ -23,6 +23,7 @@ private slots:
     void samplesArriveInThePlots();
     void pauseAndResumeLoseNoRows();
     void switchStatistic();
+    void livePointsCarryIntervals();
     void oversamplingBanner_data();
     void oversamplingBanner();
     void portErrorShownOnce();
@@ -115,6 +116,45 @@ void TestLiveWindow::pauseAndResumeLoseNoRows() {
         dataRows += !line.startsWith('#') && !line.startsWith("seq") && !line.trimmed().isEmpty();
     }
     QCOMPARE(dataRows, seq.size());
+}
+
+// Issue 15 item 2: live points had dev_low = dev_high = dev and edf 0. Now each carries the
+// EDF of its factor over the samples so far and a two-sided interval around it, and the
+// noise terms come from the running variances.
+void TestLiveWindow::livePointsCarryIntervals() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    // Polled at 100 Hz, below the gyroscope's 800 Hz output rate: no repeated readings, so
+    // its curve is white noise from m = 1 on.
+    window.setSimulatorConfig(board(100.0, 75.0), 20.0);
+    window.setAnalysisInterval(300);
+    window.show();
+    window.connectToPort(kSim, 115200);
+    ui::AllanView* allan = window.allanView();
+    const auto gx = [&]() -> const ui::AllanChannelResult* {
+        for (const ui::AllanChannelResult& c : allan->result().channels) {
+            if (c.name == "gx" && c.deviation.points.size() >= 6) {
+                return &c;
+            }
+        }
+        return nullptr;
+    };
+    QVERIFY(QTest::qWaitFor([&] { return gx() != nullptr && gx()->fit.has_value(); }, 20000));
+    const ui::AllanChannelResult& c = *gx();
+    QCOMPARE(c.deviation.confidence, 0.683);
+    for (const allan::DeviationPoint& p : c.deviation.points) {
+        QVERIFY2(p.edf > 0.0, qPrintable(QString("m=%1").arg(p.m)));
+        QVERIFY2(p.devLow < p.dev && p.dev < p.devHigh, qPrintable(QString("m=%1").arg(p.m)));
+    }
+    // More terms, more degrees of freedom: the interval at m = 1 is the narrowest.
+    const allan::DeviationPoint& first = c.deviation.points.front();
+    const allan::DeviationPoint& last = c.deviation.points.back();
+    QVERIFY(first.edf > last.edf);
+    QVERIFY((first.devHigh - first.devLow) / first.dev < (last.devHigh - last.devLow) / last.dev);
+    // The gyroscope's white noise: alpha 0 (white FM) at the short end.
+    QCOMPARE(first.alpha, 0);
+    QCOMPARE(c.fit->samples, c.deviation.samples); // fitted to the same rows
+    window.disconnectFromPort();
 }
 
 void TestLiveWindow::switchStatistic() {

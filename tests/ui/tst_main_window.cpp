@@ -39,6 +39,7 @@ private slots:
     void plottedPointsAreTheEngines_data();
     void plottedPointsAreTheEngines();
     void missingFileShowsOneError();
+    void openMapAnalyseHasOneModal();
     void sameAllanPointsAsTheCli_data();
     void sameAllanPointsAsTheCli();
     void noiseTermsTable();
@@ -274,6 +275,47 @@ void TestMainWindow::missingFileShowsOneError() {
     QCOMPARE(failed.count(), 1);
     QVERIFY(window.errorText().contains(QStringLiteral("/nonexistent/recording.csv")));
     QVERIFY(window.dataSet() == nullptr);
+}
+
+// Issue 15 item 3: File > Open locked up with the "Loading..." progress dialog on top of the
+// column-mapping dialog. Now the import reports in the status bar; the mapping dialog is the
+// only modal window, and accepting it opens the file and analyses it. Issue 12: the file's
+// channels live in its store, not in memory.
+void TestMainWindow::openMapAnalyseHasOneModal() {
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    QSignalSpy shown(window.allanView(), &ui::AllanView::resultShown);
+    int modals = 0;
+    QString modalClass;
+    QTimer poll;
+    QObject::connect(&poll, &QTimer::timeout, [&] {
+        if (QWidget* modal = QApplication::activeModalWidget()) {
+            int count = 0;
+            for (QWidget* w : QApplication::topLevelWidgets()) {
+                count += w->isVisible() && w->isModal() ? 1 : 0;
+            }
+            modals = std::max(modals, count);
+            modalClass = QString::fromLatin1(modal->metaObject()->className());
+            if (auto* dialog = qobject_cast<QDialog*>(modal)) {
+                dialog->accept();
+            }
+        }
+    });
+    poll.start(20);
+    window.openFile(kRecording); // no mapping given: the dialog asks
+    QVERIFY(opened.wait(10000));
+    poll.stop();
+    QCOMPARE(modals, 1);
+    QCOMPARE(modalClass, QStringLiteral("imutester::ui::ColumnMappingDialog"));
+    QVERIFY(!window.isOpening());
+    QVERIFY(window.dataSet() != nullptr);
+    QVERIFY(!window.dataSet()->channels.empty());
+    for (const ui::Channel& c : window.dataSet()->channels) {
+        QVERIFY(c.store != nullptr && c.column >= 0 && c.values == nullptr);
+    }
+    QVERIFY(QTest::qWaitFor([&] { return shown.count() > 0; }, 20000));
+    QVERIFY(!window.allanView()->result().channels.front().deviation.points.empty());
 }
 
 // A file of a simulation (seq, t_us, gx; not a board recording) opened before the window is laid
