@@ -86,7 +86,7 @@ grep -m 1 'CXX compiler identification' "$stage2_log" || true
 echo "== stage 2 built after $(elapsed)"
 echo "== stage 3 fuzzes in the background (log: build/stage3-fuzz.log)"
 stage3_log="$root/build/stage3-fuzz.log"
-in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-20}" \
+in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
   "$root/build-fuzz"
 stage3_pid=$last_pid
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"

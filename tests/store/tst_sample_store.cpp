@@ -134,8 +134,11 @@ void TestSampleStore::concurrentReaderSeesAConsistentPrefix() {
     constexpr std::size_t kRows = 300000;
     std::atomic<bool> done{false};
     std::atomic<std::size_t> checks{0};
+    std::atomic<std::size_t> seen{0}; // the rows the reader has checked
     std::string failure;
+    std::atomic<bool> readerStopped{false};
     std::thread reader([&] {
+        const auto stopped = qScopeGuard([&] { readerStopped = true; });
         std::size_t last = 0;
         while (!done.load() || last < s->rows()) {
             const std::size_t rows = s->rows();
@@ -159,13 +162,24 @@ void TestSampleStore::concurrentReaderSeesAConsistentPrefix() {
                 }
                 last = rows;
                 ++checks;
+                seen = rows;
             }
         }
     });
+    std::size_t meetings = 0;
     for (std::size_t at = 0; at < kRows; at += 1500) {
         writePattern(w, at, std::min(kRows, at + 1500));
         if ((at / 1500) % 3 == 0) {
             w.flush(); // publishes between blocks as well as at block ends
+        }
+        // Now and then the writer waits until the reader has checked what is published, so
+        // the two really interleave however the threads are scheduled.
+        if ((at / 1500) % 20 == 0) {
+            const std::size_t published = s->rows();
+            while (seen.load() < published && !readerStopped.load()) {
+                std::this_thread::yield();
+            }
+            ++meetings;
         }
     }
     w.flush();
@@ -173,7 +187,8 @@ void TestSampleStore::concurrentReaderSeesAConsistentPrefix() {
     reader.join();
     QVERIFY2(failure.empty(), failure.c_str());
     QCOMPARE(s->rows(), kRows);
-    QVERIFY2(checks.load() > 10, qPrintable(QString::number(checks.load())));
+    QVERIFY2(checks.load() >= meetings && meetings == 10,
+             qPrintable(QStringLiteral("%1 checks, %2 meetings").arg(checks.load()).arg(meetings)));
 }
 
 // A crash can stop the writer anywhere: between columns, inside a value, before the meta file
