@@ -99,7 +99,7 @@ void TestSampleStore::roundTripAcrossChunks() {
             QCOMPARE(values.at(i), static_cast<double>(i) / 8.0);
         }
         // Opening an unfinished store is refused: its rows are not vouched for.
-        QVERIFY_THROWS_EXCEPTION(store::StoreError, store::SampleStore::open(folder));
+        QVERIFY_THROWS_EXCEPTION(store::StoreError, (void)store::SampleStore::open(folder));
         store::StoreSource source;
         source.path = "/data/x.csv";
         source.size = 12345;
@@ -254,7 +254,7 @@ void TestSampleStore::cutStoreIsDetected() {
         }
     }
     fs::remove(folder + "/store.meta");
-    QVERIFY_THROWS_EXCEPTION(store::StoreError, store::SampleStore::open(folder));
+    QVERIFY_THROWS_EXCEPTION(store::StoreError, (void)store::SampleStore::open(folder));
 }
 
 // A file size limit (RLIMIT_FSIZE, as `ulimit -f`) fails a write as a full disk does (EFBIG for
@@ -290,7 +290,7 @@ void TestSampleStore::diskFullWhileAppending() {
     w.flush();
     w.finish({});
     QCOMPARE(s->rows(), std::size_t{5000});
-    QVERIFY_THROWS_EXCEPTION(store::StoreError, store::SampleStore::open(folder));
+    QVERIFY_THROWS_EXCEPTION(store::StoreError, (void)store::SampleStore::open(folder));
 }
 
 // The folder removed under a running writer (a USB disk pulled, a cleanup script): the rows go
