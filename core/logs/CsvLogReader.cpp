@@ -281,6 +281,9 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
             }
             delimiter = delimiterOf(h);
             const auto cells = split(h, delimiter);
+            if (cells.empty()) {
+                continue; // a bare '#' line: no header there
+            }
             Decimal probe;
             header = !parseDecimal(cells.front(), probe);
             for (std::size_t k = 0; k < cells.size(); ++k) {
