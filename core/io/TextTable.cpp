@@ -18,16 +18,6 @@ namespace {
 constexpr std::size_t kChunkBytes = 1 << 22;
 constexpr std::size_t kMaxLineBytes = 1 << 20;
 
-std::string_view trim(std::string_view s) noexcept {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
-
 // Parses a whole cell as a double; nullopt when it is not a number.
 std::optional<double> parseNumber(std::string_view cell) noexcept {
     if (!cell.empty() && cell.front() == '+') {
@@ -99,7 +89,7 @@ void splitCells(std::string_view line, char delimiter, std::vector<Cell>& cells)
         while (lead < raw.size() && (raw[lead] == ' ' || raw[lead] == '\t')) {
             ++lead;
         }
-        cells.push_back({trim(raw), start + lead + 1});
+        cells.push_back({trimBlanks(raw), start + lead + 1});
         if (end == std::string_view::npos) {
             break;
         }
@@ -108,7 +98,7 @@ void splitCells(std::string_view line, char delimiter, std::vector<Cell>& cells)
 }
 
 std::string unquote(std::string_view s) {
-    s = trim(s);
+    s = trimBlanks(s);
     if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) {
         s = s.substr(1, s.size() - 2);
     }
@@ -140,12 +130,12 @@ public:
         if (text.size() > kMaxLineBytes) {
             throw InputError(table_.source, lineNumber_, 1, "line longer than 1 MiB");
         }
-        const std::string_view content = trim(text);
+        const std::string_view content = trimBlanks(text);
         if (content.empty()) {
             return;
         }
         if (content.front() == '#') {
-            std::string comment(trim(content.substr(1)));
+            std::string comment(trimBlanks(content.substr(1)));
             if (!started_) {
                 table_.header.push_back(std::move(comment));
             } else {
@@ -305,6 +295,16 @@ private:
 
 } // namespace
 
+std::string_view trimBlanks(std::string_view s) noexcept {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
+        s.remove_prefix(1);
+    }
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
+        s.remove_suffix(1);
+    }
+    return s;
+}
+
 std::size_t TextTable::indexOf(std::string_view selector) const {
     const auto named = std::find(names.begin(), names.end(), selector);
     if (named != names.end()) {
@@ -326,8 +326,8 @@ std::string TextTable::headerValue(std::string_view key) const {
         if (sep == std::string::npos) {
             continue;
         }
-        if (trim(std::string_view(line).substr(0, sep)) == key) {
-            return std::string(trim(std::string_view(line).substr(sep + 1)));
+        if (trimBlanks(std::string_view(line).substr(0, sep)) == key) {
+            return std::string(trimBlanks(std::string_view(line).substr(sep + 1)));
         }
     }
     return {};

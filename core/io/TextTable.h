@@ -17,6 +17,9 @@ struct TextTableOptions {
     bool firstMeasurementOnly = false;
 };
 
+// s without its leading and trailing blanks, tabs and carriage returns (the readers' cells).
+[[nodiscard]] std::string_view trimBlanks(std::string_view s) noexcept;
+
 // Whether a column name is the device's sample counter or clock rather than a measurement.
 [[nodiscard]] bool isCounterOrClock(std::string_view name) noexcept;
 

@@ -1,6 +1,7 @@
 #include "logs/CsvLogReader.h"
 
 #include "io/InputError.h"
+#include "io/TextTable.h"
 #include "logs/MessageLayout.h"
 
 #include <algorithm>
@@ -13,16 +14,6 @@ namespace imutester::logs {
 namespace {
 
 constexpr std::size_t kMaxLine = 1 << 16;
-
-std::string_view trim(std::string_view s) noexcept {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
 
 // A cell quoted in a one-line message: control characters become '?'.
 std::string printable(std::string_view s) {
@@ -70,7 +61,7 @@ std::vector<std::string_view> split(std::string_view line, char d) {
     for (;;) {
         const auto end = line.find(d, start);
         cells.push_back(
-            trim(line.substr(start, end == std::string_view::npos ? end : end - start)));
+            io::trimBlanks(line.substr(start, end == std::string_view::npos ? end : end - start)));
         if (end == std::string_view::npos) {
             return cells;
         }
@@ -174,7 +165,7 @@ std::pair<std::string, std::string> nameAndUnit(std::string_view cell) {
     if (const auto b = cell.find('['); b != std::string_view::npos) {
         const auto e = cell.find(']', b);
         unit = std::string(cell.substr(b + 1, e == std::string_view::npos ? e : e - b - 1));
-        name = trim(cell.substr(0, b));
+        name = io::trimBlanks(cell.substr(0, b));
     }
     if (unit == "rad s^-1") {
         unit = "rad/s";
@@ -218,14 +209,14 @@ std::string axisOf(const std::string& name) {
 
 bool looksLikeTimestampCsv(std::string_view head) noexcept {
     const auto eol = head.find('\n');
-    std::string_view first = trim(head.substr(0, eol));
+    std::string_view first = io::trimBlanks(head.substr(0, eol));
     if (first.starts_with("# format: imutester")) {
         return false;
     }
     if (first.starts_with("#")) {
         first.remove_prefix(1);
     }
-    const std::string l = lower(trim(first).substr(0, 32));
+    const std::string l = lower(io::trimBlanks(first).substr(0, 32));
     return l.starts_with("timestamp") || l.starts_with("time [") || l.starts_with("time(") ||
            l.starts_with("time_") || l.starts_with("time,") || l.starts_with("t [") ||
            l.starts_with("t_ns");
@@ -270,7 +261,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
             }
         }
         ++lineNo;
-        std::string_view line = trim(carry);
+        std::string_view line = io::trimBlanks(carry);
         if (line.empty()) {
             continue;
         }

@@ -1,5 +1,7 @@
 #include "logs/MessageLayout.h"
 
+#include "io/TextTable.h"
+
 #include <algorithm>
 #include <array>
 #include <charconv>
@@ -231,16 +233,6 @@ private:
     bool cdr_;
 };
 
-std::string_view trim(std::string_view s) noexcept {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
-
 // "pkg/msg/Name" -> "pkg/Name".
 std::string normaliseType(std::string_view t) {
     std::string s(t);
@@ -282,12 +274,12 @@ parseSections(std::string_view type, std::string_view text, std::vector<std::str
         if (const auto hash = line.find('#'); hash != std::string_view::npos) {
             line = line.substr(0, hash);
         }
-        line = trim(line);
+        line = io::trimBlanks(line);
         if (line.empty() || line.starts_with("==")) {
             continue;
         }
         if (line.starts_with("MSG:")) {
-            current = normaliseType(trim(line.substr(4)));
+            current = normaliseType(io::trimBlanks(line.substr(4)));
             if (!sections.count(current)) {
                 order.push_back(current);
             }
@@ -300,10 +292,11 @@ parseSections(std::string_view type, std::string_view text, std::vector<std::str
                                         "' has no field name");
         }
         std::string_view typeText = line.substr(0, space);
-        std::string_view rest = trim(line.substr(space));
+        std::string_view rest = io::trimBlanks(line.substr(space));
         const auto nameEnd = rest.find_first_of(" \t=");
         std::string_view name = rest.substr(0, nameEnd);
-        if (nameEnd != std::string_view::npos && trim(rest.substr(nameEnd)).starts_with("=")) {
+        if (nameEnd != std::string_view::npos &&
+            io::trimBlanks(rest.substr(nameEnd)).starts_with("=")) {
             continue; // a constant
         }
         RawField f;

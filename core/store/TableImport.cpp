@@ -35,16 +35,6 @@ constexpr std::size_t kMaxLineBytes = 1 << 20;
 constexpr std::size_t kMaxHeadBytes = std::size_t{64} << 20;
 constexpr const char* kImportVersion = "1";
 
-std::string_view trim(std::string_view s) noexcept {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t' || s.front() == '\r')) {
-        s.remove_prefix(1);
-    }
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t' || s.back() == '\r')) {
-        s.remove_suffix(1);
-    }
-    return s;
-}
-
 std::string truncatedWarning(const std::string& source, std::size_t line) {
     return source + ":" + std::to_string(line) +
            ": last row is incomplete (file cut short?); ignored";
@@ -160,8 +150,8 @@ Head readHead(const InputFile& file, const std::string& path) {
                 if (scanned < text.size()) {
                     // The last line, unterminated.
                     ++head.lines;
-                    if (!trim(std::string_view(text).substr(scanned)).empty() &&
-                        trim(std::string_view(text).substr(scanned)).front() != '#') {
+                    if (!io::trimBlanks(std::string_view(text).substr(scanned)).empty() &&
+                        io::trimBlanks(std::string_view(text).substr(scanned)).front() != '#') {
                         contentLines.emplace_back(scanned, text.size() - scanned);
                     }
                     scanned = text.size();
@@ -189,7 +179,8 @@ Head readHead(const InputFile& file, const std::string& path) {
             continue;
         }
         ++head.lines;
-        const std::string_view line = trim(std::string_view(text).substr(scanned, nl - scanned));
+        const std::string_view line =
+            io::trimBlanks(std::string_view(text).substr(scanned, nl - scanned));
         if (!line.empty() && line.front() != '#') {
             contentLines.emplace_back(scanned, nl - scanned);
         }
@@ -361,12 +352,13 @@ private:
     // One line that the fast path did not take; false when the piece stops at it (an error).
     bool generalLine(std::string_view line, bool terminated, Slot& slot) const {
         if (line.size() <= kMaxLineBytes) {
-            const std::string_view content = trim(line);
+            const std::string_view content = io::trimBlanks(line);
             if (content.empty()) {
                 return true;
             }
             if (content.front() == '#') {
-                slot.annotations.push_back({slot.rows, std::string(trim(content.substr(1)))});
+                slot.annotations.push_back(
+                    {slot.rows, std::string(io::trimBlanks(content.substr(1)))});
                 return true;
             }
         }
