@@ -101,18 +101,18 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
         if (r.deviation.points.empty()) {
             r.error = "not enough samples yet";
         }
+        // The fit's OAVAR in the curve's units: its own engine (counts, scaled here) or the
+        // displayed curve (scaled above).
         std::vector<allan::VariancePoint> oavar;
         if (e.fitVariances) {
             e.fitVariances->advanceTo(total);
             oavar = e.fitVariances->variances();
+            for (allan::VariancePoint& v : oavar) {
+                v.variance *= scale * scale;
+            }
         } else {
             for (const allan::DeviationPoint& p : r.deviation.points) {
                 oavar.push_back({p.m, p.n, p.dev * p.dev});
-            }
-        }
-        if (e.fitVariances) {
-            for (allan::VariancePoint& v : oavar) {
-                v.variance *= scale * scale;
             }
         }
         try {
