@@ -71,6 +71,10 @@ function(imutester_add_test name)
     target_precompile_headers(${name} REUSE_FROM imutester_test_pch)
   endif()
   target_compile_options(${name} PRIVATE -Winvalid-pch)
+  # A suite includes its own .moc, so AUTOMOC's mocs_compilation.cpp is an empty stub: compiling
+  # it with the precompiled header only spends a second loading that header.
+  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/${name}_autogen/mocs_compilation.cpp
+                              PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)

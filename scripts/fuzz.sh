@@ -8,12 +8,17 @@ seconds="${1:-30}"
 build="${2:-$root/build-fuzz}"
 CC="${CC:-clang}" CXX="${CXX:-clang++}" cmake -S "$root" -B "$build" -G Ninja \
   -DCMAKE_BUILD_TYPE=RelWithDebInfo -DIMUTESTER_FUZZ=ON -DIMUTESTER_BUILD_GUI=OFF >/dev/null
+targets=()
+for source in "$root"/tests/fuzz/fuzz_*.cpp; do
+  targets+=("$(basename "$source" .cpp)")
+done
+# All at once: each core module is compiled once, for all the targets that need it.
+cmake --build "$build" --target "${targets[@]}" --parallel "$(nproc)"
 status=0
 for source in "$root"/tests/fuzz/fuzz_*.cpp; do
   name="$(basename "$source" .cpp)"
   seeds="$root/tests/fuzz/corpus/${name#fuzz_}"
   work="$build/fuzz/corpus-${name#fuzz_}"
-  cmake --build "$build" --target "$name" --parallel 2
   mkdir -p "$work"
   echo "== $name: ${seconds} s"
   # New inputs go to the work corpus; the committed seeds are only read.

@@ -1,6 +1,6 @@
 imutester_add_test(tst_procedureanalysis LABEL unit LIBS imutester_procedure imutester_sim imutester_random)
 imutester_add_test(tst_proceduredriver LABEL integration TIMEOUT 120 LIBS imutester_procedure imutester_io)
-imutester_add_test(tst_procedurecli LABEL integration TIMEOUT 400 COST 110 LIBS Qt6::Core)
+imutester_add_test(tst_procedurecli LABEL integration TIMEOUT 400 COST 45 LIBS Qt6::Core)
 add_dependencies(tst_procedurecli imutester-cli imutester-sim)
 if(TARGET imutester_ui)
   imutester_add_test(tst_procedurewizard LABEL gui TIMEOUT 120 LIBS imutester_ui)

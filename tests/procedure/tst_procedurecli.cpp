@@ -38,7 +38,7 @@ private:
 void TestProcedureCli::rotationTestOnTheSimulatedBoard() {
     QProcess sim;
     sim.setProgram(kBin + "/imutester-sim");
-    sim.setArguments({"--link", path("board"), "--mag-odr", "15", "--speed", "20", "--seed", "7"});
+    sim.setArguments({"--link", path("board"), "--mag-odr", "15", "--speed", "50", "--seed", "7"});
     sim.start();
     QVERIFY(sim.waitForStarted());
     QVERIFY(sim.waitForReadyRead(10000));
