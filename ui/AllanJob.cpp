@@ -1,8 +1,13 @@
 #include "AllanJob.h"
 
 #include "io/InputError.h"
+#include "store/Derived.h"
 
+#include <algorithm>
+#include <cstdio>
 #include <exception>
+#include <optional>
+#include <thread>
 
 namespace imutester::ui {
 
@@ -33,49 +38,279 @@ std::shared_ptr<const std::vector<double>> channelSamples(const AllanChannelInpu
     return values;
 }
 
+namespace {
+
+// Whether the variances hold every octave factor the batch noise fit takes (up to Stable32's
+// limit): then the fit from them is the fit from the samples, without a second sweep.
+bool hasFitOctaves(const std::vector<allan::VariancePoint>& variances, std::size_t samples) {
+    const std::int64_t largest = allan::largestGridFactor(allan::Statistic::Oadev, samples + 1,
+                                                          allan::GridRange::Stable32);
+    std::int64_t next = 1;
+    for (const allan::VariancePoint& v : variances) {
+        if (v.m == next) {
+            next *= 2;
+        }
+    }
+    return next > largest;
+}
+
+// One channel: its samples read (a store column now, dropped after), one phase series for the
+// deviation and the noise fit, and the fit's octave variances from the deviation's own sweep
+// when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
+// The noise fit from the octave OADEV variances of `samples` rate samples (the batch fit's own
+// points, so the same fit), kept in the result for the derived cache.
+void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> variances,
+                      std::size_t samples, double tau0) {
+    r.fitVariances = std::move(variances);
+    r.fitSamples = samples;
+    try {
+        r.fit = noise::fitNoiseModel(r.fitVariances, samples, tau0);
+    } catch (const std::exception& e) {
+        r.fit.reset();
+        r.fitError = e.what();
+    }
+}
+
+// Nothing when the channel has neither samples nor a store column.
+std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
+                                                 const AllanSettings& settings, unsigned threads) {
+    AllanChannelResult r;
+    r.name = channel.name;
+    r.unit = channel.unit;
+    std::shared_ptr<const std::vector<double>> samples;
+    try {
+        samples = channelSamples(channel);
+    } catch (const std::exception& e) {
+        r.error = e.what();
+        return r;
+    }
+    if (!samples) {
+        return std::nullopt;
+    }
+    allan::DeviationOptions options;
+    options.statistic = settings.statistic;
+    options.confidence = settings.confidence;
+    options.threads = threads;
+    if (settings.kind != allan::DataKind::Rate) {
+        try {
+            const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
+            r.deviation = allan::computeDeviation(*samples, settings.kind, settings.tau0, grid,
+                                                  options, settings.range);
+        } catch (const std::exception& e) {
+            r.error = e.what();
+        }
+        fitNoiseTerms(r, *samples, settings.tau0);
+        return r;
+    }
+    std::string fitError;
+    try {
+        noise::checkFitInput(*samples, settings.tau0);
+    } catch (const std::exception& e) {
+        fitError = e.what();
+    }
+    std::optional<allan::PhaseSeries> series;
+    std::vector<allan::VariancePoint> variances;
+    try {
+        series.emplace(allan::PhaseSeries::fromRate(*samples, settings.tau0));
+        samples.reset(); // the phase series is all that is needed from here on
+        const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
+        std::vector<std::int64_t> factors =
+            allan::averagingFactors(grid, options.statistic, series->size(), settings.range);
+        if (grid.kind == allan::AveragingGrid::Kind::Octave && !factors.empty()) {
+            options.noiseCarryLimit = static_cast<double>(factors.back());
+        }
+        r.deviation = allan::computeDeviation(*series, factors, options, variances);
+    } catch (const std::exception& e) {
+        // Too few samples for the grid is normal early in a recording: reported, not fatal.
+        r.error = e.what();
+    }
+    if (!fitError.empty() || !series) {
+        r.fitError = fitError.empty() ? r.error : fitError;
+        return r;
+    }
+    try {
+        if (settings.statistic != allan::Statistic::Oadev ||
+            !hasFitOctaves(variances, series->inputSamples())) {
+            // The batch fit's own sweep: OADEV at the octaves up to Stable32's limit.
+            std::vector<std::int64_t> octaves;
+            const std::int64_t largest = allan::largestGridFactor(
+                allan::Statistic::Oadev, series->size(), allan::GridRange::Stable32);
+            for (std::int64_t m = 1; m <= largest; m *= 2) {
+                octaves.push_back(m);
+            }
+            variances = allan::computeVariances(*series, allan::Statistic::Oadev, octaves, threads);
+        }
+        fitFromVariances(r, std::move(variances), series->inputSamples(), settings.tau0);
+    } catch (const std::exception& e) {
+        r.fit.reset();
+        r.fitError = e.what();
+    }
+    return r;
+}
+
+// The derived-cache key of a store column's result under these settings.
+std::string resultKey(const AllanChannelInput& channel, const AllanSettings& settings) {
+    char text[320];
+    std::snprintf(text, sizeof text,
+                  "allan 1 column %d scale %a statistic %d grid %s kind %d range %d tau0 %a "
+                  "confidence %a",
+                  channel.column, channel.scale, static_cast<int>(settings.statistic),
+                  settings.grid.c_str(), static_cast<int>(settings.kind),
+                  static_cast<int>(settings.range), settings.tau0, settings.confidence);
+    return text;
+}
+
+std::string encodeResult(const AllanChannelResult& r) {
+    store::DerivedWriter w;
+    w.putString(r.error);
+    w.putString(r.fit ? std::string() : r.fitError);
+    const allan::DeviationResult& d = r.deviation;
+    w.put(static_cast<std::int32_t>(d.statistic));
+    w.put(static_cast<std::int32_t>(d.data));
+    w.put(d.tau0);
+    w.put(static_cast<std::uint64_t>(d.samples));
+    w.put(d.confidence);
+    w.put(static_cast<std::uint64_t>(d.points.size()));
+    for (const allan::DeviationPoint& p : d.points) {
+        w.put(p.tau);
+        w.put(p.m);
+        w.put(p.n);
+        w.put(p.dev);
+        w.put(p.devLow);
+        w.put(p.devHigh);
+        w.put(p.edf);
+        w.put(static_cast<std::int32_t>(p.alpha));
+    }
+    w.put(static_cast<std::uint64_t>(r.fitSamples));
+    w.put(static_cast<std::uint64_t>(r.fitVariances.size()));
+    for (const allan::VariancePoint& v : r.fitVariances) {
+        w.put(v.m);
+        w.put(v.n);
+        w.put(v.variance);
+    }
+    return w.bytes();
+}
+
+// A result read back; the fit is made again from its variances (cheap), so nothing of the
+// fit's own structure is kept on disk.
+std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
+                                               const AllanChannelInput& channel, double tau0) {
+    store::DerivedReader in(bytes);
+    AllanChannelResult r;
+    r.name = channel.name;
+    r.unit = channel.unit;
+    std::int32_t statistic = 0;
+    std::int32_t data = 0;
+    std::uint64_t samples = 0;
+    std::uint64_t points = 0;
+    allan::DeviationResult& d = r.deviation;
+    if (!in.getString(r.error) || !in.getString(r.fitError) || !in.get(statistic) ||
+        !in.get(data) || !in.get(d.tau0) || !in.get(samples) || !in.get(d.confidence) ||
+        !in.get(points) || points > bytes.size()) {
+        return std::nullopt;
+    }
+    d.statistic = static_cast<allan::Statistic>(statistic);
+    d.data = static_cast<allan::DataKind>(data);
+    d.samples = samples;
+    for (std::uint64_t i = 0; i < points; ++i) {
+        allan::DeviationPoint p;
+        std::int32_t alpha = 0;
+        if (!in.get(p.tau) || !in.get(p.m) || !in.get(p.n) || !in.get(p.dev) ||
+            !in.get(p.devLow) || !in.get(p.devHigh) || !in.get(p.edf) || !in.get(alpha)) {
+            return std::nullopt;
+        }
+        p.alpha = alpha;
+        d.points.push_back(p);
+    }
+    std::uint64_t fitSamples = 0;
+    std::uint64_t count = 0;
+    if (!in.get(fitSamples) || !in.get(count) || count > bytes.size()) {
+        return std::nullopt;
+    }
+    std::vector<allan::VariancePoint> variances(count);
+    for (allan::VariancePoint& v : variances) {
+        if (!in.get(v.m) || !in.get(v.n) || !in.get(v.variance)) {
+            return std::nullopt;
+        }
+    }
+    if (!in.atEnd()) {
+        return std::nullopt;
+    }
+    if (r.fitError.empty()) {
+        fitFromVariances(r, std::move(variances), fitSamples, tau0);
+    }
+    return r;
+}
+
+// A store column's result from the store's derived cache, else computed and kept there (a
+// file reopened shows its curves without a pass over its rows).
+std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel,
+                                                const AllanSettings& settings, unsigned threads) {
+    if (channel.samples || !channel.store || channel.column < 0 ||
+        settings.kind != allan::DataKind::Rate) {
+        return analyseChannel(channel, settings, threads);
+    }
+    const std::string key = resultKey(channel, settings);
+    if (const std::optional<std::string> bytes = store::readDerived(*channel.store, key)) {
+        if (std::optional<AllanChannelResult> r = decodeResult(*bytes, channel, settings.tau0)) {
+            return r;
+        }
+    }
+    std::optional<AllanChannelResult> r = analyseChannel(channel, settings, threads);
+    if (r) {
+        (void)store::writeDerived(*channel.store, key, encodeResult(*r));
+    }
+    return r;
+}
+
+} // namespace
+
 AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settings,
                            const std::vector<AllanChannelInput>& channels,
                            const std::atomic<bool>* cancel) {
     AllanJobResult out;
     out.generation = generation;
     out.settings = settings;
-    allan::DeviationOptions options;
-    options.statistic = settings.statistic;
-    options.confidence = settings.confidence;
-    options.threads = settings.threads;
+    std::vector<const AllanChannelInput*> work;
     for (const AllanChannelInput& channel : channels) {
-        if (!channel.analyse) {
-            continue;
+        if (channel.analyse) {
+            work.push_back(&channel);
         }
-        if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-            out.cancelled = true;
-            return out;
+    }
+    // Channels side by side, one per core, each single-threaded: the engine's own threads leave
+    // its serial parts (reading the column, the phase series, the fit) to one core, channels in
+    // parallel use both throughout. Results do not depend on the number of threads.
+    const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    const unsigned wanted = settings.threads == 0 ? hardware : settings.threads;
+    const unsigned workers =
+        static_cast<unsigned>(std::min<std::size_t>(std::max(1u, wanted), work.size()));
+    std::vector<std::optional<AllanChannelResult>> results(work.size());
+    std::atomic<std::size_t> next{0};
+    std::atomic<bool> stopped{false};
+    const auto run = [&] {
+        for (std::size_t i = next++; i < work.size(); i = next++) {
+            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+                stopped = true;
+                return;
+            }
+            results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads);
         }
-        AllanChannelResult r;
-        r.name = channel.name;
-        r.unit = channel.unit;
-        // A store column is read here and dropped after its channel: one column in memory.
-        std::shared_ptr<const std::vector<double>> samples;
-        try {
-            samples = channelSamples(channel);
-        } catch (const std::exception& e) {
-            r.error = e.what();
-            out.channels.push_back(std::move(r));
-            continue;
+    };
+    {
+        std::vector<std::jthread> pool;
+        for (unsigned t = 1; t < workers; ++t) {
+            pool.emplace_back(run);
         }
-        if (!samples) {
-            continue;
+        run();
+    }
+    if (stopped) {
+        out.cancelled = true;
+        return out;
+    }
+    for (std::optional<AllanChannelResult>& r : results) {
+        if (r) {
+            out.channels.push_back(std::move(*r));
         }
-        try {
-            const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
-            r.deviation = allan::computeDeviation(*samples, settings.kind, settings.tau0, grid,
-                                                  options, settings.range);
-        } catch (const std::exception& e) {
-            // Too few samples for the grid is normal early in a recording: reported, not fatal.
-            r.error = e.what();
-        }
-        fitNoiseTerms(r, *samples, settings.tau0);
-        out.channels.push_back(std::move(r));
     }
     // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
     // its columns are called): the axes of a known sensor together (one output data rate), each

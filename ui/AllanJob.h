@@ -53,6 +53,9 @@ struct AllanChannelResult {
     // The IEEE Std 952 noise terms fitted to the channel's overlapping Allan variance.
     std::optional<noise::NoiseModelFit> fit;
     std::string fitError;
+    // What the fit was made from (rate data): OADEV at the octave factors and the samples.
+    std::vector<allan::VariancePoint> fitVariances;
+    std::size_t fitSamples = 0;
 };
 
 // Fits the noise terms of rate samples; on failure (constant data, too short) returns the

@@ -1,6 +1,7 @@
 #include "BlockPyramid.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace imutester::ui {
 
@@ -23,6 +24,29 @@ void BlockPyramid::append(const double* values, std::size_t count) {
         if ((rows_ & (kBlock - 1)) == 0) {
             pushBlock(partial_);
         }
+    }
+}
+
+void BlockPyramid::appendBlocks(std::span<const std::pair<double, double>> blocks) {
+    if ((rows_ & (kBlock - 1)) != 0) {
+        throw std::logic_error("BlockPyramid::appendBlocks after a partial block");
+    }
+    for (const std::pair<double, double>& b : blocks) {
+        rows_ += kBlock;
+        pushBlock(b);
+    }
+}
+
+void BlockPyramid::blockExtremes(const double* values, std::size_t count,
+                                 std::vector<std::pair<double, double>>& out) {
+    for (std::size_t b = 0; b + kBlock <= count; b += kBlock) {
+        double lo = values[b];
+        double hi = lo;
+        for (std::size_t i = b + 1; i < b + kBlock; ++i) {
+            lo = std::min(lo, values[i]);
+            hi = std::max(hi, values[i]);
+        }
+        out.emplace_back(lo, hi);
     }
 }
 

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 #include <utility>
 #include <vector>
 
@@ -19,6 +20,12 @@ public:
 
     // Extends the pyramid by rows continuing the series given so far.
     void append(const double* values, std::size_t count);
+    // Extends it by whole base blocks given as their extremes (size() must be a multiple of 64):
+    // blocks computed elsewhere, on another thread or kept in the store's derived cache.
+    void appendBlocks(std::span<const std::pair<double, double>> blocks);
+    // The extremes of each complete block of 64 of values[0, count), appended to out.
+    static void blockExtremes(const double* values, std::size_t count,
+                              std::vector<std::pair<double, double>>& out);
     void clear();
     [[nodiscard]] std::size_t size() const noexcept { return rows_; }
     // Complete base blocks.

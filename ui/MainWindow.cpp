@@ -46,7 +46,9 @@
 #include <qcustomplot.h>
 
 #include <algorithm>
+#include <array>
 #include <exception>
+#include <thread>
 
 #include <sys/resource.h>
 #include <sys/syscall.h>
@@ -330,6 +332,33 @@ void MainWindow::closeEvent(QCloseEvent* event) {
     QMainWindow::closeEvent(event);
 }
 
+namespace {
+
+// The time series' block extremes of a big file's columns as the mapping dialog proposes them
+// (and |B| of its magnetometer axes), computed on the loading worker and kept in the store's
+// derived cache: showing the file, and reopening it, then costs the GUI thread no pass over the
+// rows. A mapping that differs computes what it lacks when it is shown.
+void precomputeTimeSeries(const store::ImportedTable& imported) {
+    std::vector<std::array<int, 3>> sets;
+    try {
+        const DataSet proposal = makeDataSet(imported, defaultMapping(imported.table));
+        for (const Channel& c : proposal.channels) {
+            sets.push_back({c.column, -1, -1});
+        }
+        const Channel* m[3] = {proposal.channel("mx"), proposal.channel("my"),
+                               proposal.channel("mz")};
+        if (m[0] != nullptr && m[1] != nullptr && m[2] != nullptr) {
+            sets.push_back({m[0]->column, m[1]->column, m[2]->column});
+        }
+    } catch (const std::exception&) {
+        return; // the mapping's own error comes when the user confirms it
+    }
+    TimeSeriesBuffer::precomputeExtremes(*imported.store, sets,
+                                         std::max(1u, std::thread::hardware_concurrency()));
+}
+
+} // namespace
+
 void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapping) {
     if (loader_.isRunning()) {
         showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
@@ -357,6 +386,9 @@ void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapp
             report.cancel = cancel.get();
             try {
                 r.imported = store::importTable(file, options, report);
+                if (options.useCache) {
+                    precomputeTimeSeries(*r.imported);
+                }
             } catch (const store::ImportCancelled&) {
                 r.cancelled = true;
             } catch (const std::exception& e) {

@@ -2,16 +2,94 @@
 
 #include <qcustomplot.h>
 
+#include "store/Derived.h"
+
 #include <algorithm>
+#include <atomic>
 #include <cmath>
+#include <cstring>
+#include <exception>
+#include <optional>
+#include <string>
+#include <thread>
 
 namespace imutester::ui {
 namespace {
 
 constexpr std::size_t kBlock = BlockPyramid::kBlock;
 constexpr std::size_t kUpdateRows = 65536; // rows read from the store at once in update()
+using Extremes = std::pair<double, double>;
+
+// The derived-cache key of a column's (or of |B|'s) block extremes.
+std::string extremesKey(const std::array<int, 3>& columns) {
+    std::string key = "extremes 1 " + std::to_string(columns[0]);
+    if (columns[1] >= 0) {
+        key += " |B| " + std::to_string(columns[1]) + " " + std::to_string(columns[2]);
+    }
+    return key;
+}
+
+// The extremes of every complete block of 64 rows of a store column, or of |B| of three, from
+// the derived cache, else computed from the rows (and then kept in the cache).
+std::vector<Extremes> storeExtremes(const store::SampleStore& store,
+                                    const std::array<int, 3>& columns) {
+    const std::size_t rows = store.rows();
+    const std::size_t blocks = rows / kBlock;
+    const std::string key = extremesKey(columns);
+    std::vector<Extremes> out;
+    if (const std::optional<std::string> cached = store::readDerived(store, key);
+        cached && cached->size() == blocks * sizeof(Extremes)) {
+        out.resize(blocks);
+        std::memcpy(static_cast<void*>(out.data()), cached->data(), cached->size());
+        return out;
+    }
+    out.reserve(blocks);
+    constexpr std::size_t kSlice = kBlock * 16384; // 1 Mi rows at a time
+    std::vector<double> a;
+    std::vector<double> b;
+    std::vector<double> c;
+    for (std::size_t begin = 0; begin < blocks * kBlock; begin += kSlice) {
+        const std::size_t n = std::min(kSlice, blocks * kBlock - begin);
+        a.resize(n);
+        store.read(static_cast<std::size_t>(columns[0]), begin, std::span<double>(a));
+        if (columns[1] >= 0) {
+            b.resize(n);
+            c.resize(n);
+            store.read(static_cast<std::size_t>(columns[1]), begin, std::span<double>(b));
+            store.read(static_cast<std::size_t>(columns[2]), begin, std::span<double>(c));
+            for (std::size_t i = 0; i < n; ++i) {
+                a[i] = std::sqrt(a[i] * a[i] + b[i] * b[i] + c[i] * c[i]);
+            }
+        }
+        BlockPyramid::blockExtremes(a.data(), n, out);
+    }
+    (void)store::writeDerived(
+        store, key,
+        std::string_view(reinterpret_cast<const char*>(out.data()), out.size() * sizeof(Extremes)));
+    return out;
+}
 
 } // namespace
+
+void TimeSeriesBuffer::precomputeExtremes(const store::SampleStore& store,
+                                          const std::vector<std::array<int, 3>>& columns,
+                                          unsigned threads) {
+    std::atomic<std::size_t> next{0};
+    const auto run = [&] {
+        for (std::size_t i = next++; i < columns.size(); i = next++) {
+            try {
+                (void)storeExtremes(store, columns[i]);
+            } catch (const std::exception&) {
+                // A column that cannot be read now fails again, with its message, when shown.
+            }
+        }
+    };
+    std::vector<std::jthread> pool;
+    for (unsigned t = 1; t < std::max(1u, threads); ++t) {
+        pool.emplace_back(run);
+    }
+    run();
+}
 
 void TimeSeriesBuffer::addColumn(std::string name, std::string unit, Sensor sensor, double scale) {
     Column c;
@@ -107,9 +185,27 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
             columns_.back().values = std::move(values);
         }
     }
-    // A file's rows are all there: take them now.
-    const std::size_t rows = data.rows;
-    while (rows_ < rows) {
+    // A file's rows are all there: whole blocks from the store's extremes (cached beside it once
+    // computed), the rest of the rows read.
+    const std::size_t blocks = availableRows() / kBlock;
+    std::vector<Extremes> extremes;
+    for (Column& c : columns_) {
+        extremes.clear();
+        if (c.values) {
+            BlockPyramid::blockExtremes(c.values->data(), blocks * kBlock, extremes);
+        } else if (c.storeColumn >= 0) {
+            extremes = storeExtremes(*store_, {c.storeColumn, -1, -1});
+        } else if (c.magnitudeOf[0] >= 0) {
+            extremes = storeExtremes(*store_, c.magnitudeOf);
+        }
+        c.pyramid.appendBlocks(std::span<const Extremes>(extremes).first(blocks));
+    }
+    blockTime_.reserve(blocks + 1);
+    for (std::size_t i = 0; i < blocks; ++i) {
+        blockTime_.push_back(static_cast<double>(i * kBlock) / rateHz_);
+    }
+    rows_ = blocks * kBlock;
+    while (true) {
         const std::size_t before = rows_;
         (void)update();
         if (rows_ == before) {
@@ -118,7 +214,7 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
     }
 }
 
-std::size_t TimeSeriesBuffer::update() {
+std::size_t TimeSeriesBuffer::availableRows() const {
     std::size_t available = 0;
     if (rateHz_ > 0.0) {
         // A file: every row is there from the start.
@@ -136,6 +232,11 @@ std::size_t TimeSeriesBuffer::update() {
     } else if (store_) {
         available = store_->rows();
     }
+    return available;
+}
+
+std::size_t TimeSeriesBuffer::update() {
+    const std::size_t available = availableRows();
     if (available <= rows_ || columns_.empty()) {
         return 0;
     }

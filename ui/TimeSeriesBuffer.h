@@ -46,8 +46,15 @@ public:
     void resetForBoard(std::shared_ptr<const store::SampleStore> store,
                        const protocol::ScaleFactors& scale);
     // The channels of a loaded file (time from the sample rate): in its store when it has one,
-    // else in the data set's vectors.
+    // else in the data set's vectors. A store column's pyramid comes from the store's derived
+    // cache when precomputeExtremes (or an earlier opening) left it there.
     void resetFromDataSet(const DataSet& data);
+    // Computes and keeps in the store's derived cache the block extremes of the given columns
+    // (sets of three: |B| of those columns; {k, -1, -1}: column k), on up to `threads` threads:
+    // the slow part of showing a big file, done by the loading worker, not the GUI thread.
+    static void precomputeExtremes(const store::SampleStore& store,
+                                   const std::vector<std::array<int, 3>>& columns,
+                                   unsigned threads);
     void clear();
     // The board's scale factors, once its banner told them.
     void setBoardScale(const protocol::ScaleFactors& scale);
@@ -91,6 +98,7 @@ public:
 private:
     void addColumn(std::string name, std::string unit, Sensor sensor, double scale);
     [[nodiscard]] std::size_t rowAtOrAfter(double t, std::size_t from, std::size_t to) const;
+    [[nodiscard]] std::size_t availableRows() const;
 
     std::shared_ptr<const store::SampleStore> store_;
     std::vector<Column> columns_;

@@ -595,6 +595,13 @@ std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic
 
 DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std::int64_t> factors,
                                  const DeviationOptions& options) {
+    std::vector<VariancePoint> variances;
+    return computeDeviation(series, factors, options, variances);
+}
+
+DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std::int64_t> factors,
+                                 const DeviationOptions& options,
+                                 std::vector<VariancePoint>& variances) {
     DeviationResult result;
     result.statistic = options.statistic;
     result.data = series.kind();
@@ -604,8 +611,7 @@ DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std:
     if (!std::is_sorted(factors.begin(), factors.end())) {
         throw std::invalid_argument("averaging factors must be in ascending order");
     }
-    const std::vector<VariancePoint> variances =
-        computeVariances(series, options.statistic, factors, options.threads);
+    variances = computeVariances(series, options.statistic, factors, options.threads);
     result.points.reserve(variances.size());
     NoiseIdentifier noise(series, options.statistic, options.noiseCarryLimit);
     if (options.confidence > 0.0) {

@@ -64,6 +64,13 @@ struct VariancePoint {
     std::int64_t n = 0;
     double variance = 0.0;
 };
+// computeDeviation that also hands back the variances behind its points (for a noise fit from
+// the same sweep, when the statistic is OADEV).
+[[nodiscard]] DeviationResult computeDeviation(const PhaseSeries& series,
+                                               std::span<const std::int64_t> factors,
+                                               const DeviationOptions& options,
+                                               std::vector<VariancePoint>& variances);
+
 [[nodiscard]] std::vector<VariancePoint> computeVariances(const PhaseSeries& series,
                                                           Statistic statistic,
                                                           std::span<const std::int64_t> factors,

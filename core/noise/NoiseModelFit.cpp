@@ -142,8 +142,7 @@ NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::s
 
 } // namespace
 
-NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
-                            const NoiseFitOptions& options) {
+void checkFitInput(std::span<const double> rate, double tau0) {
     if (!(tau0 > 0.0) || !std::isfinite(tau0)) {
         throw io::InputError("the sample period must be positive and finite");
     }
@@ -163,6 +162,11 @@ NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
         reason += "): the Allan variance is 0 and there is no noise to fit; check the column";
         throw io::InputError(reason);
     }
+}
+
+NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
+                            const NoiseFitOptions& options) {
+    checkFitInput(rate, tau0);
     return fitNoiseModel(allan::PhaseSeries::fromRate(rate, tau0), options);
 }
 

@@ -73,6 +73,9 @@ struct NoiseModelFit {
 // tau0 or a tau range with no more octave points than enabled terms.
 [[nodiscard]] NoiseModelFit fitNoiseModel(std::span<const double> rate, double tau0,
                                           const NoiseFitOptions& options = {});
+// The checks of the rate overload alone (its io::InputError when they fail), for callers that
+// build the phase series themselves and fit from it or from its variances.
+void checkFitInput(std::span<const double> rate, double tau0);
 [[nodiscard]] NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series,
                                           const NoiseFitOptions& options = {});
 // The same fit from overlapping Allan variances already computed (a live session's running

@@ -5,6 +5,7 @@
 #include "io/TextTable.h"
 #include "serial/AcquisitionSession.h"
 #include "serial/SimulatedTransport.h"
+#include "store/Derived.h"
 #include "store/SampleStore.h"
 #include "support/WaitFor.h"
 
@@ -77,6 +78,7 @@ private slots:
     void diskFullWhileAppending();
     void vanishedFolderIsAnError();
     void storeEqualsTheRecordedCsv();
+    void derivedDataFollowItsStore();
 
 private:
     QTemporaryDir dir_;
@@ -359,6 +361,62 @@ void TestSampleStore::storeEqualsTheRecordedCsv() {
         QVERIFY2(values == csv.columns[k], csv.names[k].c_str());
     }
     QCOMPARE(s->columns()[2].type, store::ValueType::Int32);
+}
+
+// Derived data beside a store (issue 12: the pyramid and the Allan results of a reopened file):
+// read back as written, and absent for another key, another store (other rows or source), a
+// cut file, or a folder that cannot be written.
+void TestSampleStore::derivedDataFollowItsStore() {
+    const auto make = [&](const std::string& name, std::size_t rows, std::uint64_t size) {
+        const std::string folder = dir_.filePath(QString::fromStdString(name)).toStdString();
+        store::StoreWriter w(folder, {{"v", store::ValueType::Int32}}, 64);
+        for (std::size_t i = 0; i < rows; ++i) {
+            w.put(0, static_cast<std::int64_t>(i));
+            w.endRow();
+        }
+        w.finish({"/nowhere/a.csv", size, 77, {}});
+        return store::SampleStore::open(folder);
+    };
+    const auto store = make("d1", 1000, 4096);
+    std::string payload(100000, '\0');
+    for (std::size_t i = 0; i < payload.size(); ++i) {
+        payload[i] = static_cast<char>(i * 7 + 3); // binary, with NULs and newlines
+    }
+    QVERIFY(store::writeDerived(*store, "extremes 1 0", payload));
+    QCOMPARE(store::readDerived(*store, "extremes 1 0").value_or(""), payload);
+    QVERIFY(!store::readDerived(*store, "extremes 1 1").has_value());
+    // A store of other rows or another source in the same folder: stale, absent.
+    const std::string derived = store->folder() + "/derived";
+    const auto copyInto = [&](const std::shared_ptr<store::SampleStore>& other) {
+        std::filesystem::copy(derived, other->folder() + "/derived",
+                              std::filesystem::copy_options::recursive);
+    };
+    const auto longer = make("d2", 1001, 4096);
+    copyInto(longer);
+    QVERIFY(!store::readDerived(*longer, "extremes 1 0").has_value());
+    const auto changed = make("d3", 1000, 4097);
+    copyInto(changed);
+    QVERIFY(!store::readDerived(*changed, "extremes 1 0").has_value());
+    const auto same = make("d4", 1000, 4096);
+    copyInto(same);
+    QCOMPARE(store::readDerived(*same, "extremes 1 0").value_or(""), payload);
+    // Cut anywhere: absent.
+    const std::string file =
+        std::filesystem::directory_iterator(derived)->path().string();
+    const auto full = std::filesystem::file_size(file);
+    for (const std::uintmax_t cut : {std::uintmax_t{0}, std::uintmax_t{5}, std::uintmax_t{60},
+                                     full / 2, full - 1}) {
+        std::filesystem::resize_file(file, cut);
+        QVERIFY2(!store::readDerived(*store, "extremes 1 0").has_value(), qPrintable(QString::number(cut)));
+    }
+    // Written again over the cut file.
+    QVERIFY(store::writeDerived(*store, "extremes 1 0", "x"));
+    QCOMPARE(store::readDerived(*store, "extremes 1 0").value_or(""), std::string("x"));
+    // A folder that cannot be written: false, nothing thrown.
+    std::filesystem::remove_all(derived);
+    std::ofstream(derived) << "a file where the folder would be";
+    QVERIFY(!store::writeDerived(*store, "extremes 1 0", payload));
+    QVERIFY(!store::readDerived(*store, "extremes 1 0").has_value());
 }
 
 QTEST_GUILESS_MAIN(TestSampleStore)

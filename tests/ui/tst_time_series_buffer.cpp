@@ -3,8 +3,11 @@
 #include "BlockPyramid.h"
 #include "TimeSeriesBuffer.h"
 
+#include "store/Derived.h"
 #include "store/SampleStore.h"
 
+#include <QDir>
+#include <QFile>
 #include <QTemporaryDir>
 #include <QTest>
 
@@ -21,6 +24,7 @@ private slots:
     void pyramidEqualsScan();
     void storeBufferEqualsScan();
     void decimationKeepsExtremes();
+    void fileExtremesFromDerivedCache();
 };
 
 void TestTimeSeriesBuffer::pyramidEqualsScan_data() {
@@ -200,6 +204,123 @@ void TestTimeSeriesBuffer::decimationKeepsExtremes() {
         QCOMPARE(lo, slo);
         QCOMPARE(shi, 5000.0);
     }
+}
+
+// A big file's time series (issue 12): its block extremes are computed once, by the loading
+// worker (precomputeExtremes) or at the first showing, and kept in the store's derived cache;
+// every later showing takes them from there. Each way, and with the cache files damaged, the
+// extremes of random ranges equal a scan of the rows, |B| included.
+void TestTimeSeriesBuffer::fileExtremesFromDerivedCache() {
+    QTemporaryDir dir;
+    std::mt19937 rng(5);
+    std::uniform_int_distribution<int> noise(-3000, 3000);
+    const std::size_t rows = 200003; // not a whole number of blocks
+    std::vector<std::array<std::int64_t, 9>> axes(rows);
+    for (auto& row : axes) {
+        for (auto& v : row) {
+            v = noise(rng);
+        }
+    }
+    const QString folder = dir.filePath("s");
+    {
+        std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
+                                               {"t_us", store::ValueType::Int64}};
+        for (const std::string_view name : protocol::kAxisNames) {
+            columns.push_back({std::string(name), store::ValueType::Int32});
+        }
+        store::StoreWriter w(folder.toStdString(), columns, 8192);
+        for (std::size_t i = 0; i < rows; ++i) {
+            w.put(0, static_cast<std::int64_t>(i));
+            w.put(1, static_cast<std::int64_t>(i * 1000));
+            for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
+                w.put(2 + k, axes[i][k]);
+            }
+            w.endRow();
+        }
+        w.finish({"/nowhere/file.csv", 1234, 5678, {}});
+    }
+    const std::shared_ptr<const store::SampleStore> store =
+        store::SampleStore::open(folder.toStdString());
+    ui::DataSet data;
+    data.sampleRateHz = 1000.0;
+    data.rows = rows;
+    for (const char* name : {"gx", "mx", "my", "mz"}) {
+        ui::Channel c;
+        c.name = name;
+        c.sensor = ui::sensorOf(name);
+        c.store = store;
+        c.column = store->columnIndex(name);
+        data.channels.push_back(c);
+    }
+    const auto scanEquals = [&](const ui::TimeSeriesBuffer& buffer) {
+        if (buffer.size() != rows) {
+            return false;
+        }
+        const int gx = buffer.columnIndex("gx");
+        const int mag = buffer.columnIndex("|B|");
+        std::uniform_int_distribution<std::size_t> pick(0, rows - 1);
+        for (int trial = 0; trial < 200; ++trial) {
+            std::size_t a = pick(rng);
+            std::size_t z = pick(rng);
+            if (a > z) {
+                std::swap(a, z);
+            }
+            ++z;
+            double lo = 1e300, hi = -1e300, blo = 1e300, bhi = -1e300;
+            for (std::size_t i = a; i < z; ++i) {
+                lo = std::min(lo, static_cast<double>(axes[i][3]));
+                hi = std::max(hi, static_cast<double>(axes[i][3]));
+                const double m = std::sqrt(static_cast<double>(
+                    axes[i][6] * axes[i][6] + axes[i][7] * axes[i][7] + axes[i][8] * axes[i][8]));
+                blo = std::min(blo, m);
+                bhi = std::max(bhi, m);
+            }
+            if (buffer.extremes(gx, a, z) != std::make_pair(lo, hi) ||
+                buffer.extremes(mag, a, z) != std::make_pair(blo, bhi)) {
+                return false;
+            }
+        }
+        double lo = 1e300, hi = -1e300;
+        for (const auto& row : axes) {
+            lo = std::min(lo, static_cast<double>(row[3]));
+            hi = std::max(hi, static_cast<double>(row[3]));
+        }
+        return buffer.extremes(gx, 0, rows) == std::make_pair(lo, hi);
+    };
+    const QDir derived(folder + "/derived");
+    // First showing: computed, and kept (gx, mx, my, mz and |B|).
+    ui::TimeSeriesBuffer first;
+    first.resetFromDataSet(data);
+    QVERIFY(scanEquals(first));
+    QCOMPARE(derived.entryList({"*.bin"}, QDir::Files).size(), 5);
+    // Second: from the cache. Its files are what the first computed: the blocks of gx.
+    const auto gxBlocks =
+        store::readDerived(*store, "extremes 1 " + std::to_string(store->columnIndex("gx")));
+    QVERIFY(gxBlocks.has_value());
+    QCOMPARE(gxBlocks->size(), (rows / 64) * 2 * sizeof(double));
+    ui::TimeSeriesBuffer second;
+    second.resetFromDataSet(data);
+    QVERIFY(scanEquals(second));
+    // Damaged cache files (cut, or garbage) read as absent and are computed again.
+    for (const QString& name : derived.entryList({"*.bin"}, QDir::Files)) {
+        QFile f(derived.filePath(name));
+        QVERIFY(f.open(QIODevice::ReadWrite));
+        QVERIFY(f.resize(f.size() / 2));
+    }
+    ui::TimeSeriesBuffer third;
+    third.resetFromDataSet(data);
+    QVERIFY(scanEquals(third));
+    // The loading worker's precomputation leaves the same files (removed first).
+    QVERIFY(QDir(folder + "/derived").removeRecursively());
+    ui::TimeSeriesBuffer::precomputeExtremes(
+        *store,
+        {{store->columnIndex("gx"), -1, -1},
+         {store->columnIndex("mx"), store->columnIndex("my"), store->columnIndex("mz")}},
+        2);
+    QCOMPARE(derived.entryList({"*.bin"}, QDir::Files).size(), 2);
+    ui::TimeSeriesBuffer fourth;
+    fourth.resetFromDataSet(data);
+    QVERIFY(scanEquals(fourth));
 }
 
 QTEST_APPLESS_MAIN(TestTimeSeriesBuffer)

@@ -1,0 +1,96 @@
+#include "store/Derived.h"
+
+#include <atomic>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <unistd.h>
+
+namespace imutester::store {
+namespace {
+
+constexpr std::string_view kMagic = "imutester-derived 1\n";
+std::atomic<unsigned> counter{0}; // part files of one process never share a name
+
+std::string fileName(std::string_view key) {
+    std::uint64_t h = 1469598103934665603ull; // FNV-1a, 64 bits
+    for (const char c : key) {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull;
+    }
+    char out[24];
+    std::snprintf(out, sizeof out, "%016llx.bin", static_cast<unsigned long long>(h));
+    return out;
+}
+
+// Everything that says which store, and which data of it, a file was made from.
+std::string header(const SampleStore& store, std::string_view key, std::size_t payload) {
+    std::ostringstream h;
+    h << kMagic << "key: " << key << "\nrows: " << store.rows()
+      << "\nsource_size: " << store.source().size << "\nsource_mtime_ns: "
+      << store.source().mtimeNs << "\nbytes: " << payload << "\n\n";
+    return h.str();
+}
+
+} // namespace
+
+std::optional<std::string> readDerived(const SampleStore& store, std::string_view key) {
+    const std::filesystem::path path =
+        std::filesystem::path(store.folder()) / "derived" / fileName(key);
+    std::ifstream in(path, std::ios::binary);
+    if (!in) {
+        return std::nullopt;
+    }
+    std::ostringstream all;
+    all << in.rdbuf();
+    const std::string text = std::move(all).str();
+    const std::size_t end = text.find("\n\n");
+    if (end == std::string::npos) {
+        return std::nullopt;
+    }
+    const std::size_t payload = text.size() - end - 2;
+    if (text.compare(0, end + 2, header(store, key, payload)) != 0) {
+        return std::nullopt; // another store, key, version or length: a cut or stale file
+    }
+    return text.substr(end + 2);
+}
+
+bool writeDerived(const SampleStore& store, std::string_view key,
+                  std::string_view bytes) noexcept {
+    try {
+        const std::filesystem::path dir = std::filesystem::path(store.folder()) / "derived";
+        std::error_code ec;
+        std::filesystem::create_directories(dir, ec);
+        if (ec) {
+            return false;
+        }
+        const std::filesystem::path path = dir / fileName(key);
+        const std::filesystem::path part =
+            dir / (fileName(key) + ".part-" + std::to_string(::getpid()) + "-" +
+                   std::to_string(counter.fetch_add(1)));
+        {
+            std::ofstream out(part, std::ios::binary | std::ios::trunc);
+            out << header(store, key, bytes.size());
+            out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+            out.flush();
+            if (!out) {
+                out.close();
+                std::filesystem::remove(part, ec);
+                return false;
+            }
+        }
+        // Whole or not at all: a reader never sees a half-written file under the final name.
+        std::filesystem::rename(part, path, ec);
+        if (ec) {
+            std::filesystem::remove(part, ec);
+            return false;
+        }
+        return true;
+    } catch (...) {
+        return false;
+    }
+}
+
+} // namespace imutester::store
