@@ -5,9 +5,9 @@
 #      on, warnings are errors), and its tests; the GUI library is left out of this build (Qt
 #      itself is not instrumented, and the GUI suites run in stage 1);
 #   3. the libFuzzer targets, each for a bounded time on its committed seed corpus.
-# The stages overlap where the machine would otherwise wait: stage 2 builds, at low priority,
-# while stage 1's suites run (most of their time goes to waiting on the simulated board's clock),
-# and stage 3 fuzzes, at low priority, while stage 2's suites run. The background steps write
+# The stages overlap where the machine would otherwise wait: stages 2 and 3 build, and stage 3
+# fuzzes, at low priority while stage 1's suites run (most of their time goes to waiting on the
+# simulated board's clock) and then beside stage 2's suites. The background steps write
 # logs (build/stage2-build.log, build/stage3-fuzz.log), summed up when they are waited for.
 # IMUTESTER_QUICK=1 runs stage 1 only; IMUTESTER_FUZZ_SECONDS sets stage 3's time per target.
 set -euo pipefail
@@ -66,6 +66,11 @@ if [ "${IMUTESTER_QUICK:-0}" != "1" ]; then
     -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
     -DIMUTESTER_WERROR=ON -DIMUTESTER_SANITIZE=ON -DIMUTESTER_BUILD_GUI=OFF
   stage2_pid=$last_pid
+  echo "== stage 3 builds and fuzzes in the background (log: build/stage3-fuzz.log)"
+  stage3_log="$root/build/stage3-fuzz.log"
+  in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
+    "$root/build-fuzz"
+  stage3_pid=$last_pid
 fi
 
 if ! (cd "$root/build" && ctest --output-on-failure --parallel "$suites" --timeout 600) |
@@ -84,11 +89,6 @@ echo "== stage 2: AddressSanitizer + UndefinedBehaviorSanitizer"
 wait_for "$stage2_pid" "$stage2_log" "stage 2 build"
 grep -m 1 'CXX compiler identification' "$stage2_log" || true
 echo "== stage 2 built after $(elapsed)"
-echo "== stage 3 fuzzes in the background (log: build/stage3-fuzz.log)"
-stage3_log="$root/build/stage3-fuzz.log"
-in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
-  "$root/build-fuzz"
-stage3_pid=$last_pid
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 (cd "$root/build-asan" && ctest --output-on-failure --parallel "$suites" --timeout 900 \
