@@ -157,6 +157,7 @@ AllanView::AllanView(QWidget* parent)
 
     plot_ = new QCustomPlot(this);
     plot_->setObjectName(QStringLiteral("allanPlot"));
+    plot_->setAccessibleName(tr("Allan deviation plot"));
     plot_->setMinimumSize(320, 240);
     plot_->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
     for (QCPAxis* axis : {plot_->xAxis, plot_->yAxis}) {
@@ -643,7 +644,45 @@ void AllanView::draw() {
         status_->setText(errors.join(QStringLiteral("; ")));
     }
     updateReadouts();
+    describePlot();
     plot_->replot(QCustomPlot::rpQueuedReplot);
+}
+
+// What the plot shows, for a screen reader (the curves are pixels otherwise): per curve its
+// range of tau and deviation and its minimum, where bias instability is read.
+void AllanView::describePlot() {
+    const QString stat = upperName(shown_.settings.statistic);
+    QStringList parts;
+    for (const AllanChannelResult& ch : shown_.channels) {
+        const allan::DeviationPoint* first = nullptr;
+        const allan::DeviationPoint* last = nullptr;
+        const allan::DeviationPoint* lowest = nullptr;
+        for (const allan::DeviationPoint& p : ch.deviation.points) {
+            if (!(p.dev > 0.0)) {
+                continue;
+            }
+            first = first == nullptr ? &p : first;
+            last = &p;
+            lowest = lowest == nullptr || p.dev < lowest->dev ? &p : lowest;
+        }
+        const QString name = QString::fromStdString(ch.name);
+        if (first == nullptr) {
+            parts << tr("%1: no points").arg(name);
+            continue;
+        }
+        const QString unit = ch.unit.empty() ? QString() : QStringLiteral(" ") +
+                                                               QString::fromStdString(ch.unit);
+        parts << tr("%1: %2 %3%4 at %5 s to %6%4 at %7 s, lowest %8%4 at %9 s")
+                     .arg(name, stat)
+                     .arg(first->dev, 0, 'g', 3)
+                     .arg(unit)
+                     .arg(first->tau, 0, 'g', 3)
+                     .arg(last->dev, 0, 'g', 3)
+                     .arg(last->tau, 0, 'g', 3)
+                     .arg(lowest->dev, 0, 'g', 3)
+                     .arg(lowest->tau, 0, 'g', 3);
+    }
+    plot_->setAccessibleDescription(parts.isEmpty() ? tr("No curves") : parts.join(QStringLiteral("; ")));
 }
 
 void AllanView::drawSlopes() {

@@ -98,6 +98,7 @@ private:
     void finished();
     void draw();
     void drawSlopes();
+    void describePlot();
     void updateReadouts();
     void updateTerms();
     void rebuildChannelMenu();

@@ -72,6 +72,7 @@ TimeSeriesView::TimeSeriesView(QWidget* parent)
 
     plot_ = new QCustomPlot(this);
     plot_->setObjectName(QStringLiteral("timeSeriesPlot"));
+    plot_->setAccessibleName(tr("Time series plot"));
     plot_->setMinimumSize(320, 360);
     plot_->setNoAntialiasingOnDrag(true);
     plot_->setPlottingHint(QCP::phFastPolylines, true);
@@ -128,6 +129,7 @@ void TimeSeriesView::rebuild() {
         sensors = {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer};
     }
     auto* group = new QCPMarginGroup(plot_);
+    QStringList description; // for a screen reader: which plot holds which channels
     int row = 0;
     for (const Sensor sensor : sensors) {
         auto* rect = new QCPAxisRect(plot_);
@@ -168,9 +170,16 @@ void TimeSeriesView::rebuild() {
                 unit = raw_ && c.scale != 1.0 ? tr("counts") : QString::fromStdString(c.unit);
             }
         }
-        rect->axis(QCPAxis::atLeft)
-            ->setLabel(unit.isEmpty() ? sensorTitle(sensor)
-                                      : tr("%1 (%2)").arg(sensorTitle(sensor), unit));
+        const QString title =
+            unit.isEmpty() ? sensorTitle(sensor) : tr("%1 (%2)").arg(sensorTitle(sensor), unit);
+        rect->axis(QCPAxis::atLeft)->setLabel(title);
+        QStringList names;
+        for (const Trace& t : traces_) {
+            if (t.graph->valueAxis() == rect->axis(QCPAxis::atLeft)) {
+                names << t.graph->name();
+            }
+        }
+        description << (names.isEmpty() ? title : tr("%1: %2").arg(title, names.join(", ")));
         connect(rect->axis(QCPAxis::atBottom), qOverload<const QCPRange&>(&QCPAxis::rangeChanged),
                 this, [this](const QCPRange& range) {
                     if (drawing_) {
@@ -195,6 +204,8 @@ void TimeSeriesView::rebuild() {
         cursor->setPen(QPen(cc, 1, Qt::DashLine));
         cursors_.push_back(cursor);
     }
+    plot_->setAccessibleDescription(tr("Time series, one plot per sensor against time: %1")
+                                        .arg(description.join(QStringLiteral("; "))));
     plot_->setInteractions(QCP::iRangeDrag | QCP::iRangeZoom);
     PlotStyle::apply(plot_);
     plot_->replot(QCustomPlot::rpQueuedReplot);

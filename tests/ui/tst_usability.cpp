@@ -52,6 +52,7 @@ private slots:
     void liveZoomSurvivesARefresh();
     void noiseTermsTableShowsEveryRowAndHeader();
     void recordingStateErrorsAndExports();
+    void plotsDescribeTheirCurves();
 
 private:
     QTemporaryDir dir_;
@@ -590,6 +591,38 @@ void TestUsability::recordingStateErrorsAndExports() {
         openAndAnalyse(window, writeTable(dir_, QStringLiteral("one.csv"), "# rate_hz: 10\n",
                                           {QStringLiteral("p"), QStringLiteral("q")}, {}, 1, 100)));
     QVERIFY(!window.timeSeriesView()->readout().contains(QStringLiteral("mz")));
+}
+
+// The plots are pixels; their accessible names and descriptions say what they show: the Allan
+// plot each curve's range and its minimum (the engine's numbers), the time series which plot
+// holds which channels.
+void TestUsability::plotsDescribeTheirCurves() {
+    ui::MainWindow window;
+    window.show();
+    QVERIFY(QTest::qWaitForWindowExposed(&window));
+    QVERIFY(openAndAnalyse(window, writeNineAxes(dir_, 4000)));
+    const ui::AllanView* view = window.allanView();
+    const QString allan = view->plot()->accessibleDescription();
+    QCOMPARE(view->plot()->accessibleName(), QStringLiteral("Allan deviation plot"));
+    for (const ui::AllanChannelResult& ch : view->result().channels) {
+        const auto lowest = std::min_element(
+            ch.deviation.points.begin(), ch.deviation.points.end(),
+            [](const auto& a, const auto& b) { return a.dev < b.dev; });
+        QVERIFY(lowest != ch.deviation.points.end());
+        const QString expected = QStringLiteral("%1: OADEV %2")
+                                     .arg(QString::fromStdString(ch.name))
+                                     .arg(ch.deviation.points.front().dev, 0, 'g', 3);
+        QVERIFY2(allan.contains(expected), qPrintable(allan));
+        QVERIFY2(allan.contains(QStringLiteral("lowest %1").arg(lowest->dev, 0, 'g', 3)),
+                 qPrintable(allan));
+    }
+    const QString series = window.timeSeriesView()->plot()->accessibleDescription();
+    QVERIFY2(series.contains(QStringLiteral("gx, gy, gz")) &&
+                 series.contains(QStringLiteral("mx, my, mz, |B|")),
+             qPrintable(series));
+    const QStringList texts = accessibleTexts(&window);
+    QVERIFY(texts.contains(allan));
+    QVERIFY(texts.contains(series));
 }
 
 QTEST_MAIN(TestUsability)
