@@ -113,6 +113,7 @@ void TimeSeriesView::rebuild() {
     plot_->plotLayout()->clear();
     readout_->clear(); // the previous source's channels are gone with their traces
     rects_.clear();
+    legends_.clear();
     cursors_.clear();
     traces_.clear();
 
@@ -148,6 +149,7 @@ void TimeSeriesView::rebuild() {
         legend->setTextColor(palette().color(QPalette::WindowText));
         legend->setBorderPen(Qt::NoPen);
         rects_.push_back(rect);
+        legends_.push_back(legend);
         QString unit;
         if (buffer_ != nullptr) {
             int index = 0;
@@ -306,7 +308,15 @@ void TimeSeriesView::redraw() {
         auto [lo, hi] = yRange[i];
         if (lo <= hi) {
             const double pad = std::max((hi - lo) * 0.08, std::max(std::abs(hi), 1e-9) * 1e-4);
-            rects_[i]->axis(QCPAxis::atLeft)->setRange(lo - pad, hi + pad);
+            // Room above the data for the legend in the top corner, so that it never covers a
+            // trace (issue 15, item 6: |B|, the top trace, ran under it): the top of the range
+            // is raised until the highest value lies below the legend's bottom edge.
+            const double height = std::max(1, rects_[i]->height());
+            const double legend = legends_[i]->minimumOuterSizeHint().height() + 6.0;
+            const double f = std::clamp(legend / height, 0.0, 0.45);
+            const double bottom = lo - pad;
+            const double top = std::max(hi + pad, (hi - f * bottom) / (1.0 - f));
+            rects_[i]->axis(QCPAxis::atLeft)->setRange(bottom, top);
         }
     }
     drawing_ = false;

@@ -73,6 +73,7 @@ private:
     ElidedLabel* readout_ = nullptr;
     QCustomPlot* plot_ = nullptr;
     std::vector<QCPAxisRect*> rects_;
+    std::vector<QCPLegend*> legends_; // one per rect, in its top right corner
     std::vector<QCPItemStraightLine*> cursors_;
     std::vector<Trace> traces_;
     const TimeSeriesBuffer* buffer_ = nullptr;

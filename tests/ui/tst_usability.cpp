@@ -379,6 +379,28 @@ void TestUsability::legendAndSlopeLabelsKeepOffTheData() {
     view->showResult(view->result()); // and place the labels for it
     plot->replot();
     QVERIFY(!plot->legend->outerRect().intersects(plot->axisRect()->rect()));
+    // The time series' legends sit in their plots' top corners, above the highest value.
+    ui::TimeSeriesView* series = window.timeSeriesView();
+    series->refresh();
+    series->plot()->replot();
+    series->refresh(); // the ranges of the laid-out plots
+    series->plot()->replot();
+    QCOMPARE(series->plot()->axisRectCount(), 3);
+    for (QCPAxisRect* rect : series->plot()->axisRects()) {
+        auto* legend = qobject_cast<QCPLegend*>(rect->insetLayout()->elementAt(0));
+        QVERIFY(legend != nullptr);
+        for (QCPGraph* g : rect->graphs()) {
+            bool found = false;
+            const QCPRange values = g->data()->valueRange(found);
+            QVERIFY(found);
+            const double top = g->valueAxis()->coordToPixel(values.upper);
+            QVERIFY2(top > legend->outerRect().bottom(),
+                     qPrintable(QStringLiteral("%1: %2 above %3")
+                                    .arg(g->name())
+                                    .arg(top)
+                                    .arg(legend->outerRect().bottom())));
+        }
+    }
     const std::vector<QRectF> labels = view->slopeLabelRects();
     QVERIFY(labels.size() >= 2);
     for (std::size_t i = 0; i < labels.size(); ++i) {
