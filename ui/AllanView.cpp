@@ -13,7 +13,9 @@
 #include <QHeaderView>
 #include <QLabel>
 #include <QMenu>
+#include <QScrollBar>
 #include <QSplitter>
+#include <QTabBar>
 #include <QTabWidget>
 #include <QTableWidget>
 #include <QTimer>
@@ -27,6 +29,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <memory>
 
 namespace imutester::ui {
 namespace {
@@ -240,6 +243,28 @@ AllanView::AllanView(QWidget* parent)
     split->setSizes({700, 230}); // the plot first; applied in proportion when laid out
     split->setChildrenCollapsible(false);
     layout->addWidget(split, 1);
+    // The noise terms need the rows of every channel: choosing their tab gives the tables the
+    // height those rows take (up to 60 % of the pane; the handle still moves), and the readouts
+    // give the plot its room back.
+    auto readoutsHeight = std::make_shared<int>(0); // the tables' height before the terms
+    connect(tabs, &QTabWidget::currentChanged, this, [this, split, tabs, readoutsHeight](int index) {
+        const int total = split->sizes().value(0) + split->sizes().value(1);
+        if (total <= 0) {
+            return;
+        }
+        int wanted = *readoutsHeight > 0 ? *readoutsHeight : split->sizes().value(1);
+        if (tabs->widget(index) == terms_) {
+            *readoutsHeight = split->sizes().value(1);
+            wanted = tabs->tabBar()->sizeHint().height() + terms_->horizontalHeader()->height() +
+                     terms_->horizontalScrollBar()->sizeHint().height() + 8;
+            for (int r = 0; r < terms_->rowCount(); ++r) {
+                wanted += terms_->rowHeight(r);
+            }
+            wanted = std::max(wanted, split->sizes().value(1));
+        }
+        wanted = std::min(wanted, total * 3 / 5);
+        split->setSizes({total - wanted, wanted});
+    });
 
     connect(statistic_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
     connect(grid_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
@@ -899,7 +924,9 @@ void AllanView::updateTerms() {
         const QString name = QString::fromStdString(ch.name);
         auto* nameItem = new QTableWidgetItem(name);
         if (oversampled.contains(name)) {
-            nameItem->setText(tr("%1 \u26a0 repeated readings").arg(name));
+            // Short, so the five terms keep the width; the tooltip and the banner say why.
+            nameItem->setText(tr("%1 \u26a0").arg(name));
+            nameItem->setData(Qt::AccessibleTextRole, tr("%1, repeated readings").arg(name));
             nameItem->setForeground(QColor(0xd9, 0x7a, 0x00));
             nameItem->setToolTip(tr("Most readings of %1 repeat the previous one (see the banner): "
                                     "these terms describe the polling, not the sensor.")

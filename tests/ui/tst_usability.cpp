@@ -244,8 +244,12 @@ void TestUsability::repeatedReadingsOfAnyColumnRaiseTheBanner() {
     }
     QCOMPARE(determined, 2);
     // The noise terms of x carry the warning, those of the fresh column do not.
-    QVERIFY2(view->termText(0, 0).contains(QStringLiteral("repeated")),
-             qPrintable(view->termText(0, 0)));
+    // (a sign in the cell, to keep the five terms' width; its tooltip and accessible text say it)
+    QCOMPARE(view->termText(0, 0), QStringLiteral("x \u26a0"));
+    const QTableWidgetItem* cell =
+        view->findChild<QTableWidget*>(QStringLiteral("noiseTerms"))->item(0, 0);
+    QVERIFY(cell->data(Qt::AccessibleTextRole).toString().contains(QStringLiteral("repeated")));
+    QVERIFY(cell->toolTip().contains(QStringLiteral("repeat")));
     QCOMPARE(view->termText(1, 0), QStringLiteral("fresh"));
     QVERIFY(anyContains(accessibleTexts(&window), banners[0]));
 }
@@ -526,17 +530,23 @@ void TestUsability::noiseTermsTableShowsEveryRowAndHeader() {
                      qPrintable(cell));
         }
     }
-    // The splitter gives the tables the room for all nine rows.
+    // Choosing the tab gives the tables the room for all nine rows, without the user moving
+    // the splitter; the readouts give the plot its room back.
     auto* split = window.allanView()->findChild<QSplitter*>(QStringLiteral("allanSplitter"));
     QVERIFY(split != nullptr);
     auto* tabs = window.allanView()->findChild<QTabWidget*>(QStringLiteral("allanTables"));
     QVERIFY(tabs != nullptr);
+    QCOMPARE(tabs->currentIndex(), 0);
+    const int plotBefore = split->sizes().value(0);
     tabs->setCurrentWidget(terms);
-    split->setSizes({200, 400});
     QTest::qWait(20);
-    const int needed = terms->horizontalHeader()->height() + 9 * terms->rowHeight(0);
-    QVERIFY2(terms->viewport()->height() + terms->horizontalHeader()->height() >= needed,
-             qPrintable(QString::number(terms->viewport()->height())));
+    const int needed = 9 * terms->rowHeight(0);
+    QVERIFY2(terms->viewport()->height() >= needed,
+             qPrintable(QStringLiteral("%1 < %2").arg(terms->viewport()->height()).arg(needed)));
+    QVERIFY(split->sizes().value(0) >= 2 * split->sizes().value(1) / 3); // the plot stays
+    tabs->setCurrentIndex(0);
+    QTest::qWait(20);
+    QVERIFY(std::abs(split->sizes().value(0) - plotBefore) <= 2);
 }
 
 // Issue 15 item 10: recording is a permanent indicator that an export's message does not hide;
