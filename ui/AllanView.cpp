@@ -244,7 +244,7 @@ AllanView::AllanView(QWidget* parent)
     split->setChildrenCollapsible(false);
     layout->addWidget(split, 1);
     // The noise terms need the rows of every channel: choosing their tab gives the tables the
-    // height those rows take (up to 60 % of the pane; the handle still moves), and the readouts
+    // height those rows take (the plot keeping its room; the handle still moves), and the readouts
     // give the plot its room back.
     auto readoutsHeight = std::make_shared<int>(0); // the tables' height before the terms
     connect(tabs, &QTabWidget::currentChanged, this, [this, split, tabs, readoutsHeight](int index) {
@@ -262,7 +262,8 @@ AllanView::AllanView(QWidget* parent)
             }
             wanted = std::max(wanted, split->sizes().value(1));
         }
-        wanted = std::min(wanted, total * 3 / 5);
+        // At most 60 % of the pane while the plot keeps 260 px, and half of it in any case.
+        wanted = std::min(wanted, std::max(total / 2, std::min(total * 3 / 5, total - 260)));
         split->setSizes({total - wanted, wanted});
     });
 
