@@ -1,5 +1,6 @@
 #include "AllanJob.h"
 
+#include "allan/LargePageAllocator.h"
 #include "io/InputError.h"
 #include "store/Derived.h"
 
@@ -77,14 +78,29 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     AllanChannelResult r;
     r.name = channel.name;
     r.unit = channel.unit;
-    std::shared_ptr<const std::vector<double>> samples;
-    try {
-        samples = channelSamples(channel);
-    } catch (const std::exception& e) {
-        r.error = e.what();
-        return r;
-    }
-    if (!samples) {
+    // A store column is read into large pages without zeroing them first (a 30-million-row
+    // column: its copy, not a memset and 60000 page faults before it).
+    std::shared_ptr<const std::vector<double>> shared = channel.samples;
+    allan::LargeVector stored;
+    std::span<const double> samples;
+    if (shared) {
+        samples = *shared;
+    } else if (channel.store && channel.column >= 0) {
+        try {
+            stored.resize(channel.store->rows());
+            channel.store->read(static_cast<std::size_t>(channel.column), 0,
+                                std::span<double>(stored));
+        } catch (const std::exception& e) {
+            r.error = e.what();
+            return r;
+        }
+        if (channel.scale != 1.0) {
+            for (double& v : stored) {
+                v *= channel.scale;
+            }
+        }
+        samples = stored;
+    } else {
         return std::nullopt;
     }
     allan::DeviationOptions options;
@@ -94,25 +110,28 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     if (settings.kind != allan::DataKind::Rate) {
         try {
             const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
-            r.deviation = allan::computeDeviation(*samples, settings.kind, settings.tau0, grid,
+            r.deviation = allan::computeDeviation(samples, settings.kind, settings.tau0, grid,
                                                   options, settings.range);
         } catch (const std::exception& e) {
             r.error = e.what();
         }
-        fitNoiseTerms(r, *samples, settings.tau0);
+        fitNoiseTerms(r, samples, settings.tau0);
         return r;
     }
     std::string fitError;
     try {
-        noise::checkFitInput(*samples, settings.tau0);
+        noise::checkFitInput(samples, settings.tau0);
     } catch (const std::exception& e) {
         fitError = e.what();
     }
     std::optional<allan::PhaseSeries> series;
     std::vector<allan::VariancePoint> variances;
     try {
-        series.emplace(allan::PhaseSeries::fromRate(*samples, settings.tau0));
-        samples.reset(); // the phase series is all that is needed from here on
+        series.emplace(allan::PhaseSeries::fromRate(samples, settings.tau0));
+        // The phase series is all that is needed from here on.
+        samples = {};
+        shared.reset();
+        allan::LargeVector().swap(stored);
         const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
         std::vector<std::int64_t> factors =
             allan::averagingFactors(grid, options.statistic, series->size(), settings.range);

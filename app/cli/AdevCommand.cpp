@@ -170,7 +170,7 @@ int run(CommandContext& context) {
     const allan::GridRange gridRange =
         range == "full" ? allan::GridRange::Full : allan::GridRange::Stable32;
     const auto compute = [&](std::size_t c, const allan::DeviationOptions& o) {
-        const std::vector<double> samples = readColumn(imported, columns[c]);
+        const allan::LargeVector samples = readColumn(imported, columns[c]);
         try {
             return allan::computeDeviation(samples, kind, tau0, grid, o, gridRange);
         } catch (const io::InputError& e) {

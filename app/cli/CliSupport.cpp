@@ -77,8 +77,8 @@ store::ImportedTable importFile(const std::string& path, const ArgParser* args) 
     return store::importTable(path, options);
 }
 
-std::vector<double> readColumn(const store::ImportedTable& table, std::size_t column) {
-    std::vector<double> values(table.store->rows());
+allan::LargeVector readColumn(const store::ImportedTable& table, std::size_t column) {
+    allan::LargeVector values(table.store->rows());
     table.store->read<double>(column, 0, std::span<double>(values));
     return values;
 }

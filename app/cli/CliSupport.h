@@ -1,5 +1,7 @@
 #pragma once
 
+#include "allan/LargePageAllocator.h"
+
 #include "cli/ArgParser.h"
 #include "io/TextTable.h"
 #include "store/TableImport.h"
@@ -32,7 +34,9 @@ bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::o
                                               const ArgParser* args = nullptr);
 
 // One column of an imported table, as doubles.
-[[nodiscard]] std::vector<double> readColumn(const store::ImportedTable& table, std::size_t column);
+// In large pages and not zeroed first: a 30-million-row column costs its copy, not a memset and
+// 60000 page faults before it.
+[[nodiscard]] allan::LargeVector readColumn(const store::ImportedTable& table, std::size_t column);
 
 // Prints the loader's warnings (a truncated last row, ...) to err, one line each.
 void reportWarnings(const io::TextTable& table, std::ostream& err);

@@ -34,7 +34,7 @@ constexpr const char* kSynopsis =
 struct Channel {
     std::string file;
     std::string column;
-    std::vector<double> samples;
+    allan::LargeVector samples;
     noise::Sensor sensor = noise::Sensor::Gyroscope;
     noise::RateUnit unit = noise::RateUnit::DegPerSecond;
     double scale = 1.0;
