@@ -491,6 +491,14 @@ void AllanView::updateBanners() {
     if (wanted == bannerTexts()) {
         return;
     }
+    if (wanted.size() == static_cast<qsizetype>(bannerWidgets_.size())) {
+        // The same sensors with new figures (a live refresh: "20 %" became "21 %"): the words
+        // change in place. Rebuilding three styled banners took the GUI thread 30 ms.
+        for (std::size_t i = 0; i < bannerWidgets_.size(); ++i) {
+            static_cast<Banner*>(bannerWidgets_[i])->setText(wanted[static_cast<qsizetype>(i)]);
+        }
+        return;
+    }
     for (QWidget* w : bannerWidgets_) {
         w->deleteLater();
     }

@@ -458,21 +458,31 @@ void StoreWriter::appendBlock(std::size_t rows,
         return;
     }
     flush();
-    for (std::size_t k = 0; k < blocks.size() && k < buffers_.size(); ++k) {
-        buffers_[k].assign(blocks[k].begin(), blocks[k].end());
+    // Written from the caller's blocks (no copy into the row buffers first).
+    std::vector<std::span<const std::byte>> columns(buffers_.size());
+    for (std::size_t k = 0; k < blocks.size() && k < columns.size(); ++k) {
+        columns[k] = blocks[k];
     }
-    pending_ = rows;
-    flush();
+    writeRows(rows, columns);
 }
 
 void StoreWriter::flush() {
     if (failed_ || pending_ == 0) {
         return;
     }
-    for (std::size_t k = 0; k < buffers_.size(); ++k) {
-        const std::vector<std::byte>& b = buffers_[k];
+    std::vector<std::span<const std::byte>> columns(buffers_.begin(), buffers_.end());
+    writeRows(pending_, columns);
+    for (auto& b : buffers_) {
+        b.clear();
+    }
+    pending_ = 0;
+}
+
+void StoreWriter::writeRows(std::size_t rows, std::span<const std::span<const std::byte>> columns) {
+    for (std::size_t k = 0; k < columns.size(); ++k) {
+        const std::span<const std::byte> b = columns[k];
         const std::size_t width = widthOf(store_->columns_[k].type);
-        if (b.size() != pending_ * width) {
+        if (b.size() != rows * width) {
             failed_ = true;
             throw StoreError(StoreError::Kind::Io, store_->folder_ + ": row " +
                                                        std::to_string(written_) +
@@ -496,11 +506,7 @@ void StoreWriter::flush() {
             offset += n;
         }
     }
-    for (auto& b : buffers_) {
-        b.clear();
-    }
-    written_ += pending_;
-    pending_ = 0;
+    written_ += rows;
     // Hazard: the release store comes after every byte of these rows is in the files, so that
     // a reader that sees the count reads complete rows.
     store_->rows_.store(written_, std::memory_order_release);

@@ -214,6 +214,8 @@ public:
 
 private:
     void writeMeta(bool finished, const StoreSource& source);
+    // Writes rows whose values are columns[k] (rows * width bytes each) and publishes them.
+    void writeRows(std::size_t rows, std::span<const std::span<const std::byte>> columns);
     [[noreturn]] void fail(const std::string& what, int error);
 
     std::shared_ptr<SampleStore> store_;

@@ -8,6 +8,7 @@
 //     Opens FILE in the window with its nine axes: time until the file is opened, until all nine
 //     Allan curves are on screen, peak resident memory (VmHWM, mapped file pages included), then
 //     the same again from the cache.
+//   IMUTESTER_SLOW_EVENTS_MS=T prints each GUI-thread event that took more than T ms.
 #include "AllanView.h"
 #include "MainWindow.h"
 
@@ -17,6 +18,7 @@
 
 #include <QApplication>
 #include <QElapsedTimer>
+#include <QEventLoop>
 #include <QStandardPaths>
 #include <QTemporaryDir>
 #include <QTest>
@@ -57,6 +59,29 @@ QString option(const QStringList& args, const QString& name, const QString& fall
     return i >= 0 && i + 1 < args.size() ? args[i + 1] : fallback;
 }
 
+// IMUTESTER_SLOW_EVENTS_MS (0: off) and the clock of its lines.
+double traceMs() {
+    static const double ms = qEnvironmentVariable("IMUTESTER_SLOW_EVENTS_MS").toDouble();
+    return ms;
+}
+QElapsedTimer& traceClock() {
+    static QElapsedTimer clock = [] {
+        QElapsedTimer c;
+        c.start();
+        return c;
+    }();
+    return clock;
+}
+
+// Runs the GUI thread's event loop for ms milliseconds, as QApplication::exec() does. Not
+// QTest::qWait: it sleeps 10 ms between its rounds of events, which a 10 ms timer would count
+// as the window's own stalls.
+void pump(int ms) {
+    QEventLoop loop;
+    QTimer::singleShot(ms, Qt::PreciseTimer, &loop, &QEventLoop::quit);
+    loop.exec();
+}
+
 // The worst time the GUI thread did not run a 10 ms timer, since the last take().
 class StallMeter {
 public:
@@ -66,6 +91,10 @@ public:
             const qint64 now = clock_.nsecsElapsed();
             if (last_ > 0) {
                 const double gap = static_cast<double>(now - last_) * 1e-6;
+                if (traceMs() > 0.0 && gap > 3.0 * traceMs()) {
+                    std::fprintf(stderr, "gap: %.1f ms ending at %.3f s\n", gap,
+                                 static_cast<double>(traceClock().nsecsElapsed()) * 1e-9);
+                }
                 window_ = std::max(window_, gap);
                 worst_ = std::max(worst_, gap);
             }
@@ -144,7 +173,7 @@ int runLive(const QStringList& args, bool json) {
         }
     };
     while (true) {
-        QTest::qWait(200);
+        pump(200);
         const double h = window.timeSeriesBuffer().lastTime() / 3600.0;
         if (h >= nextReport) {
             sample(h);
@@ -229,7 +258,7 @@ double waitForCurves(ui::MainWindow& window, std::size_t n, const QElapsedTimer&
         if (withPoints >= n) {
             return static_cast<double>(clock.elapsed()) / 1000.0;
         }
-        QTest::qWait(5);
+        pump(5);
     }
     return -1.0;
 }
@@ -273,7 +302,7 @@ int runOpen(const QStringList& args, bool json) {
         clock.start();
         window.openFile(file, mapping);
         while (run.opened < 0.0 && !failed && clock.elapsed() < 600000) {
-            QTest::qWait(2);
+            pump(2);
         }
         if (failed) {
             return 1;
@@ -302,11 +331,42 @@ int runOpen(const QStringList& args, bool json) {
 
 } // namespace
 
+// With IMUTESTER_SLOW_EVENTS_MS=T, every event the GUI thread spends more than T ms on is
+// printed to stderr (receiver class and name, event type, ms), and every gap of the 10 ms timer
+// longer than 3 T: where a long gap comes from.
+class TracingApplication : public QApplication {
+public:
+    using QApplication::QApplication;
+    bool notify(QObject* receiver, QEvent* event) override {
+        if (thresholdMs_ <= 0.0 || depth_ > 0) {
+            return QApplication::notify(receiver, event);
+        }
+        ++depth_;
+        QElapsedTimer t;
+        t.start();
+        const int type = event->type();
+        const bool done = QApplication::notify(receiver, event);
+        const double ms = static_cast<double>(t.nsecsElapsed()) * 1e-6;
+        --depth_;
+        if (ms > thresholdMs_) {
+            std::fprintf(stderr, "slow event: %.1f ms ending at %.3f s, %s '%s', type %d\n", ms,
+                         static_cast<double>(traceClock().nsecsElapsed()) * 1e-9,
+                         receiver->metaObject()->className(),
+                         qPrintable(receiver->objectName()), type);
+        }
+        return done;
+    }
+
+private:
+    double thresholdMs_ = traceMs();
+    int depth_ = 0;
+};
+
 int main(int argc, char* argv[]) {
     if (qEnvironmentVariableIsEmpty("QT_QPA_PLATFORM")) {
         qputenv("QT_QPA_PLATFORM", "offscreen");
     }
-    QApplication app(argc, argv);
+    TracingApplication app(argc, argv);
     QStandardPaths::setTestModeEnabled(true);
     const QStringList args = QCoreApplication::arguments().mid(1);
     const bool json = option(args, "--format", "text") == QLatin1String("json");
