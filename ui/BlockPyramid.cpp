@@ -63,7 +63,7 @@ void BlockPyramid::pushBlock(std::pair<double, double> extremes) {
         }
         if (levels_.size() == level) {
             // The level below just got its second block: build this level from it.
-            std::vector<std::pair<double, double>> up;
+            ChunkedVector<std::pair<double, double>> up;
             const auto& below = levels_[level - 1];
             for (std::size_t j = 0; j < below.size(); ++j) {
                 if (up.size() <= (j >> kShift)) {
@@ -89,7 +89,7 @@ void BlockPyramid::pushBlock(std::pair<double, double> extremes) {
 std::pair<double, double> BlockPyramid::blockRange(std::size_t a, std::size_t b) const noexcept {
     double lo = levels_[0][a].first;
     double hi = levels_[0][a].second;
-    const auto take = [&](const std::vector<std::pair<double, double>>& level, std::size_t x,
+    const auto take = [&](const ChunkedVector<std::pair<double, double>>& level, std::size_t x,
                           std::size_t y) {
         for (std::size_t i = x; i < y; ++i) {
             lo = std::min(lo, level[i].first);

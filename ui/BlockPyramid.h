@@ -1,5 +1,7 @@
 #pragma once
 
+#include "ChunkedVector.h"
+
 #include <cstddef>
 #include <span>
 #include <utility>
@@ -66,7 +68,7 @@ private:
 
     // levels_[k]: extremes of blocks of 64 * 16^k rows; complete blocks only at level 0, the
     // last entry of a higher level may cover a partial block (never used for a range past it).
-    std::vector<std::vector<std::pair<double, double>>> levels_;
+    std::vector<ChunkedVector<std::pair<double, double>>> levels_;
     std::pair<double, double> partial_{0.0, 0.0}; // the rows of the unfinished base block
     std::size_t rows_ = 0;
 };

@@ -200,7 +200,6 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
         }
         c.pyramid.appendBlocks(std::span<const Extremes>(extremes).first(blocks));
     }
-    blockTime_.reserve(blocks + 1);
     for (std::size_t i = 0; i < blocks; ++i) {
         blockTime_.push_back(static_cast<double>(i * kBlock) / rateHz_);
     }
@@ -364,9 +363,15 @@ std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size
     // Blocks whose first row is before t: the answer is in the last of them or right after.
     const std::size_t firstBlock = from / kBlock;
     const std::size_t lastBlock = std::min(blockTime_.size(), (to + kBlock - 1) / kBlock);
-    const auto it = std::lower_bound(blockTime_.begin() + static_cast<std::ptrdiff_t>(firstBlock),
-                                     blockTime_.begin() + static_cast<std::ptrdiff_t>(lastBlock), t);
-    const auto block = static_cast<std::size_t>(it - blockTime_.begin());
+    std::size_t block = firstBlock; // the first block in [firstBlock, lastBlock) at or after t
+    for (std::size_t end = lastBlock; block < end;) {
+        const std::size_t mid = block + (end - block) / 2;
+        if (blockTime_[mid] < t) {
+            block = mid + 1;
+        } else {
+            end = mid;
+        }
+    }
     std::size_t lo = block == 0 ? 0 : (block - 1) * kBlock;
     std::size_t hi = std::min(to, block * kBlock + 1);
     lo = std::max(lo, from);

@@ -1,6 +1,7 @@
 #pragma once
 
 #include "BlockPyramid.h"
+#include "ChunkedVector.h"
 #include "DataSet.h"
 
 #include "protocol/Sample.h"
@@ -107,7 +108,7 @@ private:
     int timeColumn_ = -1;
     double rateHz_ = 0.0;
     double t0Us_ = 0.0;
-    std::vector<double> blockTime_; // time of rows 0, 64, 128, ... taken so far
+    ChunkedVector<double> blockTime_; // time of rows 0, 64, 128, ... taken so far
     mutable std::vector<store::ColumnView> views_; // per store column, for random access
     std::vector<double> scratch_;                   // one column of new rows in update()
     std::vector<double> scratch2_;

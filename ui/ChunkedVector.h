@@ -1,0 +1,47 @@
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <vector>
+
+namespace imutester::ui {
+
+// A growing array in fixed chunks of 2^Shift elements: appending never moves what is there.
+// std::vector doubles and copies, and on the GUI thread of a long session that copy (with the
+// page faults of its fresh memory) came every time the history doubled: 100 ms at 2.3 hours of
+// 1 kHz, 200 ms at 4.7 hours. Here each chunk is allocated once, when the first element in it
+// arrives.
+template <class T, std::size_t Shift = 10>
+class ChunkedVector {
+public:
+    static constexpr std::size_t kChunk = std::size_t{1} << Shift;
+
+    void push_back(const T& value) {
+        if ((size_ & (kChunk - 1)) == 0) {
+            chunks_.push_back(std::make_unique_for_overwrite<T[]>(kChunk));
+        }
+        chunks_.back()[size_ & (kChunk - 1)] = value;
+        ++size_;
+    }
+    [[nodiscard]] T& operator[](std::size_t i) noexcept {
+        return chunks_[i >> Shift][i & (kChunk - 1)];
+    }
+    [[nodiscard]] const T& operator[](std::size_t i) const noexcept {
+        return chunks_[i >> Shift][i & (kChunk - 1)];
+    }
+    [[nodiscard]] T& back() noexcept { return (*this)[size_ - 1]; }
+    [[nodiscard]] std::size_t size() const noexcept { return size_; }
+    [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
+    // Elements allocated (whole chunks).
+    [[nodiscard]] std::size_t capacity() const noexcept { return chunks_.size() * kChunk; }
+    void clear() noexcept {
+        chunks_.clear();
+        size_ = 0;
+    }
+
+private:
+    std::vector<std::unique_ptr<T[]>> chunks_;
+    std::size_t size_ = 0;
+};
+
+} // namespace imutester::ui
