@@ -171,7 +171,7 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
 std::string resultKey(const AllanChannelInput& channel, const AllanSettings& settings) {
     char text[320];
     std::snprintf(text, sizeof text,
-                  "allan 1 column %d scale %a statistic %d grid %s kind %d range %d tau0 %a "
+                  "allan 2 column %d scale %a statistic %d grid %s kind %d range %d tau0 %a "
                   "confidence %a",
                   channel.column, channel.scale, static_cast<int>(settings.statistic),
                   settings.grid.c_str(), static_cast<int>(settings.kind),
@@ -207,11 +207,32 @@ std::string encodeResult(const AllanChannelResult& r) {
         w.put(v.n);
         w.put(v.variance);
     }
+    // The fit itself (its generalized least squares with the covariance model is the dearest
+    // part of a reopened file's analysis): plain values, read back by the same build.
+    w.put(static_cast<std::uint8_t>(r.fit ? 1 : 0));
+    if (r.fit) {
+        const noise::NoiseModelFit& f = *r.fit;
+        for (const noise::TermEstimate& t : f.terms) {
+            w.put(t);
+        }
+        w.put(f.coefficients);
+        w.put(static_cast<std::uint64_t>(f.points.size()));
+        for (const noise::FitPoint& p : f.points) {
+            w.put(p);
+        }
+        w.put(f.tau0);
+        w.put(static_cast<std::uint64_t>(f.samples));
+        w.put(f.tauMin);
+        w.put(f.tauMax);
+        w.put(f.chiSquare);
+        w.put(static_cast<std::int32_t>(f.degreesOfFreedom));
+        w.put(f.uncertaintyScale);
+        w.put(static_cast<std::int32_t>(f.iterations));
+    }
     return w.bytes();
 }
 
-// A result read back; the fit is made again from its variances (cheap), so nothing of the
-// fit's own structure is kept on disk.
+// A result read back, its fit included; nullopt for anything that does not read whole.
 std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
                                                const AllanChannelInput& channel, double tau0) {
     store::DerivedReader in(bytes);
@@ -252,12 +273,46 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
             return std::nullopt;
         }
     }
-    if (!in.atEnd()) {
+    std::uint8_t hasFit = 0;
+    if (!in.get(hasFit)) {
         return std::nullopt;
     }
-    if (r.fitError.empty()) {
-        fitFromVariances(r, std::move(variances), fitSamples, tau0);
+    if (hasFit != 0) {
+        noise::NoiseModelFit f;
+        std::uint64_t n = 0;
+        std::uint64_t fitSamplesAgain = 0;
+        std::int32_t dof = 0;
+        std::int32_t iterations = 0;
+        for (noise::TermEstimate& t : f.terms) {
+            if (!in.get(t)) {
+                return std::nullopt;
+            }
+        }
+        if (!in.get(f.coefficients) || !in.get(n) || n > bytes.size()) {
+            return std::nullopt;
+        }
+        f.points.resize(n);
+        for (noise::FitPoint& p : f.points) {
+            if (!in.get(p)) {
+                return std::nullopt;
+            }
+        }
+        if (!in.get(f.tau0) || !in.get(fitSamplesAgain) || !in.get(f.tauMin) ||
+            !in.get(f.tauMax) || !in.get(f.chiSquare) || !in.get(dof) ||
+            !in.get(f.uncertaintyScale) || !in.get(iterations)) {
+            return std::nullopt;
+        }
+        f.samples = fitSamplesAgain;
+        f.degreesOfFreedom = dof;
+        f.iterations = iterations;
+        r.fit = std::move(f);
     }
+    if (!in.atEnd() || (hasFit == 0) == r.fitError.empty()) {
+        return std::nullopt; // a fit or its error, never both or neither
+    }
+    r.fitVariances = std::move(variances);
+    r.fitSamples = fitSamples;
+    (void)tau0;
     return r;
 }
 
@@ -334,42 +389,70 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
     // its columns are called): the axes of a known sensor together (one output data rate), each
     // channel of no known sensor on its own.
-    const auto analyse = [&](Sensor sensor, const std::vector<const AllanChannelInput*>& group,
-                             std::string label) {
-        if (group.empty() || (cancel != nullptr && cancel->load())) {
-            return;
+    // The groups are analysed side by side like the channels, their verdicts kept in order.
+    struct Group {
+        Sensor sensor = Sensor::Other;
+        std::vector<const AllanChannelInput*> channels;
+        std::string label;
+    };
+    std::vector<Group> groups;
+    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
+        Group g{sensor, {}, {}};
+        for (const AllanChannelInput& channel : channels) {
+            if (channel.sensor == sensor && (channel.samples || channel.store)) {
+                g.channels.push_back(&channel);
+            }
         }
+        if (!g.channels.empty()) {
+            groups.push_back(std::move(g));
+        }
+    }
+    for (const AllanChannelInput& channel : channels) {
+        if (channel.sensor == Sensor::Other && (channel.samples || channel.store)) {
+            groups.push_back({Sensor::Other, {&channel}, channel.name});
+        }
+    }
+    const auto analyse = [&](const Group& g) -> std::optional<SensorOversampling> {
         std::vector<std::span<const double>> axes;
         std::vector<std::shared_ptr<const std::vector<double>>> held;
         std::vector<std::string> names;
         std::vector<std::string> units;
-        for (const AllanChannelInput* channel : group) {
+        for (const AllanChannelInput* channel : g.channels) {
             try {
                 held.push_back(channelSamples(*channel, kOversamplingRows));
             } catch (const std::exception&) {
-                return; // the channel's own error is in its result
+                return std::nullopt; // the channel's own error is in its result
             }
             axes.emplace_back(*held.back());
             names.push_back(channel->name);
             units.push_back(channel->unit);
         }
         SensorOversampling s =
-            analyseSensor(sensor, axes, names, units, settings.tau0, {}, settings);
-        s.label = std::move(label);
-        out.sensors.push_back(std::move(s));
+            analyseSensor(g.sensor, axes, names, units, settings.tau0, {}, settings);
+        s.label = g.label;
+        return s;
     };
-    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
-        std::vector<const AllanChannelInput*> group;
-        for (const AllanChannelInput& channel : channels) {
-            if (channel.sensor == sensor && (channel.samples || channel.store)) {
-                group.push_back(&channel);
+    std::vector<std::optional<SensorOversampling>> verdicts(groups.size());
+    std::atomic<std::size_t> nextGroup{0};
+    const auto runGroups = [&] {
+        for (std::size_t i = nextGroup++; i < groups.size(); i = nextGroup++) {
+            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
+                return;
             }
+            verdicts[i] = analyse(groups[i]);
         }
-        analyse(sensor, group, {});
+    };
+    {
+        std::vector<std::jthread> pool;
+        const std::size_t helpers = std::min<std::size_t>(workers, groups.size());
+        for (std::size_t t = 1; t < helpers; ++t) {
+            pool.emplace_back(runGroups);
+        }
+        runGroups();
     }
-    for (const AllanChannelInput& channel : channels) {
-        if (channel.sensor == Sensor::Other && (channel.samples || channel.store)) {
-            analyse(Sensor::Other, {&channel}, channel.name);
+    for (std::optional<SensorOversampling>& v : verdicts) {
+        if (v) {
+            out.sensors.push_back(std::move(*v));
         }
     }
     return out;

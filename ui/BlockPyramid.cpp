@@ -31,22 +31,33 @@ void BlockPyramid::appendBlocks(std::span<const std::pair<double, double>> block
     if ((rows_ & (kBlock - 1)) != 0) {
         throw std::logic_error("BlockPyramid::appendBlocks after a partial block");
     }
-    for (const std::pair<double, double>& b : blocks) {
-        rows_ += kBlock;
-        pushBlock(b);
-    }
-}
-
-void BlockPyramid::blockExtremes(const double* values, std::size_t count,
-                                 std::vector<std::pair<double, double>>& out) {
-    for (std::size_t b = 0; b + kBlock <= count; b += kBlock) {
-        double lo = values[b];
-        double hi = lo;
-        for (std::size_t i = b + 1; i < b + kBlock; ++i) {
-            lo = std::min(lo, values[i]);
-            hi = std::max(hi, values[i]);
+    if (rows_ != 0 || blocks.size() < 2) {
+        for (const std::pair<double, double>& b : blocks) {
+            rows_ += kBlock;
+            pushBlock(b);
         }
-        out.emplace_back(lo, hi);
+        return;
+    }
+    // A whole file's blocks at once: each level folded from the one below in one pass, as
+    // pushBlock would have built it block by block.
+    levels_.clear();
+    levels_.emplace_back();
+    for (const std::pair<double, double>& b : blocks) {
+        levels_[0].push_back(b);
+    }
+    rows_ = blocks.size() * kBlock;
+    while (levels_.back().size() > 1) {
+        const auto& below = levels_.back();
+        ChunkedVector<std::pair<double, double>> up;
+        for (std::size_t j = 0; j < below.size(); j += kFanOut) {
+            std::pair<double, double> e = below[j];
+            for (std::size_t i = j + 1; i < std::min(below.size(), j + kFanOut); ++i) {
+                e.first = std::min(e.first, below[i].first);
+                e.second = std::max(e.second, below[i].second);
+            }
+            up.push_back(e);
+        }
+        levels_.push_back(std::move(up));
     }
 }
 

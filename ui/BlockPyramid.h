@@ -26,8 +26,18 @@ public:
     // blocks computed elsewhere, on another thread or kept in the store's derived cache.
     void appendBlocks(std::span<const std::pair<double, double>> blocks);
     // The extremes of each complete block of 64 of values[0, count), appended to out.
-    static void blockExtremes(const double* values, std::size_t count,
-                              std::vector<std::pair<double, double>>& out);
+    template <class Out>
+    static void blockExtremes(const double* values, std::size_t count, Out& out) {
+        for (std::size_t b = 0; b + kBlock <= count; b += kBlock) {
+            double lo = values[b];
+            double hi = lo;
+            for (std::size_t i = b + 1; i < b + kBlock; ++i) {
+                lo = values[i] < lo ? values[i] : lo;
+                hi = hi < values[i] ? values[i] : hi;
+            }
+            out.emplace_back(lo, hi);
+        }
+    }
     void clear();
     [[nodiscard]] std::size_t size() const noexcept { return rows_; }
     // Complete base blocks.

@@ -2,6 +2,7 @@
 
 #include <qcustomplot.h>
 
+#include "allan/LargePageAllocator.h"
 #include "store/Derived.h"
 
 #include <algorithm>
@@ -19,6 +20,8 @@ namespace {
 constexpr std::size_t kBlock = BlockPyramid::kBlock;
 constexpr std::size_t kUpdateRows = 65536; // rows read from the store at once in update()
 using Extremes = std::pair<double, double>;
+// In large pages, not zeroed: a 30-million-row column's blocks are 7.5 MB, read straight in.
+using ExtremesVector = std::vector<Extremes, allan::LargePageAllocator<Extremes>>;
 
 // The derived-cache key of a column's (or of |B|'s) block extremes.
 std::string extremesKey(const std::array<int, 3>& columns) {
@@ -31,18 +34,17 @@ std::string extremesKey(const std::array<int, 3>& columns) {
 
 // The extremes of every complete block of 64 rows of a store column, or of |B| of three, from
 // the derived cache, else computed from the rows (and then kept in the cache).
-std::vector<Extremes> storeExtremes(const store::SampleStore& store,
+ExtremesVector storeExtremes(const store::SampleStore& store,
                                     const std::array<int, 3>& columns) {
     const std::size_t rows = store.rows();
     const std::size_t blocks = rows / kBlock;
     const std::string key = extremesKey(columns);
-    std::vector<Extremes> out;
-    if (const std::optional<std::string> cached = store::readDerived(store, key);
-        cached && cached->size() == blocks * sizeof(Extremes)) {
-        out.resize(blocks);
-        std::memcpy(static_cast<void*>(out.data()), cached->data(), cached->size());
+    ExtremesVector out(blocks);
+    if (store::readDerivedInto(store, key, static_cast<void*>(out.data()),
+                               blocks * sizeof(Extremes))) {
         return out;
     }
+    out.clear();
     out.reserve(blocks);
     constexpr std::size_t kSlice = kBlock * 16384; // 1 Mi rows at a time
     std::vector<double> a;
@@ -188,7 +190,7 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
     // A file's rows are all there: whole blocks from the store's extremes (cached beside it once
     // computed), the rest of the rows read.
     const std::size_t blocks = availableRows() / kBlock;
-    std::vector<Extremes> extremes;
+    ExtremesVector extremes;
     for (Column& c : columns_) {
         extremes.clear();
         if (c.values) {

@@ -36,16 +36,42 @@ std::string header(const SampleStore& store, std::string_view key, std::size_t p
 
 } // namespace
 
+bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
+                     std::size_t bytes) {
+    const std::filesystem::path path =
+        std::filesystem::path(store.folder()) / "derived" / fileName(key);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    if (!in) {
+        return false;
+    }
+    const std::string expected = header(store, key, bytes);
+    if (in.tellg() != static_cast<std::streamoff>(expected.size() + bytes)) {
+        return false; // another length: a cut or stale file, or another payload
+    }
+    std::string head(expected.size(), '\0');
+    in.seekg(0);
+    if (!in.read(head.data(), static_cast<std::streamsize>(head.size())) || head != expected) {
+        return false; // another store, key or version
+    }
+    return static_cast<bool>(in.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes)));
+}
+
 std::optional<std::string> readDerived(const SampleStore& store, std::string_view key) {
     const std::filesystem::path path =
         std::filesystem::path(store.folder()) / "derived" / fileName(key);
-    std::ifstream in(path, std::ios::binary);
+    std::ifstream in(path, std::ios::binary | std::ios::ate);
     if (!in) {
         return std::nullopt;
     }
-    std::ostringstream all;
-    all << in.rdbuf();
-    const std::string text = std::move(all).str();
+    const std::streamoff size = in.tellg();
+    if (size <= 0) {
+        return std::nullopt;
+    }
+    std::string text(static_cast<std::size_t>(size), '\0');
+    in.seekg(0);
+    if (!in.read(text.data(), size)) {
+        return std::nullopt;
+    }
     const std::size_t end = text.find("\n\n");
     if (end == std::string::npos) {
         return std::nullopt;
@@ -54,7 +80,8 @@ std::optional<std::string> readDerived(const SampleStore& store, std::string_vie
     if (text.compare(0, end + 2, header(store, key, payload)) != 0) {
         return std::nullopt; // another store, key, version or length: a cut or stale file
     }
-    return text.substr(end + 2);
+    text.erase(0, end + 2);
+    return text;
 }
 
 bool writeDerived(const SampleStore& store, std::string_view key,

@@ -22,6 +22,10 @@ namespace imutester::store {
                                                      std::string_view key);
 bool writeDerived(const SampleStore& store, std::string_view key,
                   std::string_view bytes) noexcept;
+// readDerived of a payload of exactly `bytes` bytes, straight into out (no copy of a big
+// payload through a string); false when absent, stale or of another length.
+[[nodiscard]] bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
+                                   std::size_t bytes);
 
 // Little helpers to put plain values into such a payload and take them out again, bounds
 // checked (a short payload reads as false, never past its end).
