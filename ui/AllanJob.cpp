@@ -55,9 +55,6 @@ bool hasFitOctaves(const std::vector<allan::VariancePoint>& variances, std::size
     return next > largest;
 }
 
-// One channel: its samples read (a store column now, dropped after), one phase series for the
-// deviation and the noise fit, and the fit's octave variances from the deviation's own sweep
-// when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
 // The noise fit from the octave OADEV variances of `samples` rate samples (the batch fit's own
 // points, so the same fit), kept in the result for the derived cache.
 void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> variances,
@@ -72,6 +69,9 @@ void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> v
     }
 }
 
+// One channel: its samples read (a store column now, dropped after), one phase series for the
+// deviation and the noise fit, and the fit's octave variances from the deviation's own sweep
+// when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
 // Nothing when the channel has neither samples nor a store column.
 std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
                                                  const AllanSettings& settings, unsigned threads) {
