@@ -5,9 +5,9 @@
 #      on, warnings are errors), and its tests; the GUI library is left out of this build (Qt
 #      itself is not instrumented, and the GUI suites run in stage 1);
 #   3. the libFuzzer targets, each for a bounded time on its committed seed corpus.
-# The stages overlap where the machine would otherwise wait: stages 2 and 3 build, and stage 3
-# fuzzes, at low priority while stage 1's suites run (most of their time goes to waiting on the
-# simulated board's clock) and then beside stage 2's suites. The background steps write
+# The stages overlap where the machine would otherwise wait: stage 2 builds, at low priority,
+# while stage 1's suites run (most of their time goes to waiting on the simulated board's clock);
+# stage 3 builds and fuzzes, at low priority, from the end of stage 1 beside stage 2. The background steps write
 # logs (build/stage2-build.log, build/stage3-fuzz.log), summed up when they are waited for.
 # IMUTESTER_QUICK=1 runs stage 1 only; IMUTESTER_FUZZ_SECONDS sets stage 3's time per target.
 set -euo pipefail
@@ -66,11 +66,6 @@ if [ "${IMUTESTER_QUICK:-0}" != "1" ]; then
     -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
     -DIMUTESTER_WERROR=ON -DIMUTESTER_SANITIZE=ON -DIMUTESTER_BUILD_GUI=OFF
   stage2_pid=$last_pid
-  echo "== stage 3 builds and fuzzes in the background (log: build/stage3-fuzz.log)"
-  stage3_log="$root/build/stage3-fuzz.log"
-  in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
-    "$root/build-fuzz"
-  stage3_pid=$last_pid
 fi
 
 if ! (cd "$root/build" && ctest --output-on-failure --parallel "$suites" --timeout 600) |
@@ -84,6 +79,14 @@ if [ "${IMUTESTER_QUICK:-0}" = "1" ]; then
   closing_line
   exit 0
 fi
+
+# Stage 3 starts now, beside the rest of stage 2's build, not during stage 1's suites: beside
+# two background builds and a fuzzer, the simulated board's fastest suites lost lines.
+echo "== stage 3 builds and fuzzes in the background (log: build/stage3-fuzz.log)"
+stage3_log="$root/build/stage3-fuzz.log"
+in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
+  "$root/build-fuzz"
+stage3_pid=$last_pid
 
 echo "== stage 2: AddressSanitizer + UndefinedBehaviorSanitizer"
 wait_for "$stage2_pid" "$stage2_log" "stage 2 build"

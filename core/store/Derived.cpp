@@ -89,7 +89,12 @@ bool writeDerived(const SampleStore& store, std::string_view key,
     try {
         const std::filesystem::path dir = std::filesystem::path(store.folder()) / "derived";
         std::error_code ec;
-        std::filesystem::create_directories(dir, ec);
+        // Never the store's folder itself: a store whose folder is gone (a small file imported
+        // without a cache keeps only its open files) keeps nothing, and leaves nothing behind.
+        if (!std::filesystem::is_directory(store.folder(), ec)) {
+            return false;
+        }
+        std::filesystem::create_directory(dir, ec);
         if (ec) {
             return false;
         }

@@ -32,7 +32,7 @@ serial::TransportFactory board() {
     config.pollHz = 1000.0; // powers up fast: the startup command slows it down
     config.magOdrHz = 15.0;
     config.seed = 5;
-    return serial::simulatedTransportFactory(config, 200.0);
+    return serial::simulatedTransportFactory(config, 100.0); // 200x lost lines beside CI's builds
 }
 
 procedure::DriverSettings shortRun(const QTemporaryDir& dir) {

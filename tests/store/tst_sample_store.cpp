@@ -417,6 +417,12 @@ void TestSampleStore::derivedDataFollowItsStore() {
     std::ofstream(derived) << "a file where the folder would be";
     QVERIFY(!store::writeDerived(*store, "extremes 1 0", payload));
     QVERIFY(!store::readDerived(*store, "extremes 1 0").has_value());
+    // A store whose folder is gone (a small file imported without a cache): nothing is written
+    // and no folder is made again.
+    const auto gone = make("d5", 1000, 4096);
+    std::filesystem::remove_all(gone->folder());
+    QVERIFY(!store::writeDerived(*gone, "extremes 1 0", payload));
+    QVERIFY(!std::filesystem::exists(gone->folder()));
 }
 
 QTEST_GUILESS_MAIN(TestSampleStore)
