@@ -15,14 +15,7 @@ constexpr std::string_view kMagic = "imutester-derived 1\n";
 std::atomic<unsigned> counter{0}; // part files of one process never share a name
 
 std::string fileName(std::string_view key) {
-    std::uint64_t h = 1469598103934665603ull; // FNV-1a, 64 bits
-    for (const char c : key) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 1099511628211ull;
-    }
-    char out[24];
-    std::snprintf(out, sizeof out, "%016llx.bin", static_cast<unsigned long long>(h));
-    return out;
+    return hashName(key) + ".bin";
 }
 
 // Everything that says which store, and which data of it, a file was made from.
@@ -54,6 +47,17 @@ bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
         return false; // another store, key or version
     }
     return static_cast<bool>(in.read(static_cast<char*>(out), static_cast<std::streamsize>(bytes)));
+}
+
+std::string hashName(std::string_view text) {
+    std::uint64_t h = 1469598103934665603ull; // FNV-1a, 64 bits
+    for (const char c : text) {
+        h ^= static_cast<unsigned char>(c);
+        h *= 1099511628211ull;
+    }
+    char out[17];
+    std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
+    return out;
 }
 
 std::optional<std::string> readDerived(const SampleStore& store, std::string_view key) {

@@ -18,6 +18,10 @@ namespace imutester::store {
 // else (another version, a cut file, a rebuilt store) reads as absent. Writing is best effort:
 // a cache that cannot be written (read-only folder, disk full, a store whose folder is already
 // gone) is simply not kept.
+// 16 hex digits naming a cache entry (FNV-1a of text): derived files, and the import cache's
+// folders.
+[[nodiscard]] std::string hashName(std::string_view text);
+
 [[nodiscard]] std::optional<std::string> readDerived(const SampleStore& store,
                                                      std::string_view key);
 bool writeDerived(const SampleStore& store, std::string_view key,

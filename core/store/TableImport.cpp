@@ -1,5 +1,7 @@
 #include "store/TableImport.h"
 
+#include "store/Derived.h"
+
 #include "io/InputError.h"
 
 #include <fast_float/fast_float.h>
@@ -549,17 +551,6 @@ private:
     bool blankDelimited_;
     bool integerRows_; // a recording: integerRow instead of fastRow
 };
-
-std::string hashName(const std::string& text) {
-    std::uint64_t h = 1469598103934665603ull; // FNV-1a, 64 bits
-    for (const char c : text) {
-        h ^= static_cast<unsigned char>(c);
-        h *= 1099511628211ull;
-    }
-    char out[17];
-    std::snprintf(out, sizeof out, "%016llx", static_cast<unsigned long long>(h));
-    return out;
-}
 
 std::string uniqueSuffix() {
     static std::atomic<unsigned> counter{0};

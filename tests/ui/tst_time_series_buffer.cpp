@@ -103,6 +103,41 @@ writeSession(const QString& folder, std::size_t rows,
     return w.store();
 }
 
+// Whether the buffer's extremes of gx (axis 3) and |B| (axes 6-8) over `trials` random ranges
+// of the rows equal a plain scan of axes.
+bool extremesEqualAScan(const ui::TimeSeriesBuffer& buffer,
+                        const std::vector<std::array<std::int64_t, 9>>& axes, std::mt19937& rng,
+                        int trials) {
+    const int gx = buffer.columnIndex("gx");
+    const int mag = buffer.columnIndex("|B|");
+    if (gx < 0 || mag < 0 || buffer.size() != axes.size()) {
+        return false;
+    }
+    std::uniform_int_distribution<std::size_t> pick(0, axes.size() - 1);
+    for (int trial = 0; trial < trials; ++trial) {
+        std::size_t a = pick(rng);
+        std::size_t z = pick(rng);
+        if (a > z) {
+            std::swap(a, z);
+        }
+        ++z;
+        double lo = 1e300, hi = -1e300, blo = 1e300, bhi = -1e300;
+        for (std::size_t i = a; i < z; ++i) {
+            lo = std::min(lo, static_cast<double>(axes[i][3]));
+            hi = std::max(hi, static_cast<double>(axes[i][3]));
+            const double m = std::sqrt(static_cast<double>(
+                axes[i][6] * axes[i][6] + axes[i][7] * axes[i][7] + axes[i][8] * axes[i][8]));
+            blo = std::min(blo, m);
+            bhi = std::max(bhi, m);
+        }
+        if (buffer.extremes(gx, a, z) != std::make_pair(lo, hi) ||
+            buffer.extremes(mag, a, z) != std::make_pair(blo, bhi)) {
+            return false;
+        }
+    }
+    return true;
+}
+
 } // namespace
 
 // The buffer over a store (the live path): rows taken in display-tick chunks while the store
@@ -134,30 +169,7 @@ void TestTimeSeriesBuffer::storeBufferEqualsScan() {
     const auto [b, e] = buffer.indexRange(10.0, 20.0);
     QCOMPARE(b, std::size_t{10000});
     QCOMPARE(e, std::size_t{20001});
-    const int gx = buffer.columnIndex("gx");
-    const int mag = buffer.columnIndex("|B|");
-    QVERIFY(gx >= 0 && mag >= 0);
-    std::uniform_int_distribution<std::size_t> pick(0, axes.size() - 1);
-    for (int trial = 0; trial < 300; ++trial) {
-        std::size_t a = pick(rng);
-        std::size_t z = pick(rng);
-        if (a > z) {
-            std::swap(a, z);
-        }
-        ++z;
-        double lo = 1e300, hi = -1e300, blo = 1e300, bhi = -1e300;
-        for (std::size_t i = a; i < z; ++i) {
-            lo = std::min(lo, static_cast<double>(axes[i][3]));
-            hi = std::max(hi, static_cast<double>(axes[i][3]));
-            const double m =
-                std::sqrt(static_cast<double>(axes[i][6] * axes[i][6] + axes[i][7] * axes[i][7] +
-                                              axes[i][8] * axes[i][8]));
-            blo = std::min(blo, m);
-            bhi = std::max(bhi, m);
-        }
-        QCOMPARE(buffer.extremes(gx, a, z), std::make_pair(lo, hi));
-        QCOMPARE(buffer.extremes(mag, a, z), std::make_pair(blo, bhi));
-    }
+    QVERIFY(extremesEqualAScan(buffer, axes, rng, 300));
     // The memory it holds: the pyramids and the time index, not the rows (200000 rows x 10
     // columns would be 16 MB as doubles).
     QVERIFY2(buffer.memoryBytes() < 600000, qPrintable(QString::number(buffer.memoryBytes())));
@@ -256,30 +268,10 @@ void TestTimeSeriesBuffer::fileExtremesFromDerivedCache() {
         if (buffer.size() != rows) {
             return false;
         }
-        const int gx = buffer.columnIndex("gx");
-        const int mag = buffer.columnIndex("|B|");
-        std::uniform_int_distribution<std::size_t> pick(0, rows - 1);
-        for (int trial = 0; trial < 200; ++trial) {
-            std::size_t a = pick(rng);
-            std::size_t z = pick(rng);
-            if (a > z) {
-                std::swap(a, z);
-            }
-            ++z;
-            double lo = 1e300, hi = -1e300, blo = 1e300, bhi = -1e300;
-            for (std::size_t i = a; i < z; ++i) {
-                lo = std::min(lo, static_cast<double>(axes[i][3]));
-                hi = std::max(hi, static_cast<double>(axes[i][3]));
-                const double m = std::sqrt(static_cast<double>(
-                    axes[i][6] * axes[i][6] + axes[i][7] * axes[i][7] + axes[i][8] * axes[i][8]));
-                blo = std::min(blo, m);
-                bhi = std::max(bhi, m);
-            }
-            if (buffer.extremes(gx, a, z) != std::make_pair(lo, hi) ||
-                buffer.extremes(mag, a, z) != std::make_pair(blo, bhi)) {
-                return false;
-            }
+        if (!extremesEqualAScan(buffer, axes, rng, 200)) {
+            return false;
         }
+        const int gx = buffer.columnIndex("gx");
         double lo = 1e300, hi = -1e300;
         for (const auto& row : axes) {
             lo = std::min(lo, static_cast<double>(row[3]));
