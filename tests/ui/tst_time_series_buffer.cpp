@@ -13,6 +13,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <random>
 
 using namespace imutester;
@@ -81,10 +82,12 @@ void TestTimeSeriesBuffer::pyramidEqualsScan() {
 
 namespace {
 
-// A store as a session writes it: seq, t_us, the nine axes (int32), rows at 1 kHz.
+// A store as a session writes it: seq, t_us, the nine axes (int32), rows at 1 kHz. With a
+// source it is finished and opened again, as a file's store is; else left growing.
 std::shared_ptr<const store::SampleStore>
 writeSession(const QString& folder, std::size_t rows,
-             const std::function<std::int64_t(std::size_t, std::size_t)>& axis) {
+             const std::function<std::int64_t(std::size_t, std::size_t)>& axis,
+             const std::optional<store::StoreSource>& finished = std::nullopt) {
     std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
                                            {"t_us", store::ValueType::Int64}};
     for (const std::string_view name : protocol::kAxisNames) {
@@ -98,6 +101,10 @@ writeSession(const QString& folder, std::size_t rows,
             w.put(2 + k, axis(i, k));
         }
         w.endRow();
+    }
+    if (finished) {
+        w.finish(*finished);
+        return store::SampleStore::open(folder.toStdString());
     }
     w.flush();
     return w.store();
@@ -234,25 +241,9 @@ void TestTimeSeriesBuffer::fileExtremesFromDerivedCache() {
         }
     }
     const QString folder = dir.filePath("s");
-    {
-        std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
-                                               {"t_us", store::ValueType::Int64}};
-        for (const std::string_view name : protocol::kAxisNames) {
-            columns.push_back({std::string(name), store::ValueType::Int32});
-        }
-        store::StoreWriter w(folder.toStdString(), columns, 8192);
-        for (std::size_t i = 0; i < rows; ++i) {
-            w.put(0, static_cast<std::int64_t>(i));
-            w.put(1, static_cast<std::int64_t>(i * 1000));
-            for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
-                w.put(2 + k, axes[i][k]);
-            }
-            w.endRow();
-        }
-        w.finish({"/nowhere/file.csv", 1234, 5678, {}});
-    }
     const std::shared_ptr<const store::SampleStore> store =
-        store::SampleStore::open(folder.toStdString());
+        writeSession(folder, rows, [&](std::size_t i, std::size_t k) { return axes[i][k]; },
+                     store::StoreSource{"/nowhere/file.csv", 1234, 5678, {}});
     ui::DataSet data;
     data.sampleRateHz = 1000.0;
     data.rows = rows;
