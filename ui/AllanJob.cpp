@@ -2,6 +2,7 @@
 
 #include "allan/LargePageAllocator.h"
 #include "io/InputError.h"
+#include "io/ParallelFor.h"
 #include "store/Derived.h"
 
 #include <algorithm>
@@ -234,7 +235,7 @@ std::string encodeResult(const AllanChannelResult& r) {
 
 // A result read back, its fit included; nullopt for anything that does not read whole.
 std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
-                                               const AllanChannelInput& channel, double tau0) {
+                                               const AllanChannelInput& channel) {
     store::DerivedReader in(bytes);
     AllanChannelResult r;
     r.name = channel.name;
@@ -312,7 +313,6 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
     }
     r.fitVariances = std::move(variances);
     r.fitSamples = fitSamples;
-    (void)tau0;
     return r;
 }
 
@@ -326,7 +326,7 @@ std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel
     }
     const std::string key = resultKey(channel, settings);
     if (const std::optional<std::string> bytes = store::readDerived(*channel.store, key)) {
-        if (std::optional<AllanChannelResult> r = decodeResult(*bytes, channel, settings.tau0)) {
+        if (std::optional<AllanChannelResult> r = decodeResult(*bytes, channel)) {
             return r;
         }
     }
@@ -359,24 +359,14 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     const unsigned workers =
         static_cast<unsigned>(std::min<std::size_t>(std::max(1u, wanted), work.size()));
     std::vector<std::optional<AllanChannelResult>> results(work.size());
-    std::atomic<std::size_t> next{0};
     std::atomic<bool> stopped{false};
-    const auto run = [&] {
-        for (std::size_t i = next++; i < work.size(); i = next++) {
-            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-                stopped = true;
-                return;
-            }
-            results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads);
+    io::parallelFor(work.size(), workers, [&](std::size_t i) {
+        if (stopped || (cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
+            stopped = true;
+            return;
         }
-    };
-    {
-        std::vector<std::jthread> pool;
-        for (unsigned t = 1; t < workers; ++t) {
-            pool.emplace_back(run);
-        }
-        run();
-    }
+        results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads);
+    });
     if (stopped) {
         out.cancelled = true;
         return out;
@@ -433,23 +423,11 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         return s;
     };
     std::vector<std::optional<SensorOversampling>> verdicts(groups.size());
-    std::atomic<std::size_t> nextGroup{0};
-    const auto runGroups = [&] {
-        for (std::size_t i = nextGroup++; i < groups.size(); i = nextGroup++) {
-            if (cancel != nullptr && cancel->load(std::memory_order_relaxed)) {
-                return;
-            }
+    io::parallelFor(groups.size(), workers, [&](std::size_t i) {
+        if (cancel == nullptr || !cancel->load(std::memory_order_relaxed)) {
             verdicts[i] = analyse(groups[i]);
         }
-    };
-    {
-        std::vector<std::jthread> pool;
-        const std::size_t helpers = std::min<std::size_t>(workers, groups.size());
-        for (std::size_t t = 1; t < helpers; ++t) {
-            pool.emplace_back(runGroups);
-        }
-        runGroups();
-    }
+    });
     for (std::optional<SensorOversampling>& v : verdicts) {
         if (v) {
             out.sensors.push_back(std::move(*v));

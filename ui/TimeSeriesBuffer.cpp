@@ -3,16 +3,15 @@
 #include <qcustomplot.h>
 
 #include "allan/LargePageAllocator.h"
+#include "io/ParallelFor.h"
 #include "store/Derived.h"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <exception>
 #include <optional>
 #include <string>
-#include <thread>
 
 namespace imutester::ui {
 namespace {
@@ -76,21 +75,13 @@ ExtremesVector storeExtremes(const store::SampleStore& store,
 void TimeSeriesBuffer::precomputeExtremes(const store::SampleStore& store,
                                           const std::vector<std::array<int, 3>>& columns,
                                           unsigned threads) {
-    std::atomic<std::size_t> next{0};
-    const auto run = [&] {
-        for (std::size_t i = next++; i < columns.size(); i = next++) {
-            try {
-                (void)storeExtremes(store, columns[i]);
-            } catch (const std::exception&) {
-                // A column that cannot be read now fails again, with its message, when shown.
-            }
+    io::parallelFor(columns.size(), threads, [&](std::size_t i) {
+        try {
+            (void)storeExtremes(store, columns[i]);
+        } catch (const std::exception&) {
+            // A column that cannot be read now fails again, with its message, when shown.
         }
-    };
-    std::vector<std::jthread> pool;
-    for (unsigned t = 1; t < std::max(1u, threads); ++t) {
-        pool.emplace_back(run);
-    }
-    run();
+    });
 }
 
 void TimeSeriesBuffer::addColumn(std::string name, std::string unit, Sensor sensor, double scale) {

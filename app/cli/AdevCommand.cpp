@@ -6,9 +6,9 @@
 #include "allan/Deviation.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
+#include "io/ParallelFor.h"
 
 #include <algorithm>
-#include <atomic>
 #include <exception>
 #include <ostream>
 #include <thread>
@@ -194,24 +194,13 @@ int run(CommandContext& context) {
         options.threads > 0 ? options.threads : std::max(1u, std::thread::hardware_concurrency())));
     allan::DeviationOptions one = options;
     one.threads = 1;
-    std::atomic<std::size_t> next{0};
-    const auto work = [&] {
-        for (std::size_t c = next++; c < columns.size(); c = next++) {
-            try {
-                results[c] = compute(c, one);
-            } catch (...) {
-                failures[c] = std::current_exception();
-            }
+    io::parallelFor(columns.size(), workers, [&](std::size_t c) {
+        try {
+            results[c] = compute(c, one);
+        } catch (...) {
+            failures[c] = std::current_exception();
         }
-    };
-    std::vector<std::thread> pool;
-    for (unsigned w = 1; w < workers; ++w) {
-        pool.emplace_back(work);
-    }
-    work();
-    for (std::thread& t : pool) {
-        t.join();
-    }
+    });
     for (const std::exception_ptr& failure : failures) {
         if (failure) {
             std::rethrow_exception(failure);
