@@ -18,6 +18,10 @@ std::string fileName(std::string_view key) {
     return hashName(key) + ".bin";
 }
 
+std::filesystem::path derivedPath(const SampleStore& store, std::string_view key) {
+    return std::filesystem::path(store.folder()) / "derived" / fileName(key);
+}
+
 // Everything that says which store, and which data of it, a file was made from.
 std::string header(const SampleStore& store, std::string_view key, std::size_t payload) {
     std::ostringstream h;
@@ -31,9 +35,7 @@ std::string header(const SampleStore& store, std::string_view key, std::size_t p
 
 bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
                      std::size_t bytes) {
-    const std::filesystem::path path =
-        std::filesystem::path(store.folder()) / "derived" / fileName(key);
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    std::ifstream in(derivedPath(store, key), std::ios::binary | std::ios::ate);
     if (!in) {
         return false;
     }
@@ -61,9 +63,7 @@ std::string hashName(std::string_view text) {
 }
 
 std::optional<std::string> readDerived(const SampleStore& store, std::string_view key) {
-    const std::filesystem::path path =
-        std::filesystem::path(store.folder()) / "derived" / fileName(key);
-    std::ifstream in(path, std::ios::binary | std::ios::ate);
+    std::ifstream in(derivedPath(store, key), std::ios::binary | std::ios::ate);
     if (!in) {
         return std::nullopt;
     }
@@ -102,7 +102,7 @@ bool writeDerived(const SampleStore& store, std::string_view key,
         if (ec) {
             return false;
         }
-        const std::filesystem::path path = dir / fileName(key);
+        const std::filesystem::path path = derivedPath(store, key);
         const std::filesystem::path part =
             dir / (fileName(key) + ".part-" + std::to_string(::getpid()) + "-" +
                    std::to_string(counter.fetch_add(1)));
