@@ -3,10 +3,13 @@
 #include "allan/Confidence.h"
 #include "allan/NoiseIdentification.h"
 #include "io/InputError.h"
+#include "io/ParallelFor.h"
 
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
+#include <functional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -40,11 +43,13 @@ inline void load4(Vec4& v, const double* p) noexcept {
     __builtin_memcpy(&v, p, sizeof v);
 }
 
-inline double combineLanes(const Vec4 (&s)[4], const double (&tail)[kLanes]) noexcept {
-    double lane[kLanes];
-    for (Index k = 0; k < kLanes; ++k) {
-        lane[k] = s[k / 4][k % 4] + tail[k];
-    }
+using Vec8 = double __attribute__((vector_size(64)));
+
+inline void load8(Vec8& v, const double* p) noexcept {
+    __builtin_memcpy(&v, p, sizeof v);
+}
+
+inline double combineLanes(const double (&lane)[kLanes]) noexcept {
     double half[kLanes / 2];
     for (Index k = 0; k < kLanes / 2; ++k) {
         half[k] = lane[k] + lane[k + kLanes / 2];
@@ -53,22 +58,40 @@ inline double combineLanes(const Vec4 (&s)[4], const double (&tail)[kLanes]) noe
            ((half[1] + half[5]) + (half[3] + half[7]));
 }
 
+inline double combineLanes(const Vec4 (&s)[4], const double (&tail)[kLanes]) noexcept {
+    double lane[kLanes];
+    for (Index k = 0; k < kLanes; ++k) {
+        lane[k] = s[k / 4][k % 4] + tail[k];
+    }
+    return combineLanes(lane);
+}
+
+inline double combineLanes(const Vec8 (&s)[2], const double (&tail)[kLanes]) noexcept {
+    double lane[kLanes];
+    for (Index k = 0; k < kLanes; ++k) {
+        lane[k] = s[k / 8][k % 8] + tail[k];
+    }
+    return combineLanes(lane);
+}
+
 // Sum over i in [begin, end) of (x[i+2m] - 2 x[i+m] + x[i])^2: OADEV's terms (SP 1065 eq. 11).
-[[gnu::target_clones("avx2", "default")]] double sumSecondDifferences(const double* x, Index m,
-                                                                      Index begin, Index end) {
+// The sixteen sums sit in two 8-wide vectors: one AVX-512 register each, or two AVX2 ones, or
+// four SSE2 ones; lane k still takes the terms i = k mod 16, so every clone gives the same bits.
+[[gnu::target_clones("avx512f", "avx2", "default")]] double
+sumSecondDifferences(const double* x, Index m, Index begin, Index end) {
     const double* a = x;
     const double* b = x + m;
     const double* c = x + 2 * m;
-    Vec4 s[4] = {};
+    Vec8 s[2] = {};
     Index i = begin;
     for (; i + kLanes <= end; i += kLanes) {
-        for (Index j = 0; j < 4; ++j) {
-            const Index k = i + 4 * j;
-            Vec4 va, vb, vc;
-            load4(va, a + k);
-            load4(vb, b + k);
-            load4(vc, c + k);
-            const Vec4 d = (vc - 2.0 * vb) + va;
+        for (Index j = 0; j < 2; ++j) {
+            const Index k = i + 8 * j;
+            Vec8 va, vb, vc;
+            load8(va, a + k);
+            load8(vb, b + k);
+            load8(vc, c + k);
+            const Vec8 d = (vc - 2.0 * vb) + va;
             s[j] += d * d;
         }
     }
@@ -423,10 +446,21 @@ struct Tile {
     Index cost = 0;       // terms of one item over all its jobs, for the order of the sweep
 };
 
+// True when the next job's taps start where the last one's end: OADEV and OHDEV at m and 2m
+// read x[i + 2m] both (the last tap of one, the second of the other), so at one block the second
+// read of that window comes from L1. An octave grid swept as one chain reads about one window per
+// factor and block from memory instead of three (OADEV) or four (OHDEV).
+bool chains(const Job& last, const Job& next) {
+    return (last.kernel == Kernel::Second || last.kernel == Kernel::Third) &&
+           next.kernel == last.kernel && next.blockLength == last.blockLength &&
+           next.m == 2 * last.m;
+}
+
 // A tile's jobs share a kernel and a block length; their taps at one block must fit kTiledSpan
-// together. Small factors share one tile (their windows overlap); for the "all" grids, runs of
-// neighbouring large factors do (each tap's windows overlap), where octave factors get a tile
-// each. The strided kernels touch one sample in m and are never tiled.
+// together, or each job must chain onto the one before it. Small factors share one tile (their
+// windows overlap); for the "all" grids, runs of neighbouring large factors do (each tap's
+// windows overlap); octave factors chain. The strided kernels touch one sample in m and are
+// never tiled.
 std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
     std::vector<Tile> tiles;
     for (Index j = 0; j < jobs.size();) {
@@ -443,7 +477,8 @@ std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
             }
             const auto spread = static_cast<Index>(next.m - head.m);
             const Index joint = taps * head.blockLength + taps * (taps - 1) / 2 * spread;
-            if (std::min(tapSpan(next), joint) > kTiledSpan) {
+            if (std::min(tapSpan(next), joint) > kTiledSpan &&
+                !chains(jobs[tile.last - 1], next)) {
                 break;
             }
             tile.blocks = std::max(tile.blocks, next.blocks);
@@ -518,9 +553,14 @@ unsigned threadCount(unsigned requested, Index work) {
 
 } // namespace
 
-std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic statistic,
-                                            std::span<const std::int64_t> factors,
-                                            unsigned threads) {
+namespace {
+
+// The sweep's threads first take what sideWork (when given) hands out, then the sweep's items;
+// sideWorkPoints counts toward the decision to use threads.
+std::vector<VariancePoint> sweepVariances(const PhaseSeries& series, Statistic statistic,
+                                          std::span<const std::int64_t> factors, unsigned threads,
+                                          const std::function<void()>& sideWork,
+                                          std::size_t sideWorkPoints) {
     const std::span<const double> x = series.x();
     const Index n = x.size();
     const std::int64_t valid = largestValidFactor(statistic, n);
@@ -538,17 +578,23 @@ std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic
         jobs.push_back(planJob(statistic, m, x.data(), n));
         work += jobs.back().terms;
     }
-    const unsigned count = threadCount(threads, work);
+    const unsigned count = threadCount(threads, work + sideWorkPoints);
     Sweep sweep(jobs, planTiles(jobs));
-    if (count == 1) {
+    const auto worker = [&sweep, &sideWork] {
+        if (sideWork) {
+            sideWork();
+        }
         sweep.work();
+    };
+    if (count == 1) {
+        worker();
     } else {
         std::vector<std::thread> workers;
         workers.reserve(count - 1);
         for (unsigned t = 1; t < count; ++t) {
-            workers.emplace_back([&sweep] { sweep.work(); });
+            workers.emplace_back(worker);
         }
-        sweep.work();
+        worker();
         for (std::thread& w : workers) {
             w.join();
         }
@@ -593,6 +639,14 @@ std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic
     return points;
 }
 
+} // namespace
+
+std::vector<VariancePoint> computeVariances(const PhaseSeries& series, Statistic statistic,
+                                            std::span<const std::int64_t> factors,
+                                            unsigned threads) {
+    return sweepVariances(series, statistic, factors, threads, {}, 0);
+}
+
 DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std::int64_t> factors,
                                  const DeviationOptions& options) {
     std::vector<VariancePoint> variances;
@@ -611,26 +665,58 @@ DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std:
     if (!std::is_sorted(factors.begin(), factors.end())) {
         throw std::invalid_argument("averaging factors must be in ascending order");
     }
-    variances = computeVariances(series, options.statistic, factors, options.threads);
-    result.points.reserve(variances.size());
+    // The noise identification's work shares the sweep's threads: they take its factors first
+    // (a few large items), then the sweep's blocks, so both cores stay busy to the end.
     NoiseIdentifier noise(series, options.statistic, options.noiseCarryLimit);
-    if (options.confidence > 0.0) {
-        noise.prepare(factors, options.threads);
+    const bool intervals = options.confidence > 0.0;
+    if (intervals) {
+        noise.plan(factors);
     }
-    for (const VariancePoint& v : variances) {
-        DeviationPoint p;
+    variances = sweepVariances(series, options.statistic, factors, options.threads,
+                               intervals ? std::function<void()>([&noise] { noise.work(); })
+                                         : std::function<void()>(),
+                               intervals ? noise.plannedWork() : 0);
+    result.points.resize(variances.size());
+    for (std::size_t i = 0; i < variances.size(); ++i) {
+        const VariancePoint& v = variances[i];
+        DeviationPoint& p = result.points[i];
         p.m = v.m;
         p.n = v.n;
         p.tau = static_cast<double>(v.m) * series.tau0();
         p.dev = std::sqrt(v.variance);
-        if (options.confidence > 0.0) {
-            p.alpha = noise.identify(v.m);
-            p.edf = equivalentDegreesOfFreedom(options.statistic, p.alpha, v.m, series.size());
+        if (intervals) {
+            p.alpha = noise.identify(v.m); // in order: beyond the carry limit, alphas carry
+        }
+    }
+    if (intervals) {
+        // Each point's EDF and chi-square quantiles depend on that point alone; an "all" grid
+        // has tens of thousands of them.
+        const std::size_t count = result.points.size();
+        const auto interval = [&](std::size_t i) {
+            DeviationPoint& p = result.points[i];
+            p.edf = equivalentDegreesOfFreedom(options.statistic, p.alpha, p.m, series.size());
             const ConfidenceInterval ci = deviationInterval(p.dev, p.edf, options.confidence);
             p.devLow = ci.low;
             p.devHigh = ci.high;
+        };
+        constexpr std::size_t kChunk = 256;
+        const unsigned workers =
+            count < 2 * kChunk ? 1u : threadCount(options.threads, kParallelWork);
+        std::vector<std::exception_ptr> failed((count + kChunk - 1) / kChunk);
+        io::parallelFor(failed.size(), workers, [&](std::size_t c) {
+            try {
+                for (std::size_t i = c * kChunk; i < std::min(count, (c + 1) * kChunk); ++i) {
+                    interval(i);
+                }
+            } catch (...) {
+                failed[c] = std::current_exception();
+            }
+        });
+        for (const std::exception_ptr& e : failed) {
+            if (e) {
+                std::rethrow_exception(e); // the first point's error, as a serial loop gives
+            }
         }
-        result.points.push_back(p);
     }
     return result;
 }
@@ -638,7 +724,7 @@ DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std:
 DeviationResult computeDeviation(std::span<const double> samples, DataKind kind, double tau0,
                                  const AveragingGrid& grid, const DeviationOptions& options,
                                  GridRange range) {
-    const PhaseSeries series = kind == DataKind::Rate ? PhaseSeries::fromRate(samples, tau0)
+    const PhaseSeries series = kind == DataKind::Rate ? PhaseSeries::fromRate(samples, tau0, options.threads)
                                                       : PhaseSeries::fromPhase(samples, tau0);
     const std::vector<std::int64_t> factors =
         averagingFactors(grid, options.statistic, series.size(), range);

@@ -16,20 +16,26 @@ namespace {
 // "at least 30 analysis data points").
 constexpr std::size_t kMinimumAcfPoints = 30;
 
-using Vec4 = double __attribute__((vector_size(32)));
+// Eight lanes: one AVX-512 register, two AVX2 ones or four SSE2 ones; the same sums in every
+// clone.
+using Vec8 = double __attribute__((vector_size(64)));
 
-inline void load4(Vec4& v, const double* p) noexcept {
+inline void load8(Vec8& v, const double* p) noexcept {
     __builtin_memcpy(&v, p, sizeof v);
+}
+
+inline double lanes(const Vec8& v) noexcept {
+    return ((v[0] + v[4]) + (v[1] + v[5])) + ((v[2] + v[6]) + (v[3] + v[7]));
 }
 
 // Lag-1 autocorrelations (Riley & Greenhall 2004, eq. 2) of the phase decimated by m,
 // z_k = x[k m], and of its differences up to order dmax, all in one streaming pass without a
 // copy of the series: the decimated values and their differences are formed chunk by chunk in a
-// small buffer and summed four lanes at a time. Each level's values are taken about its first one
+// small buffer and summed eight lanes at a time. Each level's values are taken about its first one
 // (the autocorrelation does not depend on a shift; differences of shifted values need no new
 // shift), which keeps the one-pass mean correction free of cancellation. The chunking is fixed,
 // so the result does not depend on threads.
-[[gnu::target_clones("avx2", "default")]] void
+[[gnu::target_clones("avx512f", "avx2", "default")]] void
 lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax, double* r1) {
     constexpr std::size_t kChunk = 2048;
     constexpr std::size_t kLevels = 4;
@@ -41,18 +47,24 @@ lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
     double last[kLevels] = {};
     double crossings[kLevels] = {};
     double tailSum[kLevels] = {}, tailSquares[kLevels] = {}, tailProducts[kLevels] = {};
-    Vec4 sum[kLevels] = {}, squares[kLevels] = {}, products[kLevels] = {};
+    Vec8 sum[kLevels] = {}, squares[kLevels] = {}, products[kLevels] = {};
     for (std::size_t start = 0; start < points; start += kChunk) {
         // Level d has points - d values; this chunk holds those from start on.
         const std::size_t available = std::min(kChunk + levels - 1, points - start);
-        for (std::size_t j = 0; j < available; ++j) {
-            v[0][j] = x[(start + j) * m];
-        }
         if (start == 0) {
-            shift[0] = v[0][0];
+            shift[0] = x[0];
         }
-        for (std::size_t j = 0; j < available; ++j) {
-            v[0][j] -= shift[0];
+        if (m == 1) {
+            // Contiguous: a vectorised copy instead of a strided one.
+            const double* src = x + start;
+            for (std::size_t j = 0; j < available; ++j) {
+                v[0][j] = src[j] - shift[0];
+            }
+        } else {
+            const double* src = x + start * m;
+            for (std::size_t j = 0; j < available; ++j) {
+                v[0][j] = src[j * m] - shift[0];
+            }
         }
         for (std::size_t d = 1; d < levels; ++d) {
             for (std::size_t j = 0; j + d < available; ++j) {
@@ -77,10 +89,10 @@ lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
                 crossings[d] += last[d] * w[0];
             }
             std::size_t j = 0;
-            for (; j + 5 <= n; j += 4) {
-                Vec4 a, b;
-                load4(a, w + j);
-                load4(b, w + j + 1);
+            for (; j + 9 <= n; j += 8) {
+                Vec8 a, b;
+                load8(a, w + j);
+                load8(b, w + j + 1);
                 sum[d] += a;
                 squares[d] += a * a;
                 products[d] += a * b;
@@ -96,12 +108,9 @@ lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
         }
     }
     for (std::size_t d = 0; d < levels; ++d) {
-        const double total = ((sum[d][0] + sum[d][1]) + (sum[d][2] + sum[d][3])) + tailSum[d];
-        const double totalSquares =
-            ((squares[d][0] + squares[d][1]) + (squares[d][2] + squares[d][3])) + tailSquares[d];
-        const double totalProducts =
-            ((products[d][0] + products[d][1]) + (products[d][2] + products[d][3])) +
-            tailProducts[d] + crossings[d];
+        const double total = lanes(sum[d]) + tailSum[d];
+        const double totalSquares = lanes(squares[d]) + tailSquares[d];
+        const double totalProducts = lanes(products[d]) + tailProducts[d] + crossings[d];
         const double k = static_cast<double>(points - d);
         const double mean = total / k;
         const double num =
@@ -256,36 +265,49 @@ int NoiseIdentifier::dmax() const noexcept {
     return statistic_ == Statistic::Hdev || statistic_ == Statistic::Ohdev ? 3 : 2;
 }
 
-void NoiseIdentifier::prepare(std::span<const std::int64_t> factors, unsigned threads) {
-    std::vector<std::int64_t> wanted;
-    std::size_t work = 0;
+void NoiseIdentifier::plan(std::span<const std::int64_t> factors) {
+    planned_.clear();
+    plannedWork_ = 0;
+    bool first = !previous_.has_value();
     for (const std::int64_t m : factors) {
+        // The factors identify() carries need no work; the first one is never carried.
+        const bool carried = !first && 2.0 * static_cast<double>(m) >= carryLimit_;
+        first = false;
         if (usesAutocorrelation(m)) {
-            wanted.push_back(m);
-            work += series_.size() / static_cast<std::size_t>(m);
+            plannedWork_ += series_.size() / static_cast<std::size_t>(m);
+        } else if (!carried) {
+            plannedWork_ += 2 * series_.size() / static_cast<std::size_t>(m) + series_.size();
+        } else {
+            continue;
         }
+        planned_.push_back(m);
     }
-    std::vector<int> alphas(wanted.size());
-    // Factor 1 costs about as much as all the others of an octave grid together: two threads
-    // take the next factor as they come free (in ascending order, the dearest first), so a thread
-    // that the machine preempts does not hold the other up.
-    std::atomic<std::size_t> next{0};
-    const auto compute = [&] {
-        for (std::size_t i = next.fetch_add(1, std::memory_order_relaxed); i < wanted.size();
-             i = next.fetch_add(1, std::memory_order_relaxed)) {
-            alphas[i] = acfNoise(series_.x(), static_cast<std::size_t>(wanted[i]), dmax());
-        }
-    };
-    const unsigned count = work < (std::size_t(1) << 20) || threads == 1 ? 1u : 2u;
-    if (count == 1) {
-        compute();
+    plannedAlpha_.assign(planned_.size(), 0);
+    next_.store(0, std::memory_order_relaxed);
+}
+
+void NoiseIdentifier::work() {
+    // Factors are taken as threads come free, in ascending order (the dearest first), so a thread
+    // that the machine preempts does not hold the others up.
+    for (std::size_t i = next_.fetch_add(1, std::memory_order_relaxed); i < planned_.size();
+         i = next_.fetch_add(1, std::memory_order_relaxed)) {
+        const std::int64_t m = planned_[i];
+        plannedAlpha_[i] = usesAutocorrelation(m)
+                               ? acfNoise(series_.x(), static_cast<std::size_t>(m), dmax())
+                               : b1Noise(series_, statistic_, static_cast<std::size_t>(m));
+    }
+}
+
+void NoiseIdentifier::prepare(std::span<const std::int64_t> factors, unsigned threads) {
+    plan(factors);
+    // Factor 1 costs about as much as all the others of an octave grid together.
+    const bool two = plannedWork_ >= (std::size_t(1) << 20) && threads != 1;
+    if (!two) {
+        work();
     } else {
-        std::thread helper(compute);
-        compute();
+        std::thread helper([this] { work(); });
+        work();
         helper.join();
-    }
-    for (std::size_t i = 0; i < wanted.size(); ++i) {
-        prepared_.emplace_back(wanted[i], alphas[i]);
     }
 }
 
@@ -295,14 +317,15 @@ int NoiseIdentifier::identify(std::int64_t m) {
     const bool hadamard = statistic_ == Statistic::Hdev || statistic_ == Statistic::Ohdev;
     const int lowest = hadamard ? -4 : -2;
     int alpha = 0;
+    const auto known = std::lower_bound(planned_.begin(), planned_.end(), m);
+    const bool planned = known != planned_.end() && *known == m;
     if (usesAutocorrelation(m)) {
-        const auto known = std::find_if(prepared_.begin(), prepared_.end(),
-                                        [m](const auto& p) { return p.first == m; });
-        alpha = known != prepared_.end() ? known->second : acfNoise(x, mm, dmax());
+        alpha = planned ? plannedAlpha_[known - planned_.begin()] : acfNoise(x, mm, dmax());
     } else if (previous_ && 2.0 * static_cast<double>(m) >= carryLimit_) {
         alpha = *previous_;
     } else {
-        alpha = b1Noise(series_, statistic_, mm);
+        alpha = planned ? plannedAlpha_[known - planned_.begin()]
+                        : b1Noise(series_, statistic_, mm);
     }
     alpha = std::clamp(alpha, lowest, 2);
     previous_ = alpha;

@@ -3,6 +3,8 @@
 #include "allan/PhaseSeries.h"
 #include "allan/Statistic.h"
 
+#include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <optional>
 #include <span>
@@ -29,9 +31,18 @@ public:
     // over every factor, and the run's last factor for octave runs. 0 selects (N-1)/k.
     NoiseIdentifier(const PhaseSeries& series, Statistic statistic, double carryLimit = 0.0);
 
-    // Optional: computes the lag-1 results of these factors ahead, on two threads when the
-    // series is long (threads == 1 keeps one). identify() gives the same answers either way.
+    // Optional: computes the results of these factors ahead (the lag-1 ones, and the B1 ones
+    // that are not carried), on two threads when the series is long (threads == 1 keeps one).
+    // identify() gives the same answers either way.
     void prepare(std::span<const std::int64_t> factors, unsigned threads = 0);
+
+    // prepare() in two steps, for a caller that shares its own threads: plan() lists the work,
+    // then any number of threads call work() at once (each returns when nothing is left to
+    // start), and identify() may be called once all of them have returned.
+    void plan(std::span<const std::int64_t> factors);
+    void work();
+    // Series points the planned work reads (to decide whether threads are worth it).
+    [[nodiscard]] std::size_t plannedWork() const noexcept { return plannedWork_; }
 
     [[nodiscard]] int identify(std::int64_t m);
 
@@ -43,7 +54,11 @@ private:
     Statistic statistic_;
     double carryLimit_;
     std::optional<int> previous_;
-    std::vector<std::pair<std::int64_t, int>> prepared_;
+    // Planned factors, ascending, and their alphas once work() has run.
+    std::vector<std::int64_t> planned_;
+    std::vector<int> plannedAlpha_;
+    std::size_t plannedWork_ = 0;
+    std::atomic<std::size_t> next_{0};
 };
 
 // Stable32's largest averaging factor, (N-1)/k: k = 5 for ADEV/HDEV, 4 for the overlapping

@@ -18,7 +18,9 @@ namespace imutester::allan {
 // integer counts integrate exactly. Phase samples are kept as given, less the first value.
 class PhaseSeries {
 public:
-    [[nodiscard]] static PhaseSeries fromRate(std::span<const double> rate, double tau0);
+    // threads: 0 uses two cores for long series, 1 keeps one; the result is the same.
+    [[nodiscard]] static PhaseSeries fromRate(std::span<const double> rate, double tau0,
+                                              unsigned threads = 0);
     [[nodiscard]] static PhaseSeries fromPhase(std::span<const double> phase, double tau0);
 
     [[nodiscard]] std::span<const double> x() const noexcept { return x_; }
