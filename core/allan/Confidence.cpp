@@ -181,12 +181,12 @@ double greenhallEdf(int alpha, int d, double m, bool modified, bool overlapping,
 
 // ---- the chi-square distribution
 
-// Regularised lower incomplete gamma function P(a, x).
-double regularizedGammaP(double a, double x) {
+// Regularised lower incomplete gamma function P(a, x); logGammaA = lgamma(a).
+double regularizedGammaP(double a, double x, double logGammaA) {
     if (x <= 0.0) {
         return 0.0;
     }
-    const double logPrefix = -x + a * std::log(x) - std::lgamma(a);
+    const double logPrefix = -x + a * std::log(x) - logGammaA;
     if (x < a + 1.0) {
         // Series: P = e^-x x^a / Gamma(a) * sum x^n / (a (a+1) ... (a+n)).
         double term = 1.0 / a;
@@ -305,15 +305,17 @@ double chiSquareQuantile(double probability, double nu) {
     double x = nu * std::pow(std::max(1.0 - h + z * std::sqrt(h), 1e-3), 3);
     double lo = 0.0;
     double hi = std::numeric_limits<double>::infinity();
+    const double logGammaA = std::lgamma(a); // the same value each step: computed once
+    const double ln2 = std::log(2.0);
     for (int i = 0; i < 200; ++i) {
-        const double f = regularizedGammaP(a, x / 2.0) - probability;
+        const double f = regularizedGammaP(a, x / 2.0, logGammaA) - probability;
         if (f < 0.0) {
             lo = x;
         } else {
             hi = x;
         }
         const double logPdf =
-            (a - 1.0) * std::log(x / 2.0) - x / 2.0 - std::lgamma(a) - std::log(2.0);
+            (a - 1.0) * std::log(x / 2.0) - x / 2.0 - logGammaA - ln2;
         double next = x - f / std::exp(logPdf);
         if (!(next > lo && next < hi)) {
             next = std::isinf(hi) ? 2.0 * x + 1.0 : 0.5 * (lo + hi);

@@ -1,6 +1,7 @@
 #include "allan/Deviation.h"
 
 #include "allan/Confidence.h"
+#include "allan/Lanes.h"
 #include "allan/NoiseIdentification.h"
 #include "io/InputError.h"
 #include "io/ParallelFor.h"
@@ -29,24 +30,17 @@ constexpr Index kTiledSpan = 24576;
 // Below this many terms in all, threads cost more than they bring.
 constexpr Index kParallelWork = 1 << 20;
 
-// The overlapping kernels keep sixteen running sums in four 4-wide vectors (GCC vector
-// extensions: four AVX2 registers, or eight SSE2 ones in the baseline clone); lane k takes the
-// terms i = k mod 16. That hides the adds' latency without reassociating anything: every clone
-// adds the same numbers in the same order, so AVX2 and baseline builds give bit-identical
-// results (no FMA contraction in ISO mode).
-using Vec4 = double __attribute__((vector_size(32)));
+// The overlapping kernels keep sixteen running sums in 4-wide vectors (GCC vector extensions:
+// four AVX2 registers, or eight SSE2 ones in the baseline clone), or for the hottest ones also in
+// 8-wide AVX-512 vectors (lanes::, Lanes.h); lane k takes the terms i = k mod 16. That hides the
+// adds' latency without reassociating anything: every build adds the same numbers in the same
+// order, so AVX-512, AVX2 and baseline builds give bit-identical results.
+using lanes::Vec4;
+using lanes::Vec8;
 constexpr Index kLanes = 16;
 
-// Unaligned load; by reference, since returning a vector type from a function compiled for the
-// baseline ISA would change the ABI.
 inline void load4(Vec4& v, const double* p) noexcept {
-    __builtin_memcpy(&v, p, sizeof v);
-}
-
-using Vec8 = double __attribute__((vector_size(64)));
-
-inline void load8(Vec8& v, const double* p) noexcept {
-    __builtin_memcpy(&v, p, sizeof v);
+    lanes::load(v, p);
 }
 
 inline double combineLanes(const double (&lane)[kLanes]) noexcept {
@@ -58,40 +52,35 @@ inline double combineLanes(const double (&lane)[kLanes]) noexcept {
            ((half[1] + half[5]) + (half[3] + half[7]));
 }
 
-inline double combineLanes(const Vec4 (&s)[4], const double (&tail)[kLanes]) noexcept {
+template <class V>
+[[gnu::always_inline]] inline double combineLanes(const V (&s)[kLanes / lanes::kWidth<V>],
+                                                  const double (&tail)[kLanes]) noexcept {
+    constexpr Index w = lanes::kWidth<V>;
     double lane[kLanes];
     for (Index k = 0; k < kLanes; ++k) {
-        lane[k] = s[k / 4][k % 4] + tail[k];
-    }
-    return combineLanes(lane);
-}
-
-inline double combineLanes(const Vec8 (&s)[2], const double (&tail)[kLanes]) noexcept {
-    double lane[kLanes];
-    for (Index k = 0; k < kLanes; ++k) {
-        lane[k] = s[k / 8][k % 8] + tail[k];
+        lane[k] = s[k / w][k % w] + tail[k];
     }
     return combineLanes(lane);
 }
 
 // Sum over i in [begin, end) of (x[i+2m] - 2 x[i+m] + x[i])^2: OADEV's terms (SP 1065 eq. 11).
-// The sixteen sums sit in two 8-wide vectors: one AVX-512 register each, or two AVX2 ones, or
-// four SSE2 ones; lane k still takes the terms i = k mod 16, so every clone gives the same bits.
-[[gnu::target_clones("avx512f", "avx2", "default")]] double
-sumSecondDifferences(const double* x, Index m, Index begin, Index end) {
+template <class V>
+[[gnu::always_inline]] inline double secondDifferences(const double* x, Index m, Index begin,
+                                                       Index end) noexcept {
+    constexpr Index w = lanes::kWidth<V>;
     const double* a = x;
     const double* b = x + m;
     const double* c = x + 2 * m;
-    Vec8 s[2] = {};
+    V s[kLanes / w] = {};
     Index i = begin;
     for (; i + kLanes <= end; i += kLanes) {
-        for (Index j = 0; j < 2; ++j) {
-            const Index k = i + 8 * j;
-            Vec8 va, vb, vc;
-            load8(va, a + k);
-            load8(vb, b + k);
-            load8(vc, c + k);
-            const Vec8 d = (vc - 2.0 * vb) + va;
+        for (Index j = 0; j < kLanes / w; ++j) {
+            const Index k = i + w * j;
+            V va, vb, vc;
+            lanes::load(va, a + k);
+            lanes::load(vb, b + k);
+            lanes::load(vc, c + k);
+            const V d = (vc - 2.0 * vb) + va;
             s[j] += d * d;
         }
     }
@@ -100,7 +89,75 @@ sumSecondDifferences(const double* x, Index m, Index begin, Index end) {
         const double d = (c[i] - 2.0 * b[i]) + a[i];
         tail[k] = d * d;
     }
-    return combineLanes(s, tail);
+    return combineLanes<V>(s, tail);
+}
+
+[[gnu::target("avx512f")]] double sumSecondDifferences512(const double* x, Index m, Index begin,
+                                                          Index end) {
+    return secondDifferences<Vec8>(x, m, begin, end);
+}
+
+[[gnu::target_clones("avx2", "default")]] double sumSecondDifferences256(const double* x, Index m,
+                                                                         Index begin, Index end) {
+    return secondDifferences<Vec4>(x, m, begin, end);
+}
+
+double sumSecondDifferences(const double* x, Index m, Index begin, Index end) {
+    return lanes::hasAvx512() ? sumSecondDifferences512(x, m, begin, end)
+                              : sumSecondDifferences256(x, m, begin, end);
+}
+
+// secondDifferences at m, m+1, m+2 and m+3 over the same terms, x[i] loaded once for the four.
+template <class V>
+[[gnu::always_inline]] inline void secondDifferencesFour(const double* x, Index m, Index begin,
+                                                         Index end, double (&out)[4]) noexcept {
+    constexpr Index w = lanes::kWidth<V>;
+    V s[4][kLanes / w] = {};
+    Index i = begin;
+    for (; i + kLanes <= end; i += kLanes) {
+        for (Index j = 0; j < kLanes / w; ++j) {
+            const Index k = i + w * j;
+            V va;
+            lanes::load(va, x + k);
+            for (Index f = 0; f < 4; ++f) {
+                V vb, vc;
+                lanes::load(vb, x + (m + f) + k);
+                lanes::load(vc, x + 2 * (m + f) + k);
+                const V d = (vc - 2.0 * vb) + va;
+                s[f][j] += d * d;
+            }
+        }
+    }
+    for (Index f = 0; f < 4; ++f) {
+        const double* b = x + (m + f);
+        const double* c = x + 2 * (m + f);
+        double tail[kLanes] = {};
+        for (Index t = i, k = 0; t < end; ++t, ++k) {
+            const double d = (c[t] - 2.0 * b[t]) + x[t];
+            tail[k] = d * d;
+        }
+        out[f] = combineLanes<V>(s[f], tail);
+    }
+}
+
+[[gnu::target("avx512f")]] void sumSecondDifferencesFour512(const double* x, Index m,
+                                                            Index begin, Index end,
+                                                            double (&out)[4]) {
+    secondDifferencesFour<Vec8>(x, m, begin, end, out);
+}
+
+[[gnu::target_clones("avx2", "default")]] void
+sumSecondDifferencesFour256(const double* x, Index m, Index begin, Index end, double (&out)[4]) {
+    secondDifferencesFour<Vec4>(x, m, begin, end, out);
+}
+
+void sumSecondDifferencesFour(const double* x, Index m, Index begin, Index end,
+                              double (&out)[4]) {
+    if (lanes::hasAvx512()) {
+        sumSecondDifferencesFour512(x, m, begin, end, out);
+    } else {
+        sumSecondDifferencesFour256(x, m, begin, end, out);
+    }
 }
 
 // Sum over i in [begin, end) of (x[i+3m] - 3 x[i+2m] + 3 x[i+m] - x[i])^2: OHDEV's terms
@@ -160,9 +217,25 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
     v += __builtin_shufflevector(v, zero, 4, 4, 0, 1);
 }
 
-// Adds the last lane of v to every lane of to (by reference, as load4).
-[[gnu::always_inline]] inline void addLast(Vec4& to, const Vec4& v) noexcept {
-    to += __builtin_shufflevector(v, v, 3, 3, 3, 3);
+// prefix4 on each 4-lane quarter of a vector.
+[[gnu::always_inline]] inline void prefixQuarters(Vec4& v) noexcept {
+    prefix4(v);
+}
+[[gnu::always_inline]] inline void prefixQuarters(Vec8& v) noexcept {
+    const Vec8 zero = {};
+    v += __builtin_shufflevector(v, zero, 8, 0, 1, 2, 8, 4, 5, 6);
+    v += __builtin_shufflevector(v, zero, 8, 8, 0, 1, 8, 8, 4, 5);
+}
+
+// Adds c to the quarter of v whose first lane is `first`, leaving the other lanes as they are
+// (not even adding 0).
+[[gnu::always_inline]] inline void addToQuarter(Vec4& v, Index, double c) noexcept {
+    v += Vec4{c, c, c, c};
+}
+[[gnu::always_inline]] inline void addToQuarter(Vec8& v, Index first, double c) noexcept {
+    const Vec8 sum = v + Vec8{c, c, c, c, c, c, c, c};
+    v = first == 0 ? __builtin_shufflevector(sum, v, 0, 1, 2, 3, 12, 13, 14, 15)
+                   : __builtin_shufflevector(v, sum, 0, 1, 2, 3, 12, 13, 14, 15);
 }
 
 // Sum over i in [begin, end) of x[i+2m] - 2 x[i+m] + x[i], not squared: MDEV's first term.
@@ -202,39 +275,46 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
 // sums run sixteen at a time in vector registers (in-lane shifts, then one carry add per sixteen
 // terms), so no term waits on the one before it. Every clone adds the same numbers in the same
 // order, as the other kernels do.
-[[gnu::target_clones("avx2", "default")]] double sumModifiedTerms(const double* x, Index m,
-                                                                  Index begin, Index end,
-                                                                  bool restart, bool carry,
-                                                                  double& zNext) {
+template <class V>
+[[gnu::always_inline]] inline double modifiedTerms(const double* x, Index m, Index begin,
+                                                   Index end, bool restart, bool carry,
+                                                   double& zNext) noexcept {
+    constexpr Index w = lanes::kWidth<V>;
+    constexpr Index groups = kLanes / w;
     const double z0 = restart ? sumOfSecondDifferences(x, m, begin, begin + m) : zNext;
     const double* a = x;
     const double* b = x + m;
     const double* c = x + 2 * m;
     const double* d = x + 3 * m;
-    Vec4 s[4] = {};
-    Vec4 running = {z0, z0, z0, z0}; // z_i at the group's first w_i
-    // Group i..i+15 of w gives the terms z_{i+1}..z_{i+16}; w_i is read for i <= end - 2.
+    V s[groups] = {};
+    V running; // z_i at the group's first w_i
+    lanes::broadcast(running, z0);
+    // Group i..i+15 of w gives the terms z_{i+1}..z_{i+16}; w_i is read for i <= end - 2. Its
+    // four quarters are prefix-summed each, then carried one into the next.
     Index i = begin;
     for (; i + kLanes + 1 <= end; i += kLanes) {
-        Vec4 p[4];
-        for (Index j = 0; j < 4; ++j) {
-            const Index k = i + 4 * j;
-            Vec4 va, vb, vc, vd;
-            load4(va, a + k);
-            load4(vb, b + k);
-            load4(vc, c + k);
-            load4(vd, d + k);
+        V p[groups];
+        for (Index j = 0; j < groups; ++j) {
+            const Index k = i + w * j;
+            V va, vb, vc, vd;
+            lanes::load(va, a + k);
+            lanes::load(vb, b + k);
+            lanes::load(vc, c + k);
+            lanes::load(vd, d + k);
             p[j] = (vd - va) - 3.0 * (vc - vb);
-            prefix4(p[j]);
+            prefixQuarters(p[j]);
         }
-        addLast(p[1], p[0]);
-        addLast(p[2], p[1]);
-        addLast(p[3], p[2]);
-        for (Index j = 0; j < 4; ++j) {
-            const Vec4 z = running + p[j];
+        for (Index q = 1; q < 4; ++q) {
+            const Index last = 4 * q - 1; // the previous quarter's last lane
+            addToQuarter(p[4 * q / w], 4 * q % w, p[last / w][last % w]);
+        }
+        for (Index j = 0; j < groups; ++j) {
+            const V z = running + p[j];
             s[j] += z * z;
         }
-        addLast(running, p[3]);
+        V carried;
+        lanes::broadcast(carried, p[groups - 1][w - 1]);
+        running += carried;
     }
     double tail[kLanes] = {};
     double z = running[0];
@@ -245,7 +325,26 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
     if (carry) { // z_end; w_{end-1} exists when end < the number of terms
         zNext = z + ((d[end - 1] - a[end - 1]) - 3.0 * (c[end - 1] - b[end - 1]));
     }
-    return combineLanes(s, tail) + z0 * z0;
+    return combineLanes<V>(s, tail) + z0 * z0;
+}
+
+[[gnu::target("avx512f")]] double sumModifiedTerms512(const double* x, Index m, Index begin,
+                                                      Index end, bool restart, bool carry,
+                                                      double& zNext) {
+    return modifiedTerms<Vec8>(x, m, begin, end, restart, carry, zNext);
+}
+
+[[gnu::target_clones("avx2", "default")]] double sumModifiedTerms256(const double* x, Index m,
+                                                                     Index begin, Index end,
+                                                                     bool restart, bool carry,
+                                                                     double& zNext) {
+    return modifiedTerms<Vec4>(x, m, begin, end, restart, carry, zNext);
+}
+
+double sumModifiedTerms(const double* x, Index m, Index begin, Index end, bool restart,
+                        bool carry, double& zNext) {
+    return lanes::hasAvx512() ? sumModifiedTerms512(x, m, begin, end, restart, carry, zNext)
+                              : sumModifiedTerms256(x, m, begin, end, restart, carry, zNext);
 }
 
 // TOTDEV extends the series by odd reflection at both ends, x*(-j) = 2x(0) - x(j) and
@@ -361,6 +460,16 @@ double runKernel(const Job& job, Index block, Index begin, Index end, double& z)
         return sumTotalTerms(job.x, job.n, m, begin, end);
     }
     return 0.0;
+}
+
+void runFourBlocks(Job* four, Index block) {
+    const Index begin = block * four[0].blockLength;
+    double sums[4];
+    sumSecondDifferencesFour(four[0].x, static_cast<Index>(four[0].m), begin,
+                             begin + four[0].blockLength, sums);
+    for (Index k = 0; k < 4; ++k) {
+        four[k].sums[block] = sums[k];
+    }
 }
 
 void runBlock(Job& job, Index block, double& z) {
@@ -527,16 +636,40 @@ public:
             const Index last = std::min(tile.blocks, first + tile.itemBlocks);
             running.assign(tile.last - tile.first, 0.0);
             for (Index block = first; block < last; ++block) {
-                for (Index j = tile.first; j < tile.last; ++j) {
+                for (Index j = tile.first; j < tile.last;) {
+                    if (fourAtOnce(j, tile.last, block)) {
+                        runFourBlocks(&jobs_[j], block);
+                        j += 4;
+                        continue;
+                    }
                     if (block < jobs_[j].blocks) {
                         runBlock(jobs_[j], block, running[j - tile.first]);
                     }
+                    ++j;
                 }
             }
         }
     }
 
 private:
+    // Jobs j..j+3 are OADEV at four consecutive factors, and this block is whole in each: one
+    // pass gives all four block sums, reading x[i] once for them (9 loads per vector instead of
+    // 12). Each sum is the one runBlock gives, bit for bit.
+    [[nodiscard]] bool fourAtOnce(Index j, Index end, Index block) const noexcept {
+        if (j + 4 > end || jobs_[j].kernel != Kernel::Second) {
+            return false;
+        }
+        for (Index k = j; k < j + 4; ++k) {
+            const Job& job = jobs_[k];
+            if (job.kernel != Kernel::Second || job.m != jobs_[j].m + std::int64_t(k - j) ||
+                job.blockLength != jobs_[j].blockLength ||
+                (block + 1) * job.blockLength > job.terms) {
+                return false;
+            }
+        }
+        return true;
+    }
+
     std::vector<Job>& jobs_;
     std::vector<Tile> tiles_;
     std::vector<Index> starts_;

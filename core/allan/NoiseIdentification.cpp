@@ -1,6 +1,7 @@
 #include "allan/NoiseIdentification.h"
 
 #include "allan/Deviation.h"
+#include "allan/Lanes.h"
 
 #include <algorithm>
 #include <atomic>
@@ -16,16 +17,18 @@ namespace {
 // "at least 30 analysis data points").
 constexpr std::size_t kMinimumAcfPoints = 30;
 
-// Eight lanes: one AVX-512 register, two AVX2 ones or four SSE2 ones; the same sums in every
-// clone.
-using Vec8 = double __attribute__((vector_size(64)));
+// Eight running sums per quantity: one 8-wide vector (AVX-512) or two 4-wide ones (AVX2,
+// baseline), the same sums in every build (Lanes.h).
+constexpr std::size_t kSums = 8;
 
-inline void load8(Vec8& v, const double* p) noexcept {
-    __builtin_memcpy(&v, p, sizeof v);
-}
-
-inline double lanes(const Vec8& v) noexcept {
-    return ((v[0] + v[4]) + (v[1] + v[5])) + ((v[2] + v[6]) + (v[3] + v[7]));
+template <class V>
+[[gnu::always_inline]] inline double lanesTotal(const V (&v)[kSums / lanes::kWidth<V>]) noexcept {
+    constexpr std::size_t w = lanes::kWidth<V>;
+    double l[kSums];
+    for (std::size_t k = 0; k < kSums; ++k) {
+        l[k] = v[k / w][k % w];
+    }
+    return ((l[0] + l[4]) + (l[1] + l[5])) + ((l[2] + l[6]) + (l[3] + l[7]));
 }
 
 // Lag-1 autocorrelations (Riley & Greenhall 2004, eq. 2) of the phase decimated by m,
@@ -35,8 +38,11 @@ inline double lanes(const Vec8& v) noexcept {
 // (the autocorrelation does not depend on a shift; differences of shifted values need no new
 // shift), which keeps the one-pass mean correction free of cancellation. The chunking is fixed,
 // so the result does not depend on threads.
-[[gnu::target_clones("avx512f", "avx2", "default")]] void
-lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax, double* r1) {
+template <class V>
+[[gnu::always_inline]] inline void lag1Kernel(const double* x, std::size_t size, std::size_t m,
+                                              int dmax, double* r1) noexcept {
+    constexpr std::size_t w = lanes::kWidth<V>;
+    constexpr std::size_t vectors = kSums / w;
     constexpr std::size_t kChunk = 2048;
     constexpr std::size_t kLevels = 4;
     const auto levels = static_cast<std::size_t>(dmax) + 1;
@@ -47,7 +53,7 @@ lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
     double last[kLevels] = {};
     double crossings[kLevels] = {};
     double tailSum[kLevels] = {}, tailSquares[kLevels] = {}, tailProducts[kLevels] = {};
-    Vec8 sum[kLevels] = {}, squares[kLevels] = {}, products[kLevels] = {};
+    V sum[kLevels][vectors] = {}, squares[kLevels][vectors] = {}, products[kLevels][vectors] = {};
     for (std::size_t start = 0; start < points; start += kChunk) {
         // Level d has points - d values; this chunk holds those from start on.
         const std::size_t available = std::min(kChunk + levels - 1, points - start);
@@ -82,41 +88,62 @@ lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
                 continue;
             }
             const std::size_t n = std::min(kChunk, points - d - start);
-            const double* w = v[d];
+            const double* u = v[d];
             if (start == 0) {
-                first[d] = w[0];
+                first[d] = u[0];
             } else {
-                crossings[d] += last[d] * w[0];
+                crossings[d] += last[d] * u[0];
             }
             std::size_t j = 0;
-            for (; j + 9 <= n; j += 8) {
-                Vec8 a, b;
-                load8(a, w + j);
-                load8(b, w + j + 1);
-                sum[d] += a;
-                squares[d] += a * a;
-                products[d] += a * b;
-            }
-            for (; j < n; ++j) {
-                tailSum[d] += w[j];
-                tailSquares[d] += w[j] * w[j];
-                if (j + 1 < n) {
-                    tailProducts[d] += w[j] * w[j + 1];
+            for (; j + kSums + 1 <= n; j += kSums) {
+                for (std::size_t h = 0; h < vectors; ++h) {
+                    V a, b;
+                    lanes::load(a, u + j + h * w);
+                    lanes::load(b, u + j + h * w + 1);
+                    sum[d][h] += a;
+                    squares[d][h] += a * a;
+                    products[d][h] += a * b;
                 }
             }
-            last[d] = w[n - 1];
+            for (; j < n; ++j) {
+                tailSum[d] += u[j];
+                tailSquares[d] += u[j] * u[j];
+                if (j + 1 < n) {
+                    tailProducts[d] += u[j] * u[j + 1];
+                }
+            }
+            last[d] = u[n - 1];
         }
     }
     for (std::size_t d = 0; d < levels; ++d) {
-        const double total = lanes(sum[d]) + tailSum[d];
-        const double totalSquares = lanes(squares[d]) + tailSquares[d];
-        const double totalProducts = lanes(products[d]) + tailProducts[d] + crossings[d];
+        const double total = lanesTotal<V>(sum[d]) + tailSum[d];
+        const double totalSquares = lanesTotal<V>(squares[d]) + tailSquares[d];
+        const double totalProducts = lanesTotal<V>(products[d]) + tailProducts[d] + crossings[d];
         const double k = static_cast<double>(points - d);
         const double mean = total / k;
         const double num =
             totalProducts - mean * (2.0 * total - first[d] - last[d]) + (k - 1.0) * mean * mean;
         const double den = totalSquares - k * mean * mean;
         r1[d] = den > 0.0 ? num / den : 0.0;
+    }
+}
+
+[[gnu::target("avx512f")]] void lag1Autocorrelations512(const double* x, std::size_t size,
+                                                        std::size_t m, int dmax, double* r1) {
+    lag1Kernel<lanes::Vec8>(x, size, m, dmax, r1);
+}
+
+[[gnu::target_clones("avx2", "default")]] void
+lag1Autocorrelations256(const double* x, std::size_t size, std::size_t m, int dmax, double* r1) {
+    lag1Kernel<lanes::Vec4>(x, size, m, dmax, r1);
+}
+
+void lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
+                          double* r1) {
+    if (lanes::hasAvx512()) {
+        lag1Autocorrelations512(x, size, m, dmax, r1);
+    } else {
+        lag1Autocorrelations256(x, size, m, dmax, r1);
     }
 }
 

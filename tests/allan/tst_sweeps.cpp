@@ -8,10 +8,12 @@
 //    while its second differences are about 1), where sums of the phase itself would lose
 //    digits.
 #include "allan/Deviation.h"
+#include "allan/Lanes.h"
 
 #include <QtTest>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace imutester::allan;
@@ -131,6 +133,9 @@ private slots:
     void acrossBlocks_data();
     void acrossBlocks();
     void longSeriesKeepsDigits();
+    void sharedSweepsEqualSingleFactors();
+    void wideAndNarrowBuildsAgree_data();
+    void wideAndNarrowBuildsAgree();
 };
 
 void TestSweeps::everyFactorOfAnAllGrid_data() {
@@ -238,6 +243,82 @@ void TestSweeps::longSeriesKeepsDigits() {
                                 .arg(p.m)
                                 .arg(p.dev, 0, 'g', 17)
                                 .arg(expected, 0, 'g', 17)));
+    }
+}
+
+// The sweep shares work between factors: tiles of neighbouring factors, octave chains, OADEV's
+// four consecutive factors in one pass. Each factor's variance must still be the one it gets
+// alone, bit for bit.
+void TestSweeps::sharedSweepsEqualSingleFactors() {
+    const PhaseSeries series = PhaseSeries::fromPhase(randomPhase(40'000, 0.3, 0.02, 5), 1.0);
+    for (const Statistic s : {Statistic::Oadev, Statistic::Ohdev, Statistic::Mdev}) {
+        for (const char* grid : {"all", "octave"}) {
+            const std::vector<std::int64_t> factors = averagingFactors(
+                parseAveragingGrid(grid), s, series.size(), GridRange::Stable32);
+            const std::vector<VariancePoint> together = computeVariances(series, s, factors, 2);
+            QCOMPARE(together.size(), factors.size());
+            // Every factor of an octave grid, every 7th of an "all" grid (and its neighbours).
+            const std::size_t step = std::string_view(grid) == "all" ? 7 : 1;
+            for (std::size_t i = 0; i < factors.size(); i += step) {
+                const std::int64_t one[] = {factors[i]};
+                const double alone = computeVariances(series, s, one, 1).front().variance;
+                QVERIFY2(std::memcmp(&alone, &together[i].variance, sizeof alone) == 0,
+                         qPrintable(QString("%1 %2 m=%3: %4 in the sweep, %5 alone")
+                                        .arg(statisticName(s).data(), grid)
+                                        .arg(factors[i])
+                                        .arg(together[i].variance, 0, 'g', 17)
+                                        .arg(alone, 0, 'g', 17)));
+            }
+        }
+    }
+}
+
+void TestSweeps::wideAndNarrowBuildsAgree_data() {
+    QTest::addColumn<int>("statistic");
+    QTest::addColumn<QString>("grid");
+    for (const Statistic s : {Statistic::Oadev, Statistic::Mdev, Statistic::Tdev, Statistic::Ohdev,
+                              Statistic::Totdev}) {
+        for (const char* grid : {"octave", "all"}) {
+            QTest::addRow("%s %s", statisticName(s).data(), grid) << static_cast<int>(s) << grid;
+        }
+    }
+}
+
+// The 8-wide (AVX-512) kernels and the 4-wide ones (AVX2 here) give the same bits: deviations,
+// and the noise identification's alphas and intervals, on a curved random series long enough for
+// every kernel path (tiles, chains, restart segments, vector tails). On a processor without
+// AVX-512 both runs take the 4-wide kernels and the test compares them with themselves.
+void TestSweeps::wideAndNarrowBuildsAgree() {
+    QFETCH(int, statistic);
+    QFETCH(QString, grid);
+    const bool all = grid == "all";
+    const std::vector<double> y = randomPhase(all ? 20'000 : 300'000, 0.25, 0.01, 11);
+    DeviationOptions options;
+    options.statistic = static_cast<Statistic>(statistic);
+    const AveragingGrid g = parseAveragingGrid(grid.toStdString());
+    const auto run = [&](bool wide) {
+        lanes::avx512Disabled().store(!wide);
+        DeviationResult r = computeDeviation(y, DataKind::Rate, 0.01, g, options);
+        lanes::avx512Disabled().store(false);
+        return r;
+    };
+    const DeviationResult wide = run(true);
+    const DeviationResult narrow = run(false);
+    QCOMPARE(wide.points.size(), narrow.points.size());
+    QVERIFY(wide.points.size() > (all ? 1000u : 10u));
+    for (std::size_t i = 0; i < wide.points.size(); ++i) {
+        const DeviationPoint& a = wide.points[i];
+        const DeviationPoint& b = narrow.points[i];
+        QVERIFY2(std::memcmp(&a.dev, &b.dev, sizeof a.dev) == 0 && a.alpha == b.alpha &&
+                     std::memcmp(&a.devLow, &b.devLow, sizeof a.devLow) == 0 &&
+                     std::memcmp(&a.devHigh, &b.devHigh, sizeof a.devHigh) == 0,
+                 qPrintable(QString("m=%1: %2 (alpha %3) against %4 (alpha %5)")
+                                .arg(a.m)
+                                .arg(a.dev, 0, 'g', 17)
+                                .arg(a.alpha)
+                                .arg(b.dev, 0, 'g', 17)
+                                .arg(b.alpha)));
+        QVERIFY(std::isfinite(a.dev) && a.dev > 0.0);
     }
 }
 
