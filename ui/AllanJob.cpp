@@ -128,7 +128,7 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     std::optional<allan::PhaseSeries> series;
     std::vector<allan::VariancePoint> variances;
     try {
-        series.emplace(allan::PhaseSeries::fromRate(samples, settings.tau0));
+        series.emplace(allan::PhaseSeries::fromRate(samples, settings.tau0, threads));
         // The phase series is all that is needed from here on.
         samples = {};
         shared.reset();
