@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <exception>
+#include <mutex>
 #include <optional>
 #include <thread>
 
@@ -74,20 +75,69 @@ void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> v
 // deviation and the noise fit, and the fit's octave variances from the deviation's own sweep
 // when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
 // Nothing when the channel has neither samples nor a store column.
+// A worker's buffers for a column and its phase series, handed from one channel to the next:
+// the kernel zeroes every fresh page it gives a process, and for nine 30-million-row columns
+// that was 4.5 GB and two seconds of CPU on a virtual machine.
+struct ChannelBuffers {
+    allan::LargeVector samples;
+    allan::LargeVector phase;
+};
+
+// Buffers for the job's workers: at most one set per worker, all freed with the job.
+class BufferPool {
+public:
+    ChannelBuffers take() {
+        const std::lock_guard lock(mutex_);
+        if (free_.empty()) {
+            return {};
+        }
+        ChannelBuffers b = std::move(free_.back());
+        free_.pop_back();
+        return b;
+    }
+    void give(ChannelBuffers&& b) {
+        const std::lock_guard lock(mutex_);
+        free_.push_back(std::move(b));
+    }
+
+private:
+    std::mutex mutex_;
+    std::vector<ChannelBuffers> free_;
+};
+
 std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
-                                                 const AllanSettings& settings, unsigned threads) {
+                                                 const AllanSettings& settings, unsigned threads,
+                                                 ChannelBuffers& buffers) {
     AllanChannelResult r;
     r.name = channel.name;
     r.unit = channel.unit;
     // A store column is read into large pages without zeroing them first (a 30-million-row
-    // column: its copy, not a memset and 60000 page faults before it).
+    // column: its copy, not a memset and 60000 page faults before it), and those of the
+    // worker's previous column when it had one.
     std::shared_ptr<const std::vector<double>> shared = channel.samples;
-    allan::LargeVector stored;
+    allan::LargeVector stored = std::move(buffers.samples);
+    std::optional<allan::PhaseSeries> series;
+    bool inPlace = false; // the series was integrated in `stored`'s buffer
+    struct Recycle {
+        ChannelBuffers& buffers;
+        allan::LargeVector& stored;
+        std::optional<allan::PhaseSeries>& series;
+        const bool& inPlace;
+        ~Recycle() {
+            if (stored.capacity() > 0) {
+                buffers.samples = std::move(stored);
+            }
+            if (series) {
+                (inPlace ? buffers.samples : buffers.phase) = std::move(*series).release();
+            }
+        }
+    } recycle{buffers, stored, series, inPlace};
     std::span<const double> samples;
     if (shared) {
         samples = *shared;
     } else if (channel.store && channel.column >= 0) {
         try {
+            stored.reserve(channel.store->rows() + 1); // room for the phase, integrated in place
             stored.resize(channel.store->rows());
             channel.store->read(static_cast<std::size_t>(channel.column), 0,
                                 std::span<double>(stored));
@@ -125,14 +175,20 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     } catch (const std::exception& e) {
         fitError = e.what();
     }
-    std::optional<allan::PhaseSeries> series;
     std::vector<allan::VariancePoint> variances;
     try {
-        series.emplace(allan::PhaseSeries::fromRate(samples, settings.tau0, threads));
+        if (!shared && stored.size() == samples.size() && !stored.empty()) {
+            samples = {};
+            inPlace = true;
+            series.emplace(
+                allan::PhaseSeries::fromRateInPlace(std::move(stored), settings.tau0, threads));
+        } else {
+            series.emplace(allan::PhaseSeries::fromRate(samples, settings.tau0, threads,
+                                                        std::move(buffers.phase)));
+        }
         // The phase series is all that is needed from here on.
         samples = {};
         shared.reset();
-        allan::LargeVector().swap(stored);
         const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
         std::vector<std::int64_t> factors =
             allan::averagingFactors(grid, options.statistic, series->size(), settings.range);
@@ -319,10 +375,17 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
 // A store column's result from the store's derived cache, else computed and kept there (a
 // file reopened shows its curves without a pass over its rows).
 std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel,
-                                                const AllanSettings& settings, unsigned threads) {
+                                                const AllanSettings& settings, unsigned threads,
+                                                BufferPool& pool) {
+    ChannelBuffers buffers = pool.take();
+    struct GiveBack {
+        BufferPool& pool;
+        ChannelBuffers& buffers;
+        ~GiveBack() { pool.give(std::move(buffers)); }
+    } giveBack{pool, buffers};
     if (channel.samples || !channel.store || channel.column < 0 ||
         settings.kind != allan::DataKind::Rate) {
-        return analyseChannel(channel, settings, threads);
+        return analyseChannel(channel, settings, threads, buffers);
     }
     const std::string key = resultKey(channel, settings);
     if (const std::optional<std::string> bytes = store::readDerived(*channel.store, key)) {
@@ -330,7 +393,7 @@ std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel
             return r;
         }
     }
-    std::optional<AllanChannelResult> r = analyseChannel(channel, settings, threads);
+    std::optional<AllanChannelResult> r = analyseChannel(channel, settings, threads, buffers);
     if (r) {
         (void)store::writeDerived(*channel.store, key, encodeResult(*r));
     }
@@ -358,24 +421,6 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     const unsigned wanted = settings.threads == 0 ? hardware : settings.threads;
     const unsigned workers =
         static_cast<unsigned>(std::min<std::size_t>(std::max(1u, wanted), work.size()));
-    std::vector<std::optional<AllanChannelResult>> results(work.size());
-    std::atomic<bool> stopped{false};
-    io::parallelFor(work.size(), workers, [&](std::size_t i) {
-        if (stopped || (cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
-            stopped = true;
-            return;
-        }
-        results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads);
-    });
-    if (stopped) {
-        out.cancelled = true;
-        return out;
-    }
-    for (std::optional<AllanChannelResult>& r : results) {
-        if (r) {
-            out.channels.push_back(std::move(*r));
-        }
-    }
     // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
     // its columns are called): the axes of a known sensor together (one output data rate), each
     // channel of no known sensor on its own.
@@ -422,12 +467,36 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         s.label = g.label;
         return s;
     };
+    // Channels and oversampling groups in one queue, channels (the dearest) first: a worker
+    // that finishes its last channel takes a group instead of waiting for the other's channel,
+    // and the curves no longer wait for a second phase.
+    std::vector<std::optional<AllanChannelResult>> results(work.size());
     std::vector<std::optional<SensorOversampling>> verdicts(groups.size());
-    io::parallelFor(groups.size(), workers, [&](std::size_t i) {
-        if (cancel == nullptr || !cancel->load(std::memory_order_relaxed)) {
-            verdicts[i] = analyse(groups[i]);
+    std::atomic<bool> stopped{false};
+    BufferPool pool;
+    const unsigned queueWorkers = static_cast<unsigned>(
+        std::min<std::size_t>(std::max(1u, wanted), work.size() + groups.size()));
+    io::parallelFor(work.size() + groups.size(), queueWorkers, [&](std::size_t i) {
+        if (stopped || (cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
+            stopped = true;
+            return;
+        }
+        if (i < work.size()) {
+            results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads,
+                                       pool);
+        } else {
+            verdicts[i - work.size()] = analyse(groups[i - work.size()]);
         }
     });
+    if (stopped) {
+        out.cancelled = true;
+        return out;
+    }
+    for (std::optional<AllanChannelResult>& r : results) {
+        if (r) {
+            out.channels.push_back(std::move(*r));
+        }
+    }
     for (std::optional<SensorOversampling>& v : verdicts) {
         if (v) {
             out.sensors.push_back(std::move(*v));

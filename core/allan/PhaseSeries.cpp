@@ -80,13 +80,73 @@ double blockMean(std::span<const double> v, bool& allIntegers, bool two) {
 } // namespace
 
 PhaseSeries PhaseSeries::fromRate(std::span<const double> rate, double tau0, unsigned threads) {
+    return fromRate(rate, tau0, threads, LargeVector());
+}
+
+PhaseSeries PhaseSeries::fromRate(std::span<const double> rate, double tau0, unsigned threads,
+                                  LargeVector&& storage) {
     checkTau0(tau0);
     PhaseSeries series;
     series.kind_ = DataKind::Rate;
     series.tau0_ = tau0;
-    series.x_.resize(rate.size() + 1);
+    series.x_ = std::move(storage);
+    series.x_.resize(rate.size() + 1); // within its capacity: no new pages
+    series.integrate(rate, threads, false);
+    return series;
+}
+
+PhaseSeries PhaseSeries::fromRateInPlace(LargeVector&& samples, double tau0, unsigned threads) {
+    checkTau0(tau0);
+    PhaseSeries series;
+    series.kind_ = DataKind::Rate;
+    series.tau0_ = tau0;
+    const std::size_t n = samples.size();
+    series.x_ = std::move(samples);
+    series.x_.resize(n + 1); // within its capacity when the caller reserved n + 1
+    series.integrate(std::span<const double>(series.x_.data(), n), threads, true);
+    return series;
+}
+
+namespace {
+
+// Two chains of the running sum done in place, side by side: the buffer holds rate samples and
+// receives the phase one index further on, x[p + 1] = x[p] + y[p] - c, so each step reads the
+// next sample before it writes over it. A chain covers rate indices [at, end) and starts from
+// acc and its first sample cur, read before any chain wrote (the chain before it ends by writing
+// the phase at its first index). The state lives in locals: through a struct in memory, every
+// store to the buffer (a double*) would force it to be reloaded.
+void integratePair(double* x, std::size_t atA, std::size_t endA, double accA, double curA,
+                   std::size_t atB, std::size_t endB, double accB, double curB,
+                   double offset) noexcept {
+    // Both chains have a next sample within them for the first `common` steps.
+    const std::size_t common = std::min(endA - atA, endB - atB);
+    for (std::size_t k = 0; k + 1 < common; ++k) {
+        accA += curA - offset;
+        curA = x[atA + 1];
+        x[++atA] = accA;
+        accB += curB - offset;
+        curB = x[atB + 1];
+        x[++atB] = accB;
+    }
+    const auto finish = [x, offset](std::size_t at, std::size_t end, double acc, double cur) {
+        for (; at < end; ++at) {
+            acc += cur - offset;
+            if (at + 1 < end) {
+                cur = x[at + 1];
+            }
+            x[at + 1] = acc;
+        }
+    };
+    finish(atA, endA, accA, curA);
+    finish(atB, endB, accB, curB);
+}
+
+} // namespace
+
+void PhaseSeries::integrate(std::span<const double> rate, unsigned threads, bool inPlace) {
     if (rate.empty()) {
-        return series;
+        x_[0] = 0.0;
+        return;
     }
     // Two cores halve the time of a long series (and its first-touch page faults); every sum
     // below has a fixed order, so the result does not depend on it.
@@ -98,12 +158,12 @@ PhaseSeries PhaseSeries::fromRate(std::span<const double> rate, double tau0, uns
         // Integer counts less an integer offset sum exactly (well below 2^53).
         offset = std::round(offset);
     }
-    series.offset_ = offset;
+    offset_ = offset;
     // The running sum is one chain of dependent adds; four quarters integrated side by side
     // hide the adds' latency. Each quarter starts from the sum of the ones before it, which is
     // exact for integer counts and within a few roundings of the serial sum otherwise. The split
     // depends on the length only, so results are reproducible.
-    double* x = series.x_.data();
+    double* x = x_.data();
     const std::size_t n = rate.size();
     const std::size_t quarter = n / 4;
     double sums[3] = {0.0, 0.0, 0.0}; // of quarters 0..2
@@ -129,6 +189,23 @@ PhaseSeries PhaseSeries::fromRate(std::span<const double> rate, double tau0, uns
     for (std::size_t q = 1; q < 4; ++q) {
         start[q] = start[q - 1] + sums[q - 1];
     }
+    if (inPlace) {
+        // Quarter q is the chain over [q Q, (q + 1) Q), the last one running to n; their first
+        // samples are read before any is written.
+        double heads[4];
+        for (std::size_t q = 0; q < 4; ++q) {
+            heads[q] = x[q * quarter];
+        }
+        x[0] = 0.0;
+        const auto integrate = [&](std::size_t q) {
+            integratePair(x, q * quarter, (q + 1) * quarter, start[q], heads[q],
+                          (q + 1) * quarter, q + 1 == 3 ? n : (q + 2) * quarter, start[q + 1],
+                          heads[q + 1], offset);
+        };
+        inTwo(
+            two, [&] { integrate(0); }, [&] { integrate(2); });
+        return;
+    }
     x[0] = 0.0;
     // Quarters 0 and 1 on one core, 2 and 3 (with the remainder) on the other.
     const auto integrate = [&](std::size_t q) {
@@ -152,7 +229,6 @@ PhaseSeries PhaseSeries::fromRate(std::span<const double> rate, double tau0, uns
     };
     inTwo(
         two, [&] { integrate(0); }, [&] { integrate(2); });
-    return series;
 }
 
 PhaseSeries PhaseSeries::fromPhase(std::span<const double> phase, double tau0) {

@@ -5,6 +5,7 @@
 
 #include <cstddef>
 #include <span>
+#include <utility>
 #include <vector>
 
 namespace imutester::allan {
@@ -21,6 +22,18 @@ public:
     // threads: 0 uses two cores for long series, 1 keeps one; the result is the same.
     [[nodiscard]] static PhaseSeries fromRate(std::span<const double> rate, double tau0,
                                               unsigned threads = 0);
+    // The same, built in `storage` (its contents are overwritten): a caller that analyses
+    // column after column hands back what release() gave it, so the kernel does not zero fresh
+    // pages for every column (on a virtual machine, a third of opening a big file once).
+    [[nodiscard]] static PhaseSeries fromRate(std::span<const double> rate, double tau0,
+                                              unsigned threads, LargeVector&& storage);
+    // The same from rate samples given as the series' own storage: the phase is integrated in
+    // place (reserve samples.size() + 1 so that it needs no new pages), with the same result.
+    // A column read for the analysis then costs one buffer instead of two.
+    [[nodiscard]] static PhaseSeries fromRateInPlace(LargeVector&& samples, double tau0,
+                                                     unsigned threads = 0);
+    // The phase buffer, for reuse; the series is empty afterwards.
+    [[nodiscard]] LargeVector release() && noexcept { return std::move(x_); }
     [[nodiscard]] static PhaseSeries fromPhase(std::span<const double> phase, double tau0);
 
     [[nodiscard]] std::span<const double> x() const noexcept { return x_; }
@@ -41,6 +54,9 @@ public:
     [[nodiscard]] double rateOffset() const noexcept { return offset_; }
 
 private:
+    // Fills x_ (already sized rate.size() + 1) from rate, which may be x_'s own first samples.
+    void integrate(std::span<const double> rate, unsigned threads, bool inPlace);
+
     LargeVector x_;
     double tau0_ = 1.0;
     double offset_ = 0.0;

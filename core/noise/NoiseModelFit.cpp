@@ -150,15 +150,27 @@ void checkFitInput(std::span<const double> rate, double tau0) {
         throw io::InputError("at least 16 samples are needed for a noise fit, got " +
                              std::to_string(rate.size()));
     }
-    for (std::size_t i = 0; i < rate.size(); ++i) {
-        if (!std::isfinite(rate[i])) {
-            throw io::InputError("sample " + std::to_string(i + 1) + " is not a finite number");
+    // One branch-free pass (it vectorises): v - v is NaN exactly when v is not finite.
+    double lo = rate[0];
+    double hi = rate[0];
+    bool finite = true;
+    for (const double v : rate) {
+        const double d = v - v;
+        finite &= d == d;
+        lo = v < lo ? v : lo;
+        hi = v > hi ? v : hi;
+    }
+    if (!finite) {
+        for (std::size_t i = 0; i < rate.size(); ++i) {
+            if (!std::isfinite(rate[i])) {
+                throw io::InputError("sample " + std::to_string(i + 1) +
+                                     " is not a finite number");
+            }
         }
     }
-    const auto [lo, hi] = std::minmax_element(rate.begin(), rate.end());
-    if (*lo == *hi) {
+    if (lo == hi) {
         std::string reason = "the data are constant (every sample is ";
-        reason += io::JsonWriter::number(*lo);
+        reason += io::JsonWriter::number(lo);
         reason += "): the Allan variance is 0 and there is no noise to fit; check the column";
         throw io::InputError(reason);
     }

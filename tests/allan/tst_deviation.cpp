@@ -5,6 +5,7 @@
 #include <QtTest>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 
 using namespace imutester::allan;
@@ -139,6 +140,7 @@ private slots:
     void threadsDoNotChangeResults();
     void tdevIsScaledMdev();
     void tooFewSamplesIsAnError();
+    void inPlaceIntegrationIsTheSame();
 };
 
 void TestDeviation::kernelsMatchReference_data() {
@@ -316,6 +318,41 @@ void TestDeviation::tooFewSamplesIsAnError() {
     QVERIFY_THROWS_EXCEPTION(std::exception,
                              (void)run(two, DataKind::Phase, 1.0, Statistic::Oadev));
     QVERIFY_THROWS_EXCEPTION(std::exception, (void)run(two, DataKind::Rate, 0.0, Statistic::Oadev));
+}
+
+// PhaseSeries::fromRateInPlace integrates in the samples' own buffer (the window's analysis of
+// a store column): the phase, the offset and the result must be those of fromRate, bit for
+// bit, for lengths around the four quarters' boundaries and long enough for two threads, on
+// integer counts and on real values.
+void TestDeviation::inPlaceIntegrationIsTheSame() {
+    for (const std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{4},
+                                std::size_t{5}, std::size_t{7}, std::size_t{4099},
+                                (std::size_t{1} << 20) + 3}) {
+        for (const bool counts : {true, false}) {
+            std::vector<double> y = whiteNoise(n, 3.0, 11 + n);
+            for (double& v : y) {
+                v = counts ? std::round(812.0 + 20.0 * v) : 0.4 + v;
+            }
+            for (const unsigned threads : {1u, 2u}) {
+                const PhaseSeries copied = PhaseSeries::fromRate(y, 0.01, threads);
+                LargeVector samples;
+                samples.reserve(n + 1);
+                samples.assign(y.begin(), y.end());
+                const PhaseSeries inPlace =
+                    PhaseSeries::fromRateInPlace(std::move(samples), 0.01, threads);
+                QCOMPARE(inPlace.size(), n + 1);
+                QCOMPARE(inPlace.inputSamples(), n);
+                const double offsets[2] = {inPlace.rateOffset(), copied.rateOffset()};
+                QVERIFY(std::memcmp(&offsets[0], &offsets[1], sizeof(double)) == 0);
+                QVERIFY2(std::memcmp(inPlace.x().data(), copied.x().data(),
+                                     (n + 1) * sizeof(double)) == 0,
+                         qPrintable(QString("n=%1 %2, %3 threads")
+                                        .arg(n)
+                                        .arg(counts ? "counts" : "real")
+                                        .arg(threads)));
+            }
+        }
+    }
 }
 
 QTEST_APPLESS_MAIN(TestDeviation)
