@@ -4,6 +4,7 @@
 
 #include <cstddef>
 #include <span>
+#include <tuple>
 #include <utility>
 #include <vector>
 
@@ -49,11 +50,16 @@ public:
     [[nodiscard]] std::pair<double, double> blockRange(std::size_t a, std::size_t b) const noexcept;
     // The extremes of rows [begin, end) (end <= size(), begin < end): whole blocks from the
     // pyramid, the pieces at both ends from rowAt(i) (the rows, in the store).
+    // A range that starts on a block boundary reads no row before its first whole block: a
+    // decimation over hours snaps its buckets to blocks and then reads the store only at the
+    // very end (each row read elsewhere would map another chunk of the column).
     template <class RowAt>
     [[nodiscard]] std::pair<double, double> range(std::size_t begin, std::size_t end,
                                                   const RowAt& rowAt) const {
-        double lo = rowAt(begin);
-        double hi = lo;
+        const std::size_t a = (begin + kBlock - 1) >> kBlockShift;
+        const std::size_t b = std::min(end >> kBlockShift, blocks());
+        double lo = 0.0;
+        double hi = 0.0;
         const auto rows = [&](std::size_t x, std::size_t y) {
             for (std::size_t i = x; i < y; ++i) {
                 const double v = rowAt(i);
@@ -61,16 +67,16 @@ public:
                 hi = v > hi ? v : hi;
             }
         };
-        const std::size_t a = (begin + kBlock - 1) >> kBlockShift;
-        const std::size_t b = std::min(end >> kBlockShift, blocks());
         if (a >= b) {
+            lo = rowAt(begin);
+            hi = lo;
             rows(begin + 1, end);
             return {lo, hi};
         }
-        rows(begin + 1, a << kBlockShift);
+        std::tie(lo, hi) = blockRange(a, b);
+        rows(begin, a << kBlockShift);
         rows(b << kBlockShift, end);
-        const auto [blo, bhi] = blockRange(a, b);
-        return {blo < lo ? blo : lo, bhi > hi ? bhi : hi};
+        return {lo, hi};
     }
 
 private:
