@@ -26,17 +26,27 @@ public:
     // Extends it by whole base blocks given as their extremes (size() must be a multiple of 64):
     // blocks computed elsewhere, on another thread or kept in the store's derived cache.
     void appendBlocks(std::span<const std::pair<double, double>> blocks);
-    // The extremes of each complete block of 64 of values[0, count), appended to out.
+    // The extremes of each complete block of 64 of values[0, count), appended to out, four
+    // lanes at a time (a scalar min/max chain waits on each compare: a third of opening a big
+    // file went there).
     template <class Out>
     static void blockExtremes(const double* values, std::size_t count, Out& out) {
+        using V = double __attribute__((vector_size(32)));
         for (std::size_t b = 0; b + kBlock <= count; b += kBlock) {
-            double lo = values[b];
-            double hi = lo;
-            for (std::size_t i = b + 1; i < b + kBlock; ++i) {
-                lo = values[i] < lo ? values[i] : lo;
-                hi = hi < values[i] ? values[i] : hi;
+            V lo;
+            __builtin_memcpy(&lo, values + b, sizeof lo);
+            V hi = lo;
+            for (std::size_t i = b + 4; i < b + kBlock; i += 4) {
+                V v;
+                __builtin_memcpy(&v, values + i, sizeof v);
+                lo = v < lo ? v : lo;
+                hi = hi < v ? v : hi;
             }
-            out.emplace_back(lo, hi);
+            const double l01 = lo[1] < lo[0] ? lo[1] : lo[0];
+            const double l23 = lo[3] < lo[2] ? lo[3] : lo[2];
+            const double h01 = hi[0] < hi[1] ? hi[1] : hi[0];
+            const double h23 = hi[2] < hi[3] ? hi[3] : hi[2];
+            out.emplace_back(l23 < l01 ? l23 : l01, h01 < h23 ? h23 : h01);
         }
     }
     void clear();
