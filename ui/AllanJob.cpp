@@ -404,7 +404,8 @@ std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel
 
 AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settings,
                            const std::vector<AllanChannelInput>& channels,
-                           const std::atomic<bool>* cancel) {
+                           const std::atomic<bool>* cancel,
+                           const std::function<void(AllanJobResult)>& curvesReady) {
     AllanJobResult out;
     out.generation = generation;
     out.settings = settings;
@@ -476,6 +477,18 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     BufferPool pool;
     const unsigned queueWorkers = static_cast<unsigned>(
         std::min<std::size_t>(std::max(1u, wanted), work.size() + groups.size()));
+    std::atomic<std::size_t> channelsDone{0};
+    const auto announceCurves = [&] {
+        AllanJobResult curves;
+        curves.generation = generation;
+        curves.settings = settings;
+        for (const std::optional<AllanChannelResult>& r : results) {
+            if (r) {
+                curves.channels.push_back(*r);
+            }
+        }
+        curvesReady(std::move(curves));
+    };
     io::parallelFor(work.size() + groups.size(), queueWorkers, [&](std::size_t i) {
         if (stopped || (cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
             stopped = true;
@@ -484,6 +497,15 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         if (i < work.size()) {
             results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads,
                                        pool);
+            // The last channel done (acq_rel: every other channel's result is visible here).
+            if (channelsDone.fetch_add(1, std::memory_order_acq_rel) + 1 == work.size() &&
+                curvesReady && !stopped) {
+                try {
+                    announceCurves();
+                } catch (const std::exception&) {
+                    // Out of memory for the copy: the curves come with the whole result.
+                }
+            }
         } else {
             verdicts[i - work.size()] = analyse(groups[i - work.size()]);
         }

@@ -9,6 +9,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <limits>
 #include <memory>
 #include <optional>
@@ -75,8 +76,12 @@ struct AllanJobResult {
 // Computes the deviation of every channel marked analyse with allan::computeDeviation, exactly
 // as `imutester-cli adev` does, and the oversampling verdict of each complete sensor. Runs on a
 // worker thread; touches no Qt object. cancel (may be null) is polled between channels.
-[[nodiscard]] AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settings,
-                                         const std::vector<AllanChannelInput>& channels,
-                                         const std::atomic<bool>* cancel);
+// curvesReady (may be empty) is called once, on a worker thread, with the channels' results as
+// soon as the last of them is done (no oversampling verdicts yet): the curves can be shown while
+// the verdicts are still being computed.
+[[nodiscard]] AllanJobResult runAllanJob(
+    std::uint64_t generation, const AllanSettings& settings,
+    const std::vector<AllanChannelInput>& channels, const std::atomic<bool>* cancel,
+    const std::function<void(AllanJobResult)>& curvesReady = {});
 
 } // namespace imutester::ui

@@ -421,9 +421,17 @@ void AllanView::start() {
             cancel_button_->show();
         }
     });
-    watcher_.setFuture(
-        QtConcurrent::run([generation, frozen, inputs = std::move(inputs), cancel = cancel_]() {
-            return runAllanJob(generation, frozen, inputs, cancel.get());
+    // The curves are drawn as soon as the channels are done; the oversampling verdicts follow
+    // with the whole result. The view outlives the job (its destructor waits for it), and Qt
+    // drops the queued call if the view is gone by then.
+    const auto curvesReady = [this](AllanJobResult curves) {
+        QMetaObject::invokeMethod(
+            this, [this, curves = std::move(curves)]() mutable { showCurves(std::move(curves)); },
+            Qt::QueuedConnection);
+    };
+    watcher_.setFuture(QtConcurrent::run(
+        [generation, frozen, inputs = std::move(inputs), cancel = cancel_, curvesReady]() {
+            return runAllanJob(generation, frozen, inputs, cancel.get(), curvesReady);
         }));
 }
 
@@ -529,6 +537,15 @@ void AllanView::updateBanners() {
         banners_->addWidget(banner);
         bannerWidgets_.push_back(banner);
     }
+}
+
+void AllanView::showCurves(AllanJobResult curves) {
+    if (!watcher_.isRunning() || pending_ || curves.generation != generation_) {
+        return; // superseded, or the whole result is already there
+    }
+    shown_ = std::move(curves);
+    draw();
+    emit curvesShown();
 }
 
 void AllanView::finished() {

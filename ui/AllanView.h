@@ -87,6 +87,8 @@ public:
 signals:
     // A computed result is on screen (after every refresh).
     void resultShown();
+    // A file's curves are on screen, before their oversampling verdicts (resultShown follows).
+    void curvesShown();
     // Live mode: the user changed what to compute.
     void settingsChanged();
 
@@ -95,6 +97,7 @@ public slots:
 
 private:
     void start();
+    void showCurves(AllanJobResult curves);
     void finished();
     void draw();
     void drawSlopes();
