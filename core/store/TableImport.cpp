@@ -7,6 +7,7 @@
 #include <fast_float/fast_float.h>
 
 #include <algorithm>
+#include <bit>
 #include <cerrno>
 #include <charconv>
 #include <chrono>
@@ -23,6 +24,7 @@
 #include <optional>
 #include <thread>
 
+#include <emmintrin.h>
 #include <fcntl.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
@@ -316,8 +318,16 @@ private:
             p = nl + 1;
         }
         reserve(slot, std::max<std::size_t>(64, pieceBytes_ / (2 * width_) + 16));
+        // The text is read ahead, 256 KiB at a time, in a pass of independent loads (one per
+        // cache line) that the processor runs many at once; the parse that follows finds it in
+        // L2. A row's bytes are known only once the row before is parsed, so the parse alone
+        // waited for memory at every line: this halved the import's time on one core.
+        const char* touched = p;
         while (p < stop) {
             ++slot.lines;
+            if (touched - p < 4096) {
+                touched = touch(touched, std::min<const char*>(limit, touched + (256 << 10)));
+            }
             if (slot.rows == slot.capacity) {
                 reserve(slot, slot.capacity * 2);
             }
@@ -349,6 +359,17 @@ private:
             }
             p = nl != nullptr ? nl + 1 : limit;
         }
+    }
+
+    // Reads one byte of every cache line of [from, to); returns to.
+    static const char* touch(const char* from, const char* to) noexcept {
+        unsigned sum = 0;
+        for (const char* q = from; q < to; q += 64) {
+            sum += static_cast<unsigned char>(*q);
+        }
+        // Keeps the loads (their value is not needed, only their effect on the caches).
+        asm volatile("" : : "r"(sum));
+        return to;
     }
 
     // One line that the fast path did not take; false when the piece stops at it (an error).
@@ -416,11 +437,138 @@ private:
 
     static constexpr std::size_t kMaxIntegerWidth = 64;
 
+    static constexpr std::uint64_t kPowersOf10[9] = {1,      10,      100,      1000,     10000,
+                                                     100000, 1000000, 10000000, 100000000};
+
+    // How many of the eight characters in word (the first in its lowest byte) are digits before
+    // the first one that is not.
+    static std::size_t leadingDigits(std::uint64_t word) noexcept {
+        const std::uint64_t t = word ^ 0x3030303030303030ULL; // digits become 0..9
+        // The high bit of each byte that is not 0..9: above 9 after adding 0x76, or above 0x7f.
+        const std::uint64_t notDigit =
+            (((t & 0x7f7f7f7f7f7f7f7fULL) + 0x7676767676767676ULL) | t) & 0x8080808080808080ULL;
+        return notDigit == 0 ? 8 : static_cast<std::size_t>(std::countr_zero(notDigit)) / 8;
+    }
+
+    // The value of the first n (1..8) characters of word, all digits.
+    static std::uint64_t digitsValue(std::uint64_t word, std::size_t n) noexcept {
+        std::uint64_t t = (word ^ 0x3030303030303030ULL) << (8 * (8 - n)); // leading zeros
+        t = (t * 10) + (t >> 8);
+        t = (((t & 0x000000ff000000ffULL) * 0x000f424000000064ULL) +
+             (((t >> 16) & 0x000000ff000000ffULL) * 0x0000271000000001ULL)) >>
+            32;
+        return t;
+    }
+
     // The recordings' fast path: a terminated row of integers ("-12,345") separated by the
     // delimiter, nothing else; the same contract as fastRow. Cells are read without a bound
     // check per character while the mapping has 64 bytes left (a cell is cut at 18 digits),
     // and stored once the whole row has parsed.
     const char* integerRow(const char* p, const char* end, Slot& slot) const {
+        std::int64_t values[kMaxIntegerWidth];
+        // The row's delimiters and newline found at once (SSE2, 64 bytes), and every byte up to
+        // the newline checked to be a digit, a minus or a separator: each cell's bounds are then
+        // known without reading the cell before it, and the cells parse side by side (a
+        // digit-by-digit walk made every cell wait for the one before). Longer rows, and the
+        // last 128 bytes of a mapping, take the one-cell-at-a-time path.
+        if (end - p < 128 || width_ > 32) {
+            return integerRowScalar(p, end, slot);
+        }
+        const RowMasks masks = rowMasks(p);
+        if (masks.newline == 0) {
+            return integerRowScalar(p, end, slot); // a row longer than 64 bytes
+        }
+        // The bytes of the row, its newline included.
+        const std::uint64_t inRow = masks.newline ^ (masks.newline - 1);
+        const std::uint64_t separators = masks.separators & inRow; // the newline the last one
+        const std::uint64_t starts = ((separators << 1) | 1) & inRow; // each cell's first byte
+        if ((masks.other & inRow) != 0 || (masks.minus & inRow & ~starts) != 0 ||
+            static_cast<std::size_t>(std::popcount(separators)) != width_) {
+            return nullptr; // blanks, '\r', '.', 'e', '+', a wrong count: the other paths
+        }
+        std::uint64_t mask = separators;
+        const char* cell = p;
+        for (std::size_t k = 0; k < width_; ++k) {
+            const char* const stop = p + std::countr_zero(mask);
+            mask &= mask - 1;
+            const bool negative = *cell == '-';
+            const char* const digits = cell + (negative ? 1 : 0);
+            const auto n = static_cast<std::size_t>(stop - digits);
+            if (n == 0 || n > 18) {
+                return nullptr;
+            }
+            std::uint64_t word;
+            std::memcpy(&word, digits, 8);
+            std::uint64_t v = 0;
+            if (n <= 8) {
+                v = digitsValue(word, n);
+            } else {
+                v = digitsValue(word, 8);
+                for (std::size_t at = 8; at < n; at += 8) {
+                    std::memcpy(&word, digits + at, 8);
+                    const std::size_t take = std::min<std::size_t>(8, n - at);
+                    v = v * kPowersOf10[take] + digitsValue(word, take);
+                }
+            }
+            values[k] = negative ? -static_cast<std::int64_t>(v) : static_cast<std::int64_t>(v);
+            cell = stop + 1;
+        }
+        p = cell;
+        const std::size_t row = slot.rows;
+        for (std::size_t k = 0; k < width_; ++k) {
+            if (types_[k] == ValueType::Int32) {
+                if (values[k] < std::numeric_limits<std::int32_t>::min() ||
+                    values[k] > std::numeric_limits<std::int32_t>::max()) {
+                    return nullptr;
+                }
+                // The buffer is an array of std::byte: int32 objects live in it (C++20).
+                reinterpret_cast<std::int32_t*>(slot.columns[k].get())[row] =
+                    static_cast<std::int32_t>(values[k]);
+            } else {
+                reinterpret_cast<std::int64_t*>(slot.columns[k].get())[row] = values[k];
+            }
+        }
+        return p;
+    }
+
+    // Bit i of each mask describes p[i], for the 64 bytes from p: the delimiter or a newline,
+    // the newline, a minus, anything that is none of these nor a digit.
+    struct RowMasks {
+        std::uint64_t separators = 0;
+        std::uint64_t newline = 0;
+        std::uint64_t minus = 0;
+        std::uint64_t other = 0;
+    };
+    [[nodiscard]] RowMasks rowMasks(const char* p) const noexcept {
+        const __m128i delimiter = _mm_set1_epi8(delimiter_);
+        const __m128i newline = _mm_set1_epi8('\n');
+        const __m128i minus = _mm_set1_epi8('-');
+        const __m128i zero = _mm_set1_epi8('0');
+        const __m128i nine = _mm_set1_epi8('9');
+        RowMasks m;
+        for (int i = 0; i < 4; ++i) {
+            const __m128i b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p + 16 * i));
+            const __m128i isNewline = _mm_cmpeq_epi8(b, newline);
+            const __m128i isSeparator = _mm_or_si128(_mm_cmpeq_epi8(b, delimiter), isNewline);
+            const __m128i isMinus = _mm_cmpeq_epi8(b, minus);
+            const __m128i isDigit = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(b, zero), b),
+                                                  _mm_cmpeq_epi8(_mm_min_epu8(b, nine), b));
+            const __m128i known = _mm_or_si128(_mm_or_si128(isSeparator, isMinus), isDigit);
+            const auto bits = [](__m128i v) {
+                return static_cast<std::uint64_t>(static_cast<std::uint32_t>(_mm_movemask_epi8(v)));
+            };
+            const int shift = 16 * i;
+            m.separators |= bits(isSeparator) << shift;
+            m.newline |= bits(isNewline) << shift;
+            m.minus |= bits(isMinus) << shift;
+            m.other |= (bits(known) ^ 0xffffu) << shift;
+        }
+        // Only the first newline ends the row.
+        m.newline &= ~m.newline + 1;
+        return m;
+    }
+
+    const char* integerRowScalar(const char* p, const char* end, Slot& slot) const {
         std::int64_t values[kMaxIntegerWidth];
         for (std::size_t k = 0; k < width_; ++k) {
             if (end - p < 64) {

@@ -176,6 +176,8 @@ void TestTableImport::equalsLoader_data() {
     QTest::addColumn<QByteArray>("text");
     QTest::addColumn<uint>("threads");
     QTest::addColumn<qulonglong>("piece");
+    // A recording's rows without its header, to follow rows of another.
+    const auto rowsOf = [](const std::string& rec) { return rec.substr(rec.find("mz\n") + 3); };
     const std::vector<std::pair<const char*, std::string>> files = {
         {"recording with gaps", recording(90, true)},
         {"recording without gaps", recording(90, false)},
@@ -188,6 +190,16 @@ void TestTableImport::equalsLoader_data() {
                                      "51,3000051000,1,2,3,4,5,6,7,8,-9\n"},
         {"recording, 300 digits at the end",
          recording(50, false) + "50,1,2,3,4,5,6,7,8,9," + std::string(300, '7') + "\n"},
+        // Rows the recordings' fast path leaves to the others (a sign, blanks, CR LF, rows
+        // longer than its 64-byte window), with fast rows before and after them.
+        {"recording, signs, blanks and CR LF",
+         recording(60, false) + "60,3000060000,+1,2, 3,4 ,5,6,7,8,9\n" +
+             "61,3000061000,1,2,3,4,5,6,7,8,9\r\n" + "62,3000062000,-1,-2,-3,4,5,6,7,8,9\n" +
+             rowsOf(recording(40, false))},
+        {"recording, long rows",
+         recording(30, false) + "30,123456789012345,-123456,234567,-345678,456789,567890,"
+                                "-678901,789012,890123,-901234\n" +
+             "31,123456789013345,1,2,3,4,5,6,7,8,9\n" + rowsOf(recording(30, false))},
         {"plain with header", plain(100, ",", true, false)},
         {"plain without header", plain(100, ",", false, false)},
         {"semicolons", plain(120, ";", true, false)},
@@ -254,6 +266,11 @@ void TestTableImport::sameErrors_data() {
     const std::vector<std::pair<const char*, std::string>> files = {
         {"bad cell deep in a recording", rec + "80,3000080000,1,2,x3,4,5,6,7,8,9\n" + rec},
         {"cell count", rec + "80,3000080000,1,2,3\n"},
+        {"lone minus in a recording", rec + "80,3000080000,1,-,3,4,5,6,7,8,9\n" + rec},
+        {"double minus in a recording", rec + "80,3000080000,1,--2,3,4,5,6,7,8,9\n"},
+        {"minus inside a cell of a recording", rec + "80,3000080000,1,2-3,3,4,5,6,7,8,9\n"},
+        {"empty cell in a recording", rec + "80,3000080000,1,,3,4,5,6,7,8,9\n"},
+        {"too many cells in a recording", rec + "80,3000080000,1,2,3,4,5,6,7,8,9,10\n"},
         {"empty cell", plainText + "1,,3\n"},
         {"not finite", plainText + "1,inf,3\n"},
         {"overflow", plainText + "1,2,1e999\n"},
