@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <exception>
+#include <mutex>
 #include <numbers>
 #include <thread>
 #include <vector>
@@ -316,12 +318,21 @@ void NoiseIdentifier::plan(std::span<const std::int64_t> factors) {
 void NoiseIdentifier::work() {
     // Factors are taken as threads come free, in ascending order (the dearest first), so a thread
     // that the machine preempts does not hold the others up.
+    // Runs on the sweep's threads: an error (out of memory) is kept for identify() to throw on
+    // the caller's thread, never left to escape a worker.
     for (std::size_t i = next_.fetch_add(1, std::memory_order_relaxed); i < planned_.size();
          i = next_.fetch_add(1, std::memory_order_relaxed)) {
         const std::int64_t m = planned_[i];
-        plannedAlpha_[i] = usesAutocorrelation(m)
-                               ? acfNoise(series_.x(), static_cast<std::size_t>(m), dmax())
-                               : b1Noise(series_, statistic_, static_cast<std::size_t>(m));
+        try {
+            plannedAlpha_[i] = usesAutocorrelation(m)
+                                   ? acfNoise(series_.x(), static_cast<std::size_t>(m), dmax())
+                                   : b1Noise(series_, statistic_, static_cast<std::size_t>(m));
+        } catch (...) {
+            const std::lock_guard lock(failureMutex_);
+            if (!failure_) {
+                failure_ = std::current_exception();
+            }
+        }
     }
 }
 
@@ -339,6 +350,9 @@ void NoiseIdentifier::prepare(std::span<const std::int64_t> factors, unsigned th
 }
 
 int NoiseIdentifier::identify(std::int64_t m) {
+    if (failure_) {
+        std::rethrow_exception(failure_);
+    }
     const std::span<const double> x = series_.x();
     const auto mm = static_cast<std::size_t>(m);
     const bool hadamard = statistic_ == Statistic::Hdev || statistic_ == Statistic::Ohdev;

@@ -6,6 +6,8 @@
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <exception>
+#include <mutex>
 #include <optional>
 #include <span>
 #include <utility>
@@ -59,6 +61,8 @@ private:
     std::vector<int> plannedAlpha_;
     std::size_t plannedWork_ = 0;
     std::atomic<std::size_t> next_{0};
+    std::mutex failureMutex_;
+    std::exception_ptr failure_; // the first error of work(), thrown by identify()
 };
 
 // Stable32's largest averaging factor, (N-1)/k: k = 5 for ADEV/HDEV, 4 for the overlapping
