@@ -290,6 +290,7 @@ void AllanView::setChannels(std::vector<AllanChannelInput> channels, double tau0
     resetZoom_->setEnabled(false);
     channels_ = std::move(channels);
     tau0_ = tau0;
+    sourceChanged_ = true;
     checked_.clear();
     for (const AllanChannelInput& c : channels_) {
         const QString name = QString::fromStdString(c.name);
@@ -543,6 +544,11 @@ void AllanView::showCurves(AllanJobResult curves) {
     if (!watcher_.isRunning() || pending_ || curves.generation != generation_) {
         return; // superseded, or the whole result is already there
     }
+    if (!sourceChanged_) {
+        // The same data under new settings: its verdicts stay up until the new ones come, so
+        // the banners do not blink at every change of statistic or grid.
+        curves.sensors = std::move(shown_.sensors);
+    }
     shown_ = std::move(curves);
     draw();
     emit curvesShown();
@@ -558,6 +564,7 @@ void AllanView::finished() {
     if (result.cancelled || result.generation != generation_) {
         return;
     }
+    sourceChanged_ = false;
     shown_ = std::move(result);
     status_->clear();
     draw();

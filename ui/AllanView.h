@@ -146,6 +146,8 @@ private:
     std::shared_ptr<std::atomic<bool>> cancel_;
     std::uint64_t generation_ = 0;
     bool pending_ = false; // a request came while a job ran: start again when it ends
+    // New channels since the last whole result: early curves show no old verdicts.
+    bool sourceChanged_ = true;
     bool live_ = false;
     bool showRepaired_ = false;
     bool showModel_ = false;

@@ -146,8 +146,17 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
             QVERIFY2(sameFit(*r.fit, fits[k]), r.name.c_str());
         }
     };
-    // Computed (both cores), then kept: one derived file per column.
-    check(ui::runAllanJob(1, settings, inputs, nullptr));
+    // Computed (both cores), then kept: one derived file per column. The curves are handed
+    // over once, as soon as the last channel is done, before the oversampling verdicts.
+    std::vector<ui::AllanJobResult> early;
+    const ui::AllanJobResult whole = ui::runAllanJob(
+        1, settings, inputs, nullptr, [&](ui::AllanJobResult r) { early.push_back(std::move(r)); });
+    check(whole);
+    QCOMPARE(early.size(), std::size_t{1});
+    check(early[0]);
+    QCOMPARE(early[0].generation, std::uint64_t{1});
+    QVERIFY(early[0].sensors.empty());
+    QCOMPARE(whole.sensors.size(), std::size_t{3}); // one verdict per channel of no known sensor
     const QDir derived(QString::fromStdString(folder) + "/derived");
     QCOMPARE(derived.entryList({"*.bin"}, QDir::Files).size(), 3);
     // From the cache, and on one thread.
