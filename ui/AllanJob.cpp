@@ -71,10 +71,6 @@ void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> v
     }
 }
 
-// One channel: its samples read (a store column now, dropped after), one phase series for the
-// deviation and the noise fit, and the fit's octave variances from the deviation's own sweep
-// when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
-// Nothing when the channel has neither samples nor a store column.
 // A worker's buffers for a column and its phase series, handed from one channel to the next:
 // the kernel zeroes every fresh page it gives a process, and for nine 30-million-row columns
 // that was 4.5 GB and two seconds of CPU on a virtual machine.
@@ -105,6 +101,10 @@ private:
     std::vector<ChannelBuffers> free_;
 };
 
+// One channel: its samples read (a store column, then integrated in its own buffer), one phase
+// series for the deviation and the noise fit, and the fit's octave variances from the deviation's own
+// sweep when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
+// Nothing when the channel has neither samples nor a store column.
 std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
                                                  const AllanSettings& settings, unsigned threads,
                                                  ChannelBuffers& buffers) {
