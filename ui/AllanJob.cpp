@@ -46,8 +46,8 @@ namespace {
 // Whether the variances hold every octave factor the batch noise fit takes (up to Stable32's
 // limit): then the fit from them is the fit from the samples, without a second sweep.
 bool hasFitOctaves(const std::vector<allan::VariancePoint>& variances, std::size_t samples) {
-    const std::int64_t largest = allan::largestGridFactor(allan::Statistic::Oadev, samples + 1,
-                                                          allan::GridRange::Stable32);
+    const std::int64_t largest =
+        allan::largestGridFactor(allan::Statistic::Oadev, samples + 1, allan::GridRange::Stable32);
     std::int64_t next = 1;
     for (const allan::VariancePoint& v : variances) {
         if (v.m == next) {
@@ -102,9 +102,9 @@ private:
 };
 
 // One channel: its samples read (a store column, then integrated in its own buffer), one phase
-// series for the deviation and the noise fit, and the fit's octave variances from the deviation's own
-// sweep when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the samples.
-// Nothing when the channel has neither samples nor a store column.
+// series for the deviation and the noise fit, and the fit's octave variances from the deviation's
+// own sweep when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the
+// samples. Nothing when the channel has neither samples nor a store column.
 std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
                                                  const AllanSettings& settings, unsigned threads,
                                                  ChannelBuffers& buffers) {
@@ -312,8 +312,8 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
     for (std::uint64_t i = 0; i < points; ++i) {
         allan::DeviationPoint p;
         std::int32_t alpha = 0;
-        if (!in.get(p.tau) || !in.get(p.m) || !in.get(p.n) || !in.get(p.dev) ||
-            !in.get(p.devLow) || !in.get(p.devHigh) || !in.get(p.edf) || !in.get(alpha)) {
+        if (!in.get(p.tau) || !in.get(p.m) || !in.get(p.n) || !in.get(p.dev) || !in.get(p.devLow) ||
+            !in.get(p.devHigh) || !in.get(p.edf) || !in.get(alpha)) {
             return std::nullopt;
         }
         p.alpha = alpha;
@@ -354,9 +354,9 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
                 return std::nullopt;
             }
         }
-        if (!in.get(f.tau0) || !in.get(fitSamplesAgain) || !in.get(f.tauMin) ||
-            !in.get(f.tauMax) || !in.get(f.chiSquare) || !in.get(dof) ||
-            !in.get(f.uncertaintyScale) || !in.get(iterations)) {
+        if (!in.get(f.tau0) || !in.get(fitSamplesAgain) || !in.get(f.tauMin) || !in.get(f.tauMax) ||
+            !in.get(f.chiSquare) || !in.get(dof) || !in.get(f.uncertaintyScale) ||
+            !in.get(iterations)) {
             return std::nullopt;
         }
         f.samples = fitSamplesAgain;
@@ -495,8 +495,8 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
             return;
         }
         if (i < work.size()) {
-            results[i] = cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads,
-                                       pool);
+            results[i] =
+                cachedChannel(*work[i], settings, workers > 1 ? 1u : settings.threads, pool);
             // The last channel done (acq_rel: every other channel's result is visible here).
             if (channelsDone.fetch_add(1, std::memory_order_acq_rel) + 1 == work.size() &&
                 curvesReady && !stopped) {

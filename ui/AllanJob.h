@@ -79,9 +79,9 @@ struct AllanJobResult {
 // curvesReady (may be empty) is called once, on a worker thread, with the channels' results as
 // soon as the last of them is done (no oversampling verdicts yet): the curves can be shown while
 // the verdicts are still being computed.
-[[nodiscard]] AllanJobResult runAllanJob(
-    std::uint64_t generation, const AllanSettings& settings,
-    const std::vector<AllanChannelInput>& channels, const std::atomic<bool>* cancel,
-    const std::function<void(AllanJobResult)>& curvesReady = {});
+[[nodiscard]] AllanJobResult
+runAllanJob(std::uint64_t generation, const AllanSettings& settings,
+            const std::vector<AllanChannelInput>& channels, const std::atomic<bool>* cancel,
+            const std::function<void(AllanJobResult)>& curvesReady = {});
 
 } // namespace imutester::ui

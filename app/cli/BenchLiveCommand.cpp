@@ -32,13 +32,14 @@ const char* const kSynopsis =
     "[--format json]";
 
 int run(CommandContext& context) {
-    ArgParser args("bench-live",
-                   {{"samples", true, "N", "int32 counts written to the store (required)"},
-                    {"stats", true, "LIST", "statistics, comma-separated (default oadev,mdev,tdev)"},
-                    {"taus", true, "GRID", "averaging grid (default octave)"},
-                    {"refresh", true, "ROWS", "rows per refresh, with a result each (default 1000)"},
-                    {"format", true, "json", "output format (json only)"},
-                    {"help", false, "", "show this help"}});
+    ArgParser args(
+        "bench-live",
+        {{"samples", true, "N", "int32 counts written to the store (required)"},
+         {"stats", true, "LIST", "statistics, comma-separated (default oadev,mdev,tdev)"},
+         {"taus", true, "GRID", "averaging grid (default octave)"},
+         {"refresh", true, "ROWS", "rows per refresh, with a result each (default 1000)"},
+         {"format", true, "json", "output format (json only)"},
+         {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {
         return kExitOk;
@@ -64,10 +65,9 @@ int run(CommandContext& context) {
     const allan::AveragingGrid grid = allan::parseAveragingGrid(args.valueOr("taus", "octave"));
 
     // A gyroscope's counts at 1 kHz: white noise about a bias, with a slow walk.
-    const std::string folder =
-        (std::filesystem::temp_directory_path() /
-         ("imutester-bench-live-" + std::to_string(::getpid())))
-            .string();
+    const std::string folder = (std::filesystem::temp_directory_path() /
+                                ("imutester-bench-live-" + std::to_string(::getpid())))
+                                   .string();
     std::filesystem::remove_all(folder);
     struct Cleanup {
         std::string folder;
@@ -84,7 +84,8 @@ int run(CommandContext& context) {
         double walk = 0.0;
         for (std::int64_t i = 0; i < samples; ++i) {
             walk += 0.01 * normal(rng);
-            writer.put(0, static_cast<std::int64_t>(std::lround(812.0 + 20.0 * normal(rng) + walk)));
+            writer.put(0,
+                       static_cast<std::int64_t>(std::lround(812.0 + 20.0 * normal(rng) + walk)));
             writer.endRow();
         }
         writer.finish();

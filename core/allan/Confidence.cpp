@@ -314,8 +314,7 @@ double chiSquareQuantile(double probability, double nu) {
         } else {
             hi = x;
         }
-        const double logPdf =
-            (a - 1.0) * std::log(x / 2.0) - x / 2.0 - logGammaA - ln2;
+        const double logPdf = (a - 1.0) * std::log(x / 2.0) - x / 2.0 - logGammaA - ln2;
         double next = x - f / std::exp(logPdf);
         if (!(next > lo && next < hi)) {
             next = std::isinf(hi) ? 2.0 * x + 1.0 : 0.5 * (lo + hi);

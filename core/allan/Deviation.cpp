@@ -140,9 +140,8 @@ template <class V>
     }
 }
 
-[[gnu::target("avx512f")]] void sumSecondDifferencesFour512(const double* x, Index m,
-                                                            Index begin, Index end,
-                                                            double (&out)[4]) {
+[[gnu::target("avx512f")]] void sumSecondDifferencesFour512(const double* x, Index m, Index begin,
+                                                            Index end, double (&out)[4]) {
     secondDifferencesFour<Vec8>(x, m, begin, end, out);
 }
 
@@ -151,8 +150,7 @@ sumSecondDifferencesFour256(const double* x, Index m, Index begin, Index end, do
     secondDifferencesFour<Vec4>(x, m, begin, end, out);
 }
 
-void sumSecondDifferencesFour(const double* x, Index m, Index begin, Index end,
-                              double (&out)[4]) {
+void sumSecondDifferencesFour(const double* x, Index m, Index begin, Index end, double (&out)[4]) {
     if (lanes::hasAvx512()) {
         sumSecondDifferencesFour512(x, m, begin, end, out);
     } else {
@@ -276,8 +274,8 @@ double sumStridedThirdDifferences(const double* x, Index m, Index begin, Index e
 // terms), so no term waits on the one before it. Every clone adds the same numbers in the same
 // order, as the other kernels do.
 template <class V>
-[[gnu::always_inline]] inline double modifiedTerms(const double* x, Index m, Index begin,
-                                                   Index end, bool restart, bool carry,
+[[gnu::always_inline]] inline double modifiedTerms(const double* x, Index m, Index begin, Index end,
+                                                   bool restart, bool carry,
                                                    double& zNext) noexcept {
     constexpr Index w = lanes::kWidth<V>;
     constexpr Index groups = kLanes / w;
@@ -341,8 +339,8 @@ template <class V>
     return modifiedTerms<Vec4>(x, m, begin, end, restart, carry, zNext);
 }
 
-double sumModifiedTerms(const double* x, Index m, Index begin, Index end, bool restart,
-                        bool carry, double& zNext) {
+double sumModifiedTerms(const double* x, Index m, Index begin, Index end, bool restart, bool carry,
+                        double& zNext) {
     return lanes::hasAvx512() ? sumModifiedTerms512(x, m, begin, end, restart, carry, zNext)
                               : sumModifiedTerms256(x, m, begin, end, restart, carry, zNext);
 }
@@ -586,8 +584,7 @@ std::vector<Tile> planTiles(const std::vector<Job>& jobs) {
             }
             const auto spread = static_cast<Index>(next.m - head.m);
             const Index joint = taps * head.blockLength + taps * (taps - 1) / 2 * spread;
-            if (std::min(tapSpan(next), joint) > kTiledSpan &&
-                !chains(jobs[tile.last - 1], next)) {
+            if (std::min(tapSpan(next), joint) > kTiledSpan && !chains(jobs[tile.last - 1], next)) {
                 break;
             }
             tile.blocks = std::max(tile.blocks, next.blocks);
@@ -857,8 +854,9 @@ DeviationResult computeDeviation(const PhaseSeries& series, std::span<const std:
 DeviationResult computeDeviation(std::span<const double> samples, DataKind kind, double tau0,
                                  const AveragingGrid& grid, const DeviationOptions& options,
                                  GridRange range) {
-    const PhaseSeries series = kind == DataKind::Rate ? PhaseSeries::fromRate(samples, tau0, options.threads)
-                                                      : PhaseSeries::fromPhase(samples, tau0);
+    const PhaseSeries series = kind == DataKind::Rate
+                                   ? PhaseSeries::fromRate(samples, tau0, options.threads)
+                                   : PhaseSeries::fromPhase(samples, tau0);
     const std::vector<std::int64_t> factors =
         averagingFactors(grid, options.statistic, series.size(), range);
     DeviationOptions run = options;

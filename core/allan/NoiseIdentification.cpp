@@ -140,8 +140,7 @@ lag1Autocorrelations256(const double* x, std::size_t size, std::size_t m, int dm
     lag1Kernel<lanes::Vec4>(x, size, m, dmax, r1);
 }
 
-void lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax,
-                          double* r1) {
+void lag1Autocorrelations(const double* x, std::size_t size, std::size_t m, int dmax, double* r1) {
     if (lanes::hasAvx512()) {
         lag1Autocorrelations512(x, size, m, dmax, r1);
     } else {
@@ -365,8 +364,8 @@ int NoiseIdentifier::identify(std::int64_t m) {
     } else if (previous_ && 2.0 * static_cast<double>(m) >= carryLimit_) {
         alpha = *previous_;
     } else {
-        alpha = planned ? plannedAlpha_[known - planned_.begin()]
-                        : b1Noise(series_, statistic_, mm);
+        alpha =
+            planned ? plannedAlpha_[known - planned_.begin()] : b1Noise(series_, statistic_, mm);
     }
     alpha = std::clamp(alpha, lowest, 2);
     previous_ = alpha;

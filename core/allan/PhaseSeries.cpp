@@ -181,7 +181,8 @@ void PhaseSeries::integrate(std::span<const double> rate, unsigned threads, bool
         sums[q] = s0 + s1;
     };
     inTwo(
-        two, [&] { quarterSum(0); }, [&] {
+        two, [&] { quarterSum(0); },
+        [&] {
             quarterSum(1);
             quarterSum(2);
         });
@@ -198,9 +199,8 @@ void PhaseSeries::integrate(std::span<const double> rate, unsigned threads, bool
         }
         x[0] = 0.0;
         const auto integrate = [&](std::size_t q) {
-            integratePair(x, q * quarter, (q + 1) * quarter, start[q], heads[q],
-                          (q + 1) * quarter, q + 1 == 3 ? n : (q + 2) * quarter, start[q + 1],
-                          heads[q + 1], offset);
+            integratePair(x, q * quarter, (q + 1) * quarter, start[q], heads[q], (q + 1) * quarter,
+                          q + 1 == 3 ? n : (q + 2) * quarter, start[q + 1], heads[q + 1], offset);
         };
         inTwo(
             two, [&] { integrate(0); }, [&] { integrate(2); });

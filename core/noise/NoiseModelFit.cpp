@@ -163,8 +163,7 @@ void checkFitInput(std::span<const double> rate, double tau0) {
     if (!finite) {
         for (std::size_t i = 0; i < rate.size(); ++i) {
             if (!std::isfinite(rate[i])) {
-                throw io::InputError("sample " + std::to_string(i + 1) +
-                                     " is not a finite number");
+                throw io::InputError("sample " + std::to_string(i + 1) + " is not a finite number");
             }
         }
     }
@@ -211,8 +210,8 @@ NoiseModelFit fitNoiseModel(std::span<const allan::VariancePoint> oadev, std::si
         throw io::InputError("the sample period must be positive and finite");
     }
     // The factors the batch fit takes: octaves up to Stable32's limit, within the tau range.
-    const std::int64_t largest = allan::largestGridFactor(allan::Statistic::Oadev, samples + 1,
-                                                          allan::GridRange::Stable32);
+    const std::int64_t largest =
+        allan::largestGridFactor(allan::Statistic::Oadev, samples + 1, allan::GridRange::Stable32);
     std::vector<allan::VariancePoint> measured;
     for (const allan::VariancePoint& v : oadev) {
         const double tau = static_cast<double>(v.m) * tau0;

@@ -480,7 +480,7 @@ private:
         }
         // The bytes of the row, its newline included.
         const std::uint64_t inRow = masks.newline ^ (masks.newline - 1);
-        const std::uint64_t separators = masks.separators & inRow; // the newline the last one
+        const std::uint64_t separators = masks.separators & inRow;    // the newline the last one
         const std::uint64_t starts = ((separators << 1) | 1) & inRow; // each cell's first byte
         if ((masks.other & inRow) != 0 || (masks.minus & inRow & ~starts) != 0 ||
             static_cast<std::size_t>(std::popcount(separators)) != width_) {

@@ -325,9 +325,9 @@ void TestDeviation::tooFewSamplesIsAnError() {
 // bit, for lengths around the four quarters' boundaries and long enough for two threads, on
 // integer counts and on real values.
 void TestDeviation::inPlaceIntegrationIsTheSame() {
-    for (const std::size_t n : {std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{4},
-                                std::size_t{5}, std::size_t{7}, std::size_t{4099},
-                                (std::size_t{1} << 20) + 3}) {
+    for (const std::size_t n :
+         {std::size_t{1}, std::size_t{2}, std::size_t{3}, std::size_t{4}, std::size_t{5},
+          std::size_t{7}, std::size_t{4099}, (std::size_t{1} << 20) + 3}) {
         for (const bool counts : {true, false}) {
             std::vector<double> y = whiteNoise(n, 3.0, 11 + n);
             for (double& v : y) {

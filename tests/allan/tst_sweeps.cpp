@@ -253,8 +253,8 @@ void TestSweeps::sharedSweepsEqualSingleFactors() {
     const PhaseSeries series = PhaseSeries::fromPhase(randomPhase(40'000, 0.3, 0.02, 5), 1.0);
     for (const Statistic s : {Statistic::Oadev, Statistic::Ohdev, Statistic::Mdev}) {
         for (const char* grid : {"all", "octave"}) {
-            const std::vector<std::int64_t> factors = averagingFactors(
-                parseAveragingGrid(grid), s, series.size(), GridRange::Stable32);
+            const std::vector<std::int64_t> factors =
+                averagingFactors(parseAveragingGrid(grid), s, series.size(), GridRange::Stable32);
             const std::vector<VariancePoint> together = computeVariances(series, s, factors, 2);
             QCOMPARE(together.size(), factors.size());
             // Every factor of an octave grid, every 7th of an "all" grid (and its neighbours).

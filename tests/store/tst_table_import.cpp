@@ -196,10 +196,11 @@ void TestTableImport::equalsLoader_data() {
          recording(60, false) + "60,3000060000,+1,2, 3,4 ,5,6,7,8,9\n" +
              "61,3000061000,1,2,3,4,5,6,7,8,9\r\n" + "62,3000062000,-1,-2,-3,4,5,6,7,8,9\n" +
              rowsOf(recording(40, false))},
-        {"recording, long rows",
-         recording(30, false) + "30,123456789012345,-123456,234567,-345678,456789,567890,"
-                                "-678901,789012,890123,-901234\n" +
-             "31,123456789013345,1,2,3,4,5,6,7,8,9\n" + rowsOf(recording(30, false))},
+        {"recording, long rows", recording(30, false) +
+                                     "30,123456789012345,-123456,234567,-345678,456789,567890,"
+                                     "-678901,789012,890123,-901234\n" +
+                                     "31,123456789013345,1,2,3,4,5,6,7,8,9\n" +
+                                     rowsOf(recording(30, false))},
         {"plain with header", plain(100, ",", true, false)},
         {"plain without header", plain(100, ",", false, false)},
         {"semicolons", plain(120, ";", true, false)},

@@ -33,8 +33,9 @@ constexpr double kTau0 = 0.01;
 // Three int32 columns: white noise, white noise plus a random walk, and a held (repeated) one.
 std::shared_ptr<const store::SampleStore> writeStore(const std::string& folder, std::size_t rows,
                                                      std::vector<std::vector<double>>& physical) {
-    std::vector<store::ColumnSpec> columns{
-        {"a", store::ValueType::Int32}, {"b", store::ValueType::Int32}, {"c", store::ValueType::Int32}};
+    std::vector<store::ColumnSpec> columns{{"a", store::ValueType::Int32},
+                                           {"b", store::ValueType::Int32},
+                                           {"c", store::ValueType::Int32}};
     std::mt19937_64 rng(3);
     std::normal_distribution<double> noise(0.0, 40.0);
     physical.assign(3, std::vector<double>(rows));
@@ -64,9 +65,8 @@ bool samePoints(const allan::DeviationResult& x, const allan::DeviationResult& y
     for (std::size_t i = 0; i < x.points.size(); ++i) {
         const allan::DeviationPoint& p = x.points[i];
         const allan::DeviationPoint& q = y.points[i];
-        if (p.m != q.m || p.n != q.n || p.tau != q.tau || p.dev != q.dev ||
-            p.devLow != q.devLow || p.devHigh != q.devHigh || p.edf != q.edf ||
-            p.alpha != q.alpha) {
+        if (p.m != q.m || p.n != q.n || p.tau != q.tau || p.dev != q.dev || p.devLow != q.devLow ||
+            p.devHigh != q.devHigh || p.edf != q.edf || p.alpha != q.alpha) {
             return false;
         }
     }
@@ -131,8 +131,8 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
     std::vector<noise::NoiseModelFit> fits;
     for (const std::vector<double>& samples : physical) {
         engine.push_back(allan::computeDeviation(samples, allan::DataKind::Rate, kTau0,
-                                                 allan::parseAveragingGrid(settings.grid),
-                                                 options, settings.range));
+                                                 allan::parseAveragingGrid(settings.grid), options,
+                                                 settings.range));
         fits.push_back(noise::fitNoiseModel(samples, kTau0));
     }
     const auto check = [&](const ui::AllanJobResult& result) {
