@@ -1070,6 +1070,56 @@ private:
 
 } // namespace
 
+std::size_t trimCache(const std::string& cacheRoot, const std::string& keep,
+                      std::uint64_t limitBytes) {
+    namespace fs = std::filesystem;
+    struct Entry {
+        fs::path folder;
+        fs::file_time_type used;
+        std::uint64_t bytes = 0;
+    };
+    std::vector<Entry> entries;
+    std::uint64_t total = 0;
+    std::error_code ec;
+    const fs::path kept = fs::weakly_canonical(keep, ec);
+    for (fs::directory_iterator it(cacheRoot, ec), end; !ec && it != end; it.increment(ec)) {
+        // Complete entries only: 16 hex digits with a store.meta (never another process's
+        // ".part-" folder being written).
+        const std::string name = it->path().filename().string();
+        std::error_code e;
+        if (name.size() != 16 || !it->is_directory(e) ||
+            !fs::exists(it->path() / "store.meta", e)) {
+            continue;
+        }
+        Entry entry{it->path(), fs::last_write_time(it->path(), e), 0};
+        for (fs::recursive_directory_iterator f(it->path(), e), fend; !e && f != fend;
+             f.increment(e)) {
+            std::error_code s;
+            if (f->is_regular_file(s)) {
+                entry.bytes += f->file_size(s);
+            }
+        }
+        total += entry.bytes;
+        if (fs::weakly_canonical(entry.folder, e) != kept) {
+            entries.push_back(std::move(entry));
+        }
+    }
+    std::sort(entries.begin(), entries.end(),
+              [](const Entry& a, const Entry& b) { return a.used < b.used; });
+    std::size_t removed = 0;
+    for (const Entry& entry : entries) {
+        if (total <= limitBytes) {
+            break;
+        }
+        std::error_code e;
+        if (fs::remove_all(entry.folder, e) != static_cast<std::uintmax_t>(-1) && !e) {
+            total -= std::min(total, entry.bytes);
+            ++removed;
+        }
+    }
+    return removed;
+}
+
 std::string defaultCacheFolder() {
     const char* xdg = std::getenv("XDG_CACHE_HOME");
     std::string base;
@@ -1149,6 +1199,10 @@ ImportedTable importTable(const std::string& path, const ImportOptions& options,
             return std::move(*beside);
         }
         if (auto hit = openCached(cached, now, path, true)) {
+            // Used now: the last entry the bounded cache would remove.
+            std::error_code ec;
+            std::filesystem::last_write_time(cached, std::filesystem::file_time_type::clock::now(),
+                                             ec);
             return std::move(*hit);
         }
     }
@@ -1174,6 +1228,9 @@ ImportedTable importTable(const std::string& path, const ImportOptions& options,
     }
     guard.release();
     std::shared_ptr<SampleStore> store = SampleStore::open(cached);
+    if (options.cacheLimitBytes > 0) {
+        (void)trimCache(cacheRoot, cached, options.cacheLimitBytes);
+    }
     return {std::move(store), std::move(built.table), false};
 }
 

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <stdexcept>
@@ -24,7 +25,17 @@ struct ImportOptions {
     bool useCache = true;
     // Bytes of text per parallel piece (tests make it small so that many boundaries are met).
     std::size_t pieceBytes = std::size_t{8} << 20;
+    // The cache folder's bound: after an import into it, the stores used least recently go
+    // until the rest fits (the one just opened always stays). 0: no bound.
+    std::uint64_t cacheLimitBytes = std::uint64_t{20} << 30;
 };
+
+// Removes the cache entries (complete store folders) of cacheRoot used least recently until
+// what is left takes at most limitBytes, never `keep`. Entries another process has open stay
+// readable there (their files are open); a failure to remove one is skipped. Returns the
+// entries removed.
+std::size_t trimCache(const std::string& cacheRoot, const std::string& keep,
+                      std::uint64_t limitBytes);
 
 // What the caller sees while a file is imported.
 struct ImportProgress {

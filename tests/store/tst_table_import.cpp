@@ -2,12 +2,14 @@
 // files, whatever the threads and the piece size; the cache (hit, stale, damaged, cancelled).
 #include "io/InputError.h"
 #include "io/TextTable.h"
+#include "store/Derived.h"
 #include "store/SampleStore.h"
 #include "store/TableImport.h"
 
 #include <QtTest>
 
 #include <atomic>
+#include <chrono>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -149,6 +151,7 @@ private slots:
     void storeBesideTheRecordingIsUsed();
     void cancelLeavesNoStore();
     void withoutCacheNothingStays();
+    void cacheIsBounded();
 
 private:
     QTemporaryDir dir_;
@@ -468,6 +471,57 @@ void TestTableImport::withoutCacheNothingStays() {
     QVERIFY(!std::filesystem::exists(got.store->folder()));
     compareTables(io::loadTextTable(file), got); // read through the still open files
     QVERIFY(!std::filesystem::exists(cache_) || std::filesystem::is_empty(cache_));
+}
+
+// The import cache is bounded: after an import, the entries used least recently go until the
+// rest fits; a cache hit counts as a use; the entry just opened always stays, and a store opened
+// before its entry went stays readable.
+void TestTableImport::cacheIsBounded() {
+    namespace fs = std::filesystem;
+    const auto entryOf = [&](const std::string& file) {
+        return fs::path(cache_) / store::hashName(fs::weakly_canonical(file).string());
+    };
+    const auto entryBytes = [](const fs::path& folder) {
+        std::uintmax_t bytes = 0;
+        for (const auto& f : fs::recursive_directory_iterator(folder)) {
+            bytes += f.is_regular_file() ? f.file_size() : 0;
+        }
+        return bytes;
+    };
+    std::vector<std::string> files;
+    std::vector<store::ImportedTable> opened;
+    for (const char* name : {"a.csv", "b.csv", "c.csv"}) {
+        files.push_back(path(name));
+        writeFile(files.back(), recording(3000, false));
+        opened.push_back(store::importTable(files.back(), options()));
+        QVERIFY(fs::exists(entryOf(files.back()) / "store.meta"));
+    }
+    const auto now = fs::file_time_type::clock::now();
+    fs::last_write_time(entryOf(files[0]), now - std::chrono::hours(2));
+    fs::last_write_time(entryOf(files[1]), now - std::chrono::hours(1));
+    // A hit on a: now b is the least recently used.
+    QVERIFY(store::importTable(files[0], options()).fromCache);
+    QVERIFY(fs::last_write_time(entryOf(files[0])) > fs::last_write_time(entryOf(files[1])));
+    const std::uintmax_t total = entryBytes(entryOf(files[0])) + entryBytes(entryOf(files[1])) +
+                                 entryBytes(entryOf(files[2]));
+    QCOMPARE(store::trimCache(cache_, entryOf(files[2]).string(), total - 1), std::size_t{1});
+    QVERIFY(!fs::exists(entryOf(files[1])));
+    QVERIFY(fs::exists(entryOf(files[0])));
+    QVERIFY(fs::exists(entryOf(files[2])));
+    // An import under a bound of one byte leaves its own entry alone.
+    store::ImportOptions tight = options();
+    tight.cacheLimitBytes = 1;
+    writeFile(path("d.csv"), recording(3000, false));
+    const store::ImportedTable d = store::importTable(path("d.csv"), tight);
+    QVERIFY(!d.fromCache);
+    QVERIFY(fs::exists(entryOf(path("d.csv")) / "store.meta"));
+    QVERIFY(!fs::exists(entryOf(files[0])));
+    QVERIFY(!fs::exists(entryOf(files[2])));
+    // The stores opened before their entries went still read their rows.
+    std::vector<double> first(opened[1].store->rows());
+    opened[1].store->read(2, 0, std::span<double>(first));
+    QCOMPARE(first.size(), std::size_t{3000});
+    QCOMPARE(first, column(opened[2], 2));
 }
 
 QTEST_GUILESS_MAIN(TestTableImport)
