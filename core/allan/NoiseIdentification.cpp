@@ -9,7 +9,6 @@
 #include <exception>
 #include <mutex>
 #include <numbers>
-#include <thread>
 #include <vector>
 
 namespace imutester::allan {
@@ -332,19 +331,6 @@ void NoiseIdentifier::work() {
                 failure_ = std::current_exception();
             }
         }
-    }
-}
-
-void NoiseIdentifier::prepare(std::span<const std::int64_t> factors, unsigned threads) {
-    plan(factors);
-    // Factor 1 costs about as much as all the others of an octave grid together.
-    const bool two = plannedWork_ >= (std::size_t(1) << 20) && threads != 1;
-    if (!two) {
-        work();
-    } else {
-        std::thread helper([this] { work(); });
-        work();
-        helper.join();
     }
 }
 

@@ -34,13 +34,10 @@ public:
     NoiseIdentifier(const PhaseSeries& series, Statistic statistic, double carryLimit = 0.0);
 
     // Optional: computes the results of these factors ahead (the lag-1 ones, and the B1 ones
-    // that are not carried), on two threads when the series is long (threads == 1 keeps one).
-    // identify() gives the same answers either way.
-    void prepare(std::span<const std::int64_t> factors, unsigned threads = 0);
-
-    // prepare() in two steps, for a caller that shares its own threads: plan() lists the work,
-    // then any number of threads call work() at once (each returns when nothing is left to
-    // start), and identify() may be called once all of them have returned.
+    // that are not carried) on the caller's threads: plan() lists the work, then any number of
+    // threads call work() at once (each returns when nothing is left to start), and identify()
+    // may be called once all of them have returned. identify() gives the same answers either
+    // way (computeDeviation runs work() on its sweep's threads).
     void plan(std::span<const std::int64_t> factors);
     void work();
     // Series points the planned work reads (to decide whether threads are worth it).

@@ -437,18 +437,31 @@ private:
 
     static constexpr std::size_t kMaxIntegerWidth = 64;
 
+    // A parsed row of integers into the slot's next row; false (nothing stored) when a value
+    // does not fit its int32 column.
+    bool storeIntegers(const std::int64_t* values, Slot& slot) const {
+        for (std::size_t k = 0; k < width_; ++k) {
+            if (types_[k] == ValueType::Int32 &&
+                (values[k] < std::numeric_limits<std::int32_t>::min() ||
+                 values[k] > std::numeric_limits<std::int32_t>::max())) {
+                return false;
+            }
+        }
+        const std::size_t row = slot.rows;
+        for (std::size_t k = 0; k < width_; ++k) {
+            if (types_[k] == ValueType::Int32) {
+                // The buffer is an array of std::byte: int32 objects live in it (C++20).
+                reinterpret_cast<std::int32_t*>(slot.columns[k].get())[row] =
+                    static_cast<std::int32_t>(values[k]);
+            } else {
+                reinterpret_cast<std::int64_t*>(slot.columns[k].get())[row] = values[k];
+            }
+        }
+        return true;
+    }
+
     static constexpr std::uint64_t kPowersOf10[9] = {1,      10,      100,      1000,     10000,
                                                      100000, 1000000, 10000000, 100000000};
-
-    // How many of the eight characters in word (the first in its lowest byte) are digits before
-    // the first one that is not.
-    static std::size_t leadingDigits(std::uint64_t word) noexcept {
-        const std::uint64_t t = word ^ 0x3030303030303030ULL; // digits become 0..9
-        // The high bit of each byte that is not 0..9: above 9 after adding 0x76, or above 0x7f.
-        const std::uint64_t notDigit =
-            (((t & 0x7f7f7f7f7f7f7f7fULL) + 0x7676767676767676ULL) | t) & 0x8080808080808080ULL;
-        return notDigit == 0 ? 8 : static_cast<std::size_t>(std::countr_zero(notDigit)) / 8;
-    }
 
     // The value of the first n (1..8) characters of word, all digits.
     static std::uint64_t digitsValue(std::uint64_t word, std::size_t n) noexcept {
@@ -514,21 +527,7 @@ private:
             cell = stop + 1;
         }
         p = cell;
-        const std::size_t row = slot.rows;
-        for (std::size_t k = 0; k < width_; ++k) {
-            if (types_[k] == ValueType::Int32) {
-                if (values[k] < std::numeric_limits<std::int32_t>::min() ||
-                    values[k] > std::numeric_limits<std::int32_t>::max()) {
-                    return nullptr;
-                }
-                // The buffer is an array of std::byte: int32 objects live in it (C++20).
-                reinterpret_cast<std::int32_t*>(slot.columns[k].get())[row] =
-                    static_cast<std::int32_t>(values[k]);
-            } else {
-                reinterpret_cast<std::int64_t*>(slot.columns[k].get())[row] = values[k];
-            }
-        }
-        return p;
+        return storeIntegers(values, slot) ? p : nullptr;
     }
 
     // Bit i of each mask describes p[i], for the 64 bytes from p: the delimiter or a newline,
@@ -594,21 +593,7 @@ private:
             }
             ++p;
         }
-        const std::size_t row = slot.rows;
-        for (std::size_t k = 0; k < width_; ++k) {
-            if (types_[k] == ValueType::Int32) {
-                if (values[k] < std::numeric_limits<std::int32_t>::min() ||
-                    values[k] > std::numeric_limits<std::int32_t>::max()) {
-                    return nullptr;
-                }
-                // The buffer is an array of std::byte: int32 objects live in it (C++20).
-                reinterpret_cast<std::int32_t*>(slot.columns[k].get())[row] =
-                    static_cast<std::int32_t>(values[k]);
-            } else {
-                reinterpret_cast<std::int64_t*>(slot.columns[k].get())[row] = values[k];
-            }
-        }
-        return p;
+        return storeIntegers(values, slot) ? p : nullptr;
     }
 
     // The fast path: one terminated row of plain numbers (integers into integer columns), with
