@@ -56,9 +56,18 @@ function(imutester_add_test name)
     message(WARNING "${name}.cpp missing in ${CMAKE_CURRENT_SOURCE_DIR}; suite skipped")
     return()
   endif()
-  add_executable(${name} ${name}.cpp ${T_SOURCES})
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests
-                                           AUTOMOC ON)
+  # The suite's class is in NAME.cpp, which includes NAME.moc. moc runs on that file alone, with
+  # no include path: AUTOMOC gave it the compiler's and Qt's, and spent 2-4 s per suite reading
+  # every header they lead to, for the same output (checked for all suites: identical files).
+  set(_moc_dir ${CMAKE_CURRENT_BINARY_DIR}/${name}_moc)
+  add_custom_command(OUTPUT ${_moc_dir}/${name}.moc
+                     COMMAND Qt6::moc ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp -o ${_moc_dir}/${name}.moc
+                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp Qt6::moc
+                     COMMENT "moc ${name}.cpp" VERBATIM)
+  add_executable(${name} ${name}.cpp ${T_SOURCES} ${_moc_dir}/${name}.moc)
+  set_source_files_properties(${_moc_dir}/${name}.moc PROPERTIES HEADER_FILE_ONLY ON)
+  target_include_directories(${name} PRIVATE ${_moc_dir})
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
   target_link_libraries(${name} PRIVATE ${T_LIBS} imutester_qttest imutester_warnings)
   imutester_test_definitions(${name})
   # One precompiled <QtTest> for all suites (those linking the GUI library need theirs built with
@@ -71,10 +80,6 @@ function(imutester_add_test name)
     target_precompile_headers(${name} REUSE_FROM imutester_test_pch)
   endif()
   target_compile_options(${name} PRIVATE -Winvalid-pch)
-  # A suite includes its own .moc, so AUTOMOC's mocs_compilation.cpp is an empty stub: compiling
-  # it with the precompiled header only spends a second loading that header.
-  set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/${name}_autogen/mocs_compilation.cpp
-                              PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)

@@ -13,7 +13,8 @@ set(_fuzz_needs_allan io)
 set(_fuzz_needs_cli io)
 set(_fuzz_needs_logs io)
 # Each module's sources are compiled once, instrumented, into a library the fuzzers link.
-set(_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
+set(_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer-ignore.txt)
 function(_fuzz_module_library module)
   if(TARGET fuzz_core_${module})
     return()
