@@ -36,12 +36,6 @@ std::vector<std::string> selectors(const ArgParser& args) {
     return out;
 }
 
-std::string number(double v) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.17g", v);
-    return buffer;
-}
-
 } // namespace
 
 std::vector<OptionSpec> logOptions() {
@@ -60,55 +54,7 @@ LogImport loadLog(const std::string& path, const ArgParser& args, bool withTimeU
             throw io::InputError("--time-unit must be ns, us, ms or s, got " + *unit);
         }
     }
-    LogImport r;
-    r.log = logs::readTopic(path, read);
-    r.timing = logs::repairTiming(r.log);
-    io::TextTable& t = r.table;
-    t.source = path;
-    const bool named = !read.columns.empty();
-    for (std::size_t k = 0; k < r.log.info.size(); ++k) {
-        const logs::LogColumn& c = r.log.info[k];
-        t.fileColumns.push_back(named ? read.columns[k] : (c.axis.empty() ? c.name : c.axis));
-    }
-    t.columns = r.log.columns;
-    if (withTimeUs) {
-        t.fileColumns.push_back("t_us");
-        t.columns.emplace_back();
-        for (const double s : r.log.time) {
-            t.columns.back().push_back(s * 1e6);
-        }
-    }
-    t.names = t.fileColumns;
-    t.rows = r.log.rows();
-    t.header.push_back("format: " + std::string(logs::formatName(r.log.format)));
-    t.header.push_back("topic: " + r.log.topic);
-    if (r.timing.rateHz > 0.0) {
-        t.header.push_back("rate_hz: " + number(r.timing.rateHz));
-    }
-    for (std::size_t k = 0; k < r.log.info.size(); ++k) {
-        if (!r.log.info[k].unit.empty()) {
-            t.header.push_back("unit_" + t.names[k] + ": " + r.log.info[k].unit);
-        }
-    }
-    t.warnings = r.log.warnings;
-    t.warnings.push_back("read " + std::to_string(t.rows) + " samples of topic " + r.log.topic +
-                         " (" + r.log.type + "), " + number(r.timing.rateHz) +
-                         " Hz from the timestamps (" + r.log.timeSource + ")");
-    for (const std::string& a : r.timing.actions) {
-        t.warnings.push_back("timing: " + a);
-    }
-    for (const logs::TimingGap& g : r.timing.gapList) {
-        t.annotations.push_back({g.row, "gap of " + number(g.durationS) + " s"});
-    }
-    for (const logs::LogGap& g : r.log.gaps) {
-        const auto row = static_cast<std::size_t>(
-            std::lower_bound(r.log.time.begin(), r.log.time.end(), g.atS) - r.log.time.begin());
-        t.annotations.push_back({row, g.reason});
-    }
-    std::sort(
-        t.annotations.begin(), t.annotations.end(),
-        [](const io::TableAnnotation& a, const io::TableAnnotation& b) { return a.row < b.row; });
-    return r;
+    return logs::loadLog(path, read, withTimeUs);
 }
 
 store::ImportedTable importLog(const std::string& path, const ArgParser& args) {

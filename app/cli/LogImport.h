@@ -2,8 +2,7 @@
 
 #include "cli/ArgParser.h"
 #include "io/TextTable.h"
-#include "logs/LogTable.h"
-#include "logs/TimingQuality.h"
+#include "logs/LogImport.h"
 #include "store/TableImport.h"
 
 #include <string>
@@ -13,16 +12,10 @@ namespace imutester::cli {
 // Options every command that reads a log (core/logs) accepts.
 [[nodiscard]] std::vector<OptionSpec> logOptions();
 
-// A log's topic as the analysis commands see a file: --topic (default: the proposed IMU topic),
-// the columns of --column/--columns/--accel-column by field or axis name (default: the
-// topic's axes), sorted by time and duplicated timestamps dropped (said in the warnings, with
-// every other timing finding), gaps as annotations, and the rate of the timestamps as the
-// header's rate_hz.
-struct LogImport {
-    logs::LogTable log;
-    logs::TimingQuality timing;
-    io::TextTable table; // columns filled, named as selected
-};
+// A log's topic as the analysis commands see a file (logs::loadLog): --topic (default: the
+// proposed IMU topic), the columns of --column/--columns/--accel-column by field or axis name
+// (default: the topic's axes), --time-unit for a CSV log.
+using logs::LogImport;
 
 // withTimeUs adds the timestamps as a last column t_us (microseconds since the first sample),
 // for the commands that read a recording's device clock (repeats, dedup).

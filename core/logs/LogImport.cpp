@@ -1,0 +1,73 @@
+#include "logs/LogImport.h"
+
+#include "logs/LogReader.h"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace imutester::logs {
+namespace {
+
+std::string number(double v) {
+    char buffer[32];
+    std::snprintf(buffer, sizeof buffer, "%.17g", v);
+    return buffer;
+}
+
+} // namespace
+
+LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTimeUs) {
+    LogImport r;
+    r.log = readTopic(path, read);
+    r.timing = repairTiming(r.log);
+    io::TextTable& t = r.table;
+    t.source = path;
+    const bool named = !read.columns.empty();
+    for (std::size_t k = 0; k < r.log.info.size(); ++k) {
+        const LogColumn& c = r.log.info[k];
+        t.fileColumns.push_back(named ? read.columns[k] : (c.axis.empty() ? c.name : c.axis));
+    }
+    t.columns = std::move(r.log.columns);
+    r.log.columns.clear();
+    if (withTimeUs) {
+        t.fileColumns.push_back("t_us");
+        t.columns.emplace_back();
+        t.columns.back().reserve(r.log.time.size());
+        for (const double s : r.log.time) {
+            t.columns.back().push_back(s * 1e6);
+        }
+    }
+    t.names = t.fileColumns;
+    t.rows = r.log.rows();
+    t.header.push_back("format: " + std::string(formatName(r.log.format)));
+    t.header.push_back("topic: " + r.log.topic);
+    if (r.timing.rateHz > 0.0) {
+        t.header.push_back("rate_hz: " + number(r.timing.rateHz));
+    }
+    for (std::size_t k = 0; k < r.log.info.size(); ++k) {
+        if (!r.log.info[k].unit.empty()) {
+            t.header.push_back("unit_" + t.names[k] + ": " + r.log.info[k].unit);
+        }
+    }
+    t.warnings = r.log.warnings;
+    t.warnings.push_back("read " + std::to_string(t.rows) + " samples of topic " + r.log.topic +
+                         " (" + r.log.type + "), " + number(r.timing.rateHz) +
+                         " Hz from the timestamps (" + r.log.timeSource + ")");
+    for (const std::string& a : r.timing.actions) {
+        t.warnings.push_back("timing: " + a);
+    }
+    for (const TimingGap& g : r.timing.gapList) {
+        t.annotations.push_back({g.row, "gap of " + number(g.durationS) + " s"});
+    }
+    for (const LogGap& g : r.log.gaps) {
+        const auto row = static_cast<std::size_t>(
+            std::lower_bound(r.log.time.begin(), r.log.time.end(), g.atS) - r.log.time.begin());
+        t.annotations.push_back({row, g.reason});
+    }
+    std::stable_sort(
+        t.annotations.begin(), t.annotations.end(),
+        [](const io::TableAnnotation& a, const io::TableAnnotation& b) { return a.row < b.row; });
+    return r;
+}
+
+} // namespace imutester::logs
