@@ -8,6 +8,10 @@
 namespace imutester::logs {
 namespace {
 
+std::string counted(std::size_t n, const char* one, const char* many) {
+    return std::to_string(n) + " " + (n == 1 ? one : many);
+}
+
 std::string number(double v) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.6g", v);
@@ -90,22 +94,22 @@ TimingQuality analyseTiming(std::span<const double> timesS) {
     }
     q.jitterRmsS = normal > 0 ? std::sqrt(sum2 / static_cast<double>(normal)) : 0.0;
     if (q.outOfOrder > 0) {
-        q.actions.push_back(std::to_string(q.outOfOrder) +
-                            " samples out of order: the samples are sorted by timestamp");
+        q.actions.push_back(counted(q.outOfOrder, "sample", "samples") +
+                            " out of order: the samples are sorted by timestamp");
     }
     if (q.duplicates > 0) {
-        q.actions.push_back(std::to_string(q.duplicates) +
-                            " duplicated timestamps: the later sample of each is dropped");
+        q.actions.push_back(counted(q.duplicates, "duplicated timestamp", "duplicated timestamps") +
+                            ": the later sample of each is dropped");
     }
     if (q.gaps > 0) {
-        q.actions.push_back(std::to_string(q.gaps) + " gaps (longest " + number(q.longestGapS) +
+        q.actions.push_back(counted(q.gaps, "gap", "gaps") + " (longest " + number(q.longestGapS) +
                             " s, about " + number(q.missingSamples) +
                             " samples missing): marked, not filled; the Allan analysis "
                             "treats the samples on both sides as consecutive");
     }
     if (q.bursts > 0) {
-        q.actions.push_back(std::to_string(q.bursts) +
-                            " intervals shorter than half the nominal one (bursts): kept");
+        q.actions.push_back(counted(q.bursts, "interval", "intervals") +
+                            " shorter than half the nominal one (bursts): kept");
     }
     if (q.jitterRmsS > 0.01 * q.medianIntervalS) {
         q.actions.push_back("jitter " + number(q.jitterRmsS / q.medianIntervalS * 100.0) +

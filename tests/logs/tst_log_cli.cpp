@@ -185,11 +185,11 @@ void TestLogCli::timingJson() {
     QCOMPARE(j["equidistant"].toBool(), false);
     QVERIFY(std::fabs(j["rate_hz"].toDouble() - kRate) < 1e-6);
     QCOMPARE(j["actions"].toArray()[0].toString(),
-             QString("1 samples out of order: the samples are sorted by timestamp"));
+             QString("1 sample out of order: the samples are sorted by timestamp"));
     // adev says what it did, then analyses the sorted samples.
     const CliRun adev = runCli({"adev", q("shuffled/bag_0.db3"), "--column", "gx"});
     QCOMPARE(adev.status, 0);
-    QVERIFY(adev.err.contains("warning: timing: 1 samples out of order: the samples are sorted"));
+    QVERIFY(adev.err.contains("warning: timing: 1 sample out of order: the samples are sorted"));
 }
 
 void TestLogCli::timingReportsDropout() {

@@ -68,8 +68,8 @@ void TestLogTiming::problemsCounted() {
     QVERIFY(std::fabs(q.missingSamples - 4.0) < 1e-12); // 3 + 1
     QVERIFY(std::fabs(q.rateHz - 100.0) < 1e-6);
     QVERIFY(!q.equidistant());
-    QVERIFY(anyActionHas(q, "1 samples out of order: the samples are sorted by timestamp"));
-    QVERIFY(anyActionHas(q, "1 duplicated timestamps: the later sample of each is dropped"));
+    QVERIFY(anyActionHas(q, "1 sample out of order: the samples are sorted by timestamp"));
+    QVERIFY(anyActionHas(q, "1 duplicated timestamp: the later sample of each is dropped"));
     QVERIFY(anyActionHas(q, "2 gaps (longest 0.04 s, about 4 samples missing): marked"));
     QVERIFY(anyActionHas(q, "bursts"));
     QCOMPARE(q.gapList.size(), std::size_t{2});
