@@ -11,11 +11,13 @@
 #include "ProcedureWizard.h"
 #include "ReproduceDialog.h"
 #include "TimeSeriesView.h"
+#include "TimingPanel.h"
 
 #include "io/InputError.h"
+#include "logs/LogReader.h"
 #include "recording/RecordingError.h"
-#include "store/TableImport.h"
 #include "serial/SimulatedTransport.h"
+#include "store/TableImport.h"
 
 #include "Version.h"
 
@@ -99,6 +101,12 @@ MainWindow::MainWindow(QWidget* parent)
     error_->setClosable(true);
     error_->hide();
     layout->addWidget(error_);
+    timingBanner_ = new Banner(Banner::Kind::Warning, central);
+    timingBanner_->setObjectName(QStringLiteral("timingBanner"));
+    timingBanner_->addAction(tr("Timing Details\u2026"), [this](bool) { showTimingPanel(); });
+    timingBanner_->setClosable(true);
+    timingBanner_->hide();
+    layout->addWidget(timingBanner_);
     splitter_ = new QSplitter(Qt::Horizontal, central);
     series_ = new TimeSeriesView(splitter_);
     allan_ = new AllanView(splitter_);
@@ -111,6 +119,16 @@ MainWindow::MainWindow(QWidget* parent)
     buildMenus();
 
     connect(&loader_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::loadFinished);
+    connect(&timingWatcher_, &QFutureWatcher<logs::TimingQuality>::finished, this, [this] {
+        auto* panel = findChild<TimingPanel*>();
+        statusBar()->clearMessage();
+        if (panel != nullptr) {
+            panel->setQuality(timingPendingSource_, timingWatcher_.result());
+            panel->show();
+            panel->raise();
+            emit timingShown(panel->summaryText());
+        }
+    });
     loadWidget_ = new QWidget(this);
     auto* loadLayout = new QHBoxLayout(loadWidget_);
     loadLayout->setContentsMargins(0, 0, 0, 0);
@@ -188,6 +206,7 @@ MainWindow::~MainWindow() {
     }
     liveWatcher_.waitForFinished();
     loader_.waitForFinished();
+    timingWatcher_.waitForFinished();
 }
 
 void MainWindow::buildMenus() {
@@ -232,6 +251,12 @@ void MainWindow::buildMenus() {
             QSettings().setValue(QStringLiteral("recording/folder"), folder);
         }
     });
+
+    QMenu* view = menuBar()->addMenu(tr("&View"));
+    QAction* timing =
+        view->addAction(tr("&Timing Quality\u2026"), this, [this] { (void)showTimingPanel(); });
+    timing->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_T));
+    timing->setStatusTip(tr("Rate, jitter, gaps and duplicated timestamps of the data on screen"));
 
     QMenu* tools = menuBar()->addMenu(tr("&Tools"));
     tools->addAction(tr("&Reproduce: White Noise with Repeated Readings…"), this, [this] {
@@ -301,8 +326,10 @@ void MainWindow::rememberFolder(const QString& path) {
 
 void MainWindow::openFileDialog() {
     const QString path = QFileDialog::getOpenFileName(
-        this, tr("Open a recording or a numeric text file"), lastFolder(),
-        tr("Text tables (*.csv *.txt *.dat *.tsv);;All files (*)"));
+        this, tr("Open a recording, a numeric text file or an IMU log"), lastFolder(),
+        tr("Recordings, tables and logs (*.csv *.txt *.dat *.tsv *.ulg *.bag *.mcap *.db3 "
+           "metadata.yaml);;Text tables (*.csv *.txt *.dat *.tsv);;PX4 ULog (*.ulg);;ROS 1 "
+           "bags (*.bag);;ROS 2 bags (*.mcap *.db3 metadata.yaml);;All files (*)"));
     if (!path.isEmpty()) {
         openFile(path);
     }
@@ -357,7 +384,51 @@ void precomputeTimeSeries(const store::ImportedTable& imported) {
                                          std::max(1u, std::thread::hardware_concurrency()));
 }
 
+// A log's columns in the units the window shows: rad/s as deg/s when the user prefers (the fit's
+// units follow the channel's), tesla (ROS) as uT, which the noise units know. The header's
+// unit_<column> lines say the new unit.
+void convertLogUnits(logs::LogImport& log, bool angularRateInDegrees) {
+    constexpr double kPi = 3.14159265358979323846;
+    io::TextTable& t = log.table;
+    for (std::size_t k = 0; k < t.names.size() && k < t.columns.size(); ++k) {
+        const std::string key = "unit_" + t.names[k] + ": ";
+        for (std::string& line : t.header) {
+            if (line.rfind(key, 0) != 0) {
+                continue;
+            }
+            const std::string unit = line.substr(key.size());
+            double factor = 1.0;
+            std::string shown = unit;
+            if (unit == "rad/s" && angularRateInDegrees) {
+                factor = 180.0 / kPi;
+                shown = "deg/s";
+            } else if (unit == "T") {
+                factor = 1e6;
+                shown = "uT";
+            }
+            if (factor != 1.0) {
+                for (double& v : t.columns[k]) {
+                    v *= factor;
+                }
+                line = key + shown;
+            }
+        }
+    }
+}
+
 } // namespace
+
+void MainWindow::startLoading(const QString& path, std::function<LoadResult()> work) {
+    error_->hide();
+    loadingPath_ = path;
+    loader_.setFuture(QtConcurrent::run(std::move(work)));
+    // Progress in the status bar, not a dialog: the column mapping that follows is the only
+    // modal step of opening a file (issue 15: two modal dialogs competed).
+    loadLabel_->setText(tr("Opening %1…").arg(QFileInfo(path).fileName()));
+    loadBar_->setValue(0);
+    loadWidget_->show();
+    loadTimer_.start();
+}
 
 void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapping) {
     if (loader_.isRunning()) {
@@ -365,9 +436,21 @@ void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapp
                       .arg(loadingPath_, path));
         return;
     }
-    error_->hide();
-    loadingPath_ = path;
+    if (logs::isLogFile(path.toStdString())) {
+        if (!mapping) {
+            openLog(path);
+            return;
+        }
+        // A log named with its columns (the command line): its IMU topic, no dialog.
+        LogSelection selection;
+        selection.columns = mapping->columns;
+        selection.angularRateInDegrees =
+            QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
+        openLog(path, selection);
+        return;
+    }
     loadingMapping_ = std::move(mapping);
+    loadingLog_.reset();
     const std::string file = path.toStdString();
     loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
     loadCancel_ = std::make_shared<std::atomic<bool>>(false);
@@ -378,30 +461,66 @@ void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapp
     }
     // Parsed once into a store (both cores, cached by size and mtime, so reopening is
     // immediate): nothing of the file is held in memory here (issue 12).
-    loader_.setFuture(QtConcurrent::run(
-        [file, options, progress = loadProgress_, cancel = loadCancel_]() {
+    startLoading(path, [file, options, progress = loadProgress_, cancel = loadCancel_]() {
+        LoadResult r;
+        store::ImportProgress report;
+        report.progress = [progress](double fraction) { progress->store(fraction); };
+        report.cancel = cancel.get();
+        try {
+            r.imported = store::importTable(file, options, report);
+            if (options.useCache) {
+                precomputeTimeSeries(*r.imported);
+            }
+        } catch (const store::ImportCancelled&) {
+            r.cancelled = true;
+        } catch (const std::exception& e) {
+            r.error = QString::fromStdString(e.what());
+        }
+        return r;
+    });
+}
+
+void MainWindow::openLog(const QString& path, std::optional<LogSelection> selection) {
+    if (loader_.isRunning()) {
+        showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
+                      .arg(loadingPath_, path));
+        return;
+    }
+    loadingMapping_.reset();
+    loadingLog_ = std::move(selection);
+    const std::string file = path.toStdString();
+    loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
+    loadCancel_ = std::make_shared<std::atomic<bool>>(false);
+    if (!loadingLog_) {
+        // The readers report no progress: the bar stays empty until the listing is done; Cancel
+        // discards what it finds.
+        startLoading(path, [file, cancel = loadCancel_]() {
             LoadResult r;
-            store::ImportProgress report;
-            report.progress = [progress](double fraction) { progress->store(fraction); };
-            report.cancel = cancel.get();
             try {
-                r.imported = store::importTable(file, options, report);
-                if (options.useCache) {
-                    precomputeTimeSeries(*r.imported);
-                }
-            } catch (const store::ImportCancelled&) {
-                r.cancelled = true;
+                r.contents = std::make_shared<const logs::LogContents>(logs::listTopics(file));
             } catch (const std::exception& e) {
                 r.error = QString::fromStdString(e.what());
             }
+            r.cancelled = cancel->load();
             return r;
-        }));
-    // Progress in the status bar, not a dialog: the column mapping that follows is the only
-    // modal step of opening a file (issue 15: two modal dialogs competed).
-    loadLabel_->setText(tr("Opening %1…").arg(QFileInfo(path).fileName()));
-    loadBar_->setValue(0);
-    loadWidget_->show();
-    loadTimer_.start();
+        });
+        return;
+    }
+    startLoading(path, [file, selection = *loadingLog_, cancel = loadCancel_]() {
+        LoadResult r;
+        try {
+            logs::ReadOptions read;
+            read.topic = selection.topic;
+            read.columns = selection.columns;
+            read.csvTimeUnit = selection.csvTimeUnit;
+            r.log = std::make_shared<logs::LogImport>(logs::loadLog(file, read));
+            convertLogUnits(*r.log, selection.angularRateInDegrees);
+        } catch (const std::exception& e) {
+            r.error = QString::fromStdString(e.what());
+        }
+        r.cancelled = cancel->load();
+        return r;
+    });
 }
 
 void MainWindow::cancelLoading() {
@@ -418,6 +537,10 @@ void MainWindow::loadFinished() {
     loadingPath_.clear();
     if (r.cancelled) {
         statusBar()->showMessage(tr("Opening %1 cancelled").arg(path), 5000);
+        return;
+    }
+    if (r.contents || r.log) {
+        logLoaded(r, path);
         return;
     }
     if (!r.imported) {
@@ -465,9 +588,133 @@ void MainWindow::loadFinished() {
     emit fileOpened(path);
 }
 
+void MainWindow::logLoaded(LoadResult& r, const QString& path) {
+    if (r.contents) {
+        // The topics are listed: ask which one and which fields, then read them.
+        const std::optional<LogSelection> proposal = proposedLogSelection(*r.contents);
+        if (!proposal) {
+            showError(QString::fromStdString(noImuTopicMessage(*r.contents)));
+            return;
+        }
+        LogSelection chosen = *proposal;
+        chosen.angularRateInDegrees =
+            QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
+        LogOpenDialog dialog(*r.contents, chosen, this);
+        if (dialog.exec() != QDialog::Accepted) {
+            return;
+        }
+        chosen = dialog.selection();
+        QSettings().setValue(QStringLiteral("units/angularRateInDegrees"),
+                             chosen.angularRateInDegrees);
+        openLog(path, chosen);
+        return;
+    }
+    logs::LogImport& log = *r.log;
+    const logs::TimingQuality timing = log.timing;
+    const QString source =
+        tr("Timestamps of %1 (%2) in %3")
+            .arg(QString::fromStdString(log.log.topic), QString::fromStdString(log.log.timeSource),
+                 QFileInfo(path).fileName());
+    ColumnMapping mapping;
+    mapping.columns = log.table.names;
+    mapping.sampleRateHz = timing.rateHz;
+    for (std::size_t k = 0; k < log.table.names.size(); ++k) {
+        const std::string& name = log.table.names[k];
+        const std::string unit = columnUnit(log.table.header, log.table.fileColumns, k);
+        const Sensor bySensorName = sensorOf(name);
+        mapping.kinds.push_back(
+            {name, unit, bySensorName != Sensor::Other ? bySensorName : columnSensor(name, unit)});
+    }
+    if (!(mapping.sampleRateHz > 0.0)) {
+        showError(tr("%1: topic %2 has fewer than two samples with distinct timestamps; there is "
+                     "no rate to analyse at")
+                      .arg(path, QString::fromStdString(log.log.topic)));
+        return;
+    }
+    try {
+        showDataSet(std::make_shared<const DataSet>(makeDataSet(std::move(log.table), mapping)));
+    } catch (const std::exception& e) {
+        showError(QString::fromStdString(e.what()));
+        return;
+    }
+    logTiming_ = timing;
+    timingSource_ = source;
+    const QString summary = timingSummary(timing);
+    if (!summary.isEmpty()) {
+        timingBanner_->setText(summary);
+        timingBanner_->show();
+    }
+    addRecentFile(path);
+    rememberFolder(path);
+    emit fileOpened(path);
+}
+
+QString MainWindow::timingBannerText() const {
+    return timingBanner_->isVisible() ? timingBanner_->text() : QString();
+}
+
+bool MainWindow::showTimingPanel() {
+    auto* panel = findChild<TimingPanel*>();
+    if (panel == nullptr) {
+        panel = new TimingPanel(this); // non-modal, kept for the session
+    }
+    if (logTiming_) {
+        panel->setQuality(timingSource_, *logTiming_);
+        panel->show();
+        panel->raise();
+        emit timingShown(panel->summaryText());
+        return true;
+    }
+    std::shared_ptr<const store::SampleStore> store = session_ ? session_->history() : timingStore_;
+    const int column = store ? store->columnIndex("t_us") : -1;
+    if (column < 0) {
+        statusBar()->showMessage(tr("No timestamps in the data on screen: its timing cannot be "
+                                    "measured"),
+                                 8000);
+        return false;
+    }
+    if (timingWatcher_.isRunning()) {
+        return true; // its result shows the panel
+    }
+    const std::size_t rows = store->rows();
+    timingPendingSource_ = session_ ? tr("Device clock t_us of the live board, %1 rows so far")
+                                          .arg(static_cast<qulonglong>(rows))
+                                    : timingSource_;
+    statusBar()->showMessage(
+        tr("Measuring the timing of %1 rows\u2026").arg(static_cast<qulonglong>(rows)));
+    timingWatcher_.setFuture(QtConcurrent::run([store, column, rows] {
+        // Read in pieces of the store's chunks, in seconds; the device clock's microseconds are
+        // exact in a double up to 285 years.
+        std::vector<double> seconds(rows);
+        constexpr std::size_t kPiece = std::size_t{1} << 20;
+        for (std::size_t begin = 0; begin < rows; begin += kPiece) {
+            const std::size_t n = std::min(kPiece, rows - begin);
+            store->read(static_cast<std::size_t>(column), begin,
+                        std::span<double>(seconds.data() + begin, n));
+        }
+        for (double& v : seconds) {
+            v *= 1e-6;
+        }
+        return logs::analyseTiming(seconds);
+    }));
+    return true;
+}
+
 void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
     disconnectFromPort(); // a file replaces the live view
     data_ = std::move(data);
+    // The timing panel follows the data: a log's figures are set by openLog after this; a
+    // recording's device clock is measured when the panel is asked for.
+    logTiming_.reset();
+    timingBanner_->hide();
+    timingStore_.reset();
+    timingSource_.clear();
+    if (!data_->channels.empty() && data_->channels.front().store &&
+        data_->channels.front().store->columnIndex("t_us") >= 0) {
+        timingStore_ = data_->channels.front().store;
+        timingSource_ = tr("Device clock t_us of %1")
+                            .arg(QFileInfo(QString::fromStdString(data_->source)).fileName());
+    }
     std::vector<AllanChannelInput> inputs;
     for (const Channel& c : data_->channels) {
         inputs.push_back({c.name, c.unit, c.values, c.sensor, true, c.store, c.column, c.scale});

@@ -3,7 +3,10 @@
 #include "AllanJob.h"
 #include "DataSet.h"
 #include "ImageExportDialog.h"
+#include "LogOpenDialog.h"
 #include "TimeSeriesBuffer.h"
+
+#include "logs/LogImport.h"
 
 #include "serial/AcquisitionSession.h"
 #include "sim/Board.h"
@@ -16,6 +19,7 @@
 #include <QTimer>
 
 #include <atomic>
+#include <functional>
 #include <memory>
 #include <optional>
 
@@ -43,8 +47,19 @@ public:
     ~MainWindow() override;
 
     // Opens a file in the background (imported into a cached store, progress and Cancel in the
-    // status bar); asks for the column mapping unless one is given.
+    // status bar); asks for the column mapping unless one is given. A log (ULog, ROS 1 bag,
+    // MCAP, rosbag2, timestamped CSV: logs::isLogFile) goes to openLog.
     void openFile(const QString& path, std::optional<ColumnMapping> mapping = std::nullopt);
+    // Opens a log's topic: lists its topics in the background and asks which topic and fields
+    // (LogOpenDialog) unless a selection is given, then reads them in the background. Units
+    // follow the file (rad/s as deg/s when the selection says so, tesla as uT); the timing of
+    // its timestamps is measured and, when they are not equidistant, said in a banner.
+    void openLog(const QString& path, std::optional<LogSelection> selection = std::nullopt);
+    // The timing of the samples on screen (a log's timestamps, a recording's or the live
+    // board's device clock t_us), measured in the background; shown in the timing panel.
+    // false when the data has no timestamps.
+    bool showTimingPanel();
+    [[nodiscard]] QString timingBannerText() const;
     // Where opened files' stores are cached, and how many threads parse (benchmarks, tests).
     void setImportOptions(const store::ImportOptions& options) { importOptions_ = options; }
     [[nodiscard]] bool isOpening() const { return loader_.isRunning(); }
@@ -76,6 +91,8 @@ public:
 signals:
     void fileOpened(const QString& path);
     void openFailed(const QString& message);
+    // The timing panel got its figures (showTimingPanel).
+    void timingShown(const QString& summary);
     // Emitted after every display tick that took new samples.
     void samplesDisplayed(qulonglong rows);
 
@@ -94,12 +111,17 @@ protected:
 private:
     struct LoadResult {
         std::optional<store::ImportedTable> imported;
+        // A log: its topics (listing, before the topic picker), or the selected topic read.
+        std::shared_ptr<const logs::LogContents> contents;
+        std::shared_ptr<logs::LogImport> log;
         QString error;
         bool cancelled = false;
     };
 
     void buildMenus();
     void loadFinished();
+    void logLoaded(LoadResult& r, const QString& path);
+    void startLoading(const QString& path, std::function<LoadResult()> work);
     void cancelLoading();
     void showDataSet(std::shared_ptr<const DataSet> data);
     void showError(const QString& message);
@@ -119,6 +141,7 @@ private:
 
     ConnectionBar* bar_ = nullptr;
     Banner* error_ = nullptr;
+    Banner* timingBanner_ = nullptr;            // a file whose timestamps are not equidistant
     ElidedLabel* recordingIndicator_ = nullptr; // permanent in the status bar while connected
     QSplitter* splitter_ = nullptr;
     TimeSeriesView* series_ = nullptr;
@@ -129,6 +152,14 @@ private:
 
     QFutureWatcher<LoadResult> loader_;
     QString loadingPath_;
+    std::optional<LogSelection> loadingLog_; // the log read now (nullopt: listing or a table)
+    // Where the timing panel's figures come from: a log's, measured as it was read, or a
+    // store's t_us column (recordings, the live board), measured when asked for.
+    std::optional<logs::TimingQuality> logTiming_;
+    std::shared_ptr<const store::SampleStore> timingStore_;
+    QString timingSource_;
+    QFutureWatcher<logs::TimingQuality> timingWatcher_;
+    QString timingPendingSource_; // what the running measurement measures
     std::optional<ColumnMapping> loadingMapping_;
     std::shared_ptr<std::atomic<double>> loadProgress_;
     std::shared_ptr<std::atomic<bool>> loadCancel_;

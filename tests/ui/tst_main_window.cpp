@@ -1,12 +1,15 @@
 // The main window opened on a file: the plotted Allan points are the engine's.
 #include "AllanView.h"
 #include "ConnectionBar.h"
+#include "LogOpenDialog.h"
 #include "MainWindow.h"
 #include "NoiseTermText.h"
 #include "TimeSeriesView.h"
 
 #include "allan/Deviation.h"
 #include "io/TextTable.h"
+#include "logs/LogReader.h"
+#include "logs/LogWriters.h"
 #include "noise/NoiseModelFit.h"
 #include "noise/NoiseUnits.h"
 
@@ -45,6 +48,10 @@ private slots:
     void noiseTermsTable();
     void dropOpensTheFileAndRemembersIt();
     void longFileIsDecimatedForTheLaidOutWidth();
+    void logOpensItsImuTopicInDegrees();
+    void logInRadiansAndItsTimingPanel();
+    void logWithoutImuTopicSaysWhatItHas();
+    void recordingTimingFromItsDeviceClock();
 };
 
 namespace {
@@ -357,6 +364,158 @@ void TestMainWindow::longFileIsDecimatedForTheLaidOutWidth() {
             return n >= 2 * width - 4 && n <= 2 * width + 2;
         },
         5000));
+}
+
+namespace {
+
+// The one modal dialog of opening a log, accepted after check(dialog) looked at it.
+template <class Check> void acceptLogDialog(QTimer& poll, bool& seen, Check check) {
+    QObject::connect(&poll, &QTimer::timeout, [&seen, check] {
+        if (auto* dialog = qobject_cast<ui::LogOpenDialog*>(QApplication::activeModalWidget())) {
+            seen = true;
+            check(*dialog);
+            dialog->accept();
+        }
+    });
+    poll.start(20);
+}
+
+} // namespace
+
+// Issue 13: File > Open of a PX4 ULog lists its topics, proposes sensor_combined and its six
+// axes; accepted, the channels are the log's samples with rad/s shown as deg/s (the default) and
+// the rate from the timestamps; the log's dropout is a gap the timing banner says.
+void TestMainWindow::logOpensItsImuTopicInDegrees() {
+    QSettings().remove(QStringLiteral("units/angularRateInDegrees"));
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("flight.ulg"));
+    const auto samples = test::logwriters::makeSamples(2000, 250.0, 7);
+    test::logwriters::ULogOptions options;
+    options.dropout = true;
+    test::logwriters::writeFile(path.toStdString(), test::logwriters::ulog(samples, options));
+
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    QTimer poll;
+    bool seen = false;
+    ui::LogSelection proposed;
+    acceptLogDialog(poll, seen, [&](const ui::LogOpenDialog& d) { proposed = d.selection(); });
+    window.openFile(path); // a log goes to the topic picker, not the column mapping
+    QVERIFY(opened.wait(10000));
+    poll.stop();
+    QVERIFY(seen);
+    QCOMPARE(proposed.topic, std::string("sensor_combined"));
+    QCOMPARE(proposed.columns, (std::vector<std::string>{"gx", "gy", "gz", "ax", "ay", "az"}));
+    QVERIFY(proposed.angularRateInDegrees);
+
+    const ui::DataSet* data = window.dataSet();
+    QVERIFY(data != nullptr);
+    QCOMPARE(data->rows, samples.size());
+    QCOMPARE(data->sampleRateHz, 250.0); // 4000 us between the timestamps
+    QCOMPARE(data->channels.size(), std::size_t{6});
+    constexpr double kDeg = 180.0 / 3.14159265358979323846;
+    for (int i = 0; i < 3; ++i) {
+        const ui::Channel* g = data->channel(std::string("g") + "xyz"[i]);
+        const ui::Channel* a = data->channel(std::string("a") + "xyz"[i]);
+        QVERIFY(g != nullptr && a != nullptr && g->values && a->values);
+        QCOMPARE(g->unit, std::string("deg/s"));
+        QCOMPARE(a->unit, std::string("m/s2"));
+        QCOMPARE(g->sensor, ui::Sensor::Gyroscope);
+        QCOMPARE(a->sensor, ui::Sensor::Accelerometer);
+        for (const std::size_t k : {std::size_t{0}, std::size_t{999}, std::size_t{1999}}) {
+            // sensor_combined holds float32 values.
+            QCOMPARE((*g->values)[k],
+                     static_cast<double>(static_cast<float>(samples[k].g[i])) * kDeg);
+            QCOMPARE((*a->values)[k], static_cast<double>(static_cast<float>(samples[k].a[i])));
+        }
+    }
+    const QString banner = window.timingBannerText();
+    QVERIFY2(banner.contains(QStringLiteral("1 gap")), qPrintable(banner));
+    QVERIFY(window.recentFiles().value(0).endsWith(QStringLiteral("flight.ulg")));
+}
+
+// The same log read in rad/s, without the dialog (a given selection), and its timing panel: the
+// log's figures, not recomputed from the repaired series.
+void TestMainWindow::logInRadiansAndItsTimingPanel() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("imu.csv"));
+    auto samples = test::logwriters::makeSamples(1000, 200.0, 3);
+    samples.insert(samples.begin() + 500, samples[499]);         // a duplicated timestamp
+    samples.erase(samples.begin() + 800, samples.begin() + 810); // 10 samples lost
+    test::logwriters::writeText(path.toStdString(), test::logwriters::euroc(samples));
+    QVERIFY(logs::isLogFile(path.toStdString()));
+
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    ui::LogSelection selection;
+    selection.topic = "csv";
+    selection.columns = {"gx", "az"};
+    selection.angularRateInDegrees = false;
+    window.openLog(path, selection);
+    QVERIFY(opened.wait(10000));
+    const ui::DataSet* data = window.dataSet();
+    QCOMPARE(data->channels.size(), std::size_t{2});
+    QCOMPARE(data->rows, std::size_t{990}); // the duplicate dropped
+    QCOMPARE(data->sampleRateHz, 200.0);
+    const ui::Channel* gx = data->channel("gx");
+    QVERIFY(gx != nullptr);
+    QCOMPARE(gx->unit, std::string("rad/s"));
+    QCOMPARE(gx->sensor, ui::Sensor::Gyroscope);
+    // EuRoC writes %.17g: the values come back exactly.
+    QCOMPARE((*gx->values)[0], samples[0].g[0]);
+    QCOMPARE((*gx->values)[989], samples.back().g[0]);
+
+    const QString banner = window.timingBannerText();
+    QVERIFY2(banner.contains(QStringLiteral("1 gap")) &&
+                 banner.contains(QStringLiteral("1 duplicated timestamp")),
+             qPrintable(banner));
+    QSignalSpy timing(&window, &ui::MainWindow::timingShown);
+    QVERIFY(window.showTimingPanel());
+    QCOMPARE(timing.count(), 1); // a log's figures are at hand
+    const QString summary = timing.first().first().toString();
+    QVERIFY2(summary.contains(QStringLiteral("Samples: 991")), qPrintable(summary)); // as read
+    QVERIFY2(summary.contains(QStringLiteral("Duplicated timestamps: 1")), qPrintable(summary));
+    QVERIFY2(summary.contains(QStringLiteral("Gaps (over 1.5 intervals): 1")), qPrintable(summary));
+    QVERIFY2(summary.contains(QStringLiteral("Samples missing in gaps: 10")), qPrintable(summary));
+}
+
+// A log with no IMU topic says so in one line naming what it has, and shows no plot.
+void TestMainWindow::logWithoutImuTopicSaysWhatItHas() {
+    QTemporaryDir dir;
+    const QString path = dir.filePath(QStringLiteral("weather.csv"));
+    test::logwriters::writeText(path.toStdString(), "timestamp [ns],temperature,pressure\n"
+                                                    "1000000000,20.5,1013\n2000000000,20.6,1012\n"
+                                                    "3000000000,20.7,1011\n");
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy failed(&window, &ui::MainWindow::openFailed);
+    window.openFile(path);
+    QVERIFY(failed.wait(10000));
+    const QString message = failed.first().first().toString();
+    QVERIFY2(message.contains(QStringLiteral("no IMU topic")) &&
+                 message.contains(QStringLiteral("it has: csv (")) && !message.contains('\n'),
+             qPrintable(message));
+    QVERIFY(window.dataSet() == nullptr);
+}
+
+// The timing of a board recording comes from its device clock t_us, measured when asked for.
+void TestMainWindow::recordingTimingFromItsDeviceClock() {
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    ui::ColumnMapping mapping;
+    window.openFile(kRecording, mapping);
+    QVERIFY(opened.wait(10000));
+    QVERIFY(window.timingBannerText().isEmpty());
+    QSignalSpy timing(&window, &ui::MainWindow::timingShown);
+    QVERIFY(window.showTimingPanel());
+    QVERIFY(timing.count() == 1 || timing.wait(10000));
+    const QString summary = timing.first().first().toString();
+    QVERIFY2(summary.contains(QStringLiteral("Samples: 2000")), qPrintable(summary));
+    QVERIFY2(summary.contains(QStringLiteral("Rate (from the median interval): 100 Hz")),
+             qPrintable(summary));
 }
 
 QTEST_MAIN(TestMainWindow)
