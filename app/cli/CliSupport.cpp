@@ -66,14 +66,15 @@ bool printHelpIfAsked(const ArgParser& args, const std::string& synopsis, std::o
 }
 
 store::ImportedTable importFile(const std::string& path, const ArgParser* args) {
-    if (logs::isLogFile(path)) {
-        return importLog(path, args != nullptr ? *args : ArgParser("", {}));
-    }
+    // Only big files leave a cached store behind; a small one parses in a blink.
     constexpr std::uintmax_t kCacheBytes = std::uintmax_t{16} << 20;
     store::ImportOptions options;
     std::error_code ec;
     const std::uintmax_t bytes = std::filesystem::file_size(path, ec);
     options.useCache = !ec && bytes >= kCacheBytes;
+    if (logs::isLogFile(path)) {
+        return importLog(path, args != nullptr ? *args : ArgParser("", {}), options);
+    }
     return store::importTable(path, options);
 }
 

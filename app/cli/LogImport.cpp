@@ -2,12 +2,9 @@
 
 #include "io/InputError.h"
 #include "logs/LogReader.h"
-#include "store/SampleStore.h"
+#include "logstore/LogStore.h"
 
 #include <algorithm>
-#include <cstdio>
-#include <filesystem>
-#include <random>
 
 namespace imutester::cli {
 namespace {
@@ -44,7 +41,7 @@ std::vector<OptionSpec> logOptions() {
         {"time-unit", true, "ns|us|ms|s", "unit of a CSV log's timestamps (default: detected)"}};
 }
 
-LogImport loadLog(const std::string& path, const ArgParser& args, bool withTimeUs) {
+logs::ReadOptions readOptions(const ArgParser& args) {
     logs::ReadOptions read;
     read.topic = args.valueOr("topic", "");
     read.columns = selectors(args);
@@ -54,40 +51,16 @@ LogImport loadLog(const std::string& path, const ArgParser& args, bool withTimeU
             throw io::InputError("--time-unit must be ns, us, ms or s, got " + *unit);
         }
     }
-    return logs::loadLog(path, read, withTimeUs);
+    return read;
 }
 
-store::ImportedTable importLog(const std::string& path, const ArgParser& args) {
-    LogImport r = loadLog(path, args);
-    std::vector<store::ColumnSpec> specs;
-    for (const std::string& name : r.table.fileColumns) {
-        specs.push_back({name, store::ValueType::Float64});
-    }
-    std::random_device seed;
-    const std::string folder =
-        (std::filesystem::temp_directory_path() /
-         ("imutester-log-" + std::to_string(seed()) + std::to_string(seed())))
-            .string();
-    std::shared_ptr<const store::SampleStore> store;
-    {
-        store::StoreWriter writer(folder, specs);
-        for (std::size_t row = 0; row < r.table.rows; ++row) {
-            for (std::size_t c = 0; c < specs.size(); ++c) {
-                writer.put(c, r.table.columns[c][row]);
-            }
-            writer.endRow();
-        }
-        writer.finish();
-        store = writer.store();
-    }
-    // The store keeps its files open; their names go now, so nothing stays on disk.
-    std::error_code ec;
-    std::filesystem::remove_all(folder, ec);
-    store::ImportedTable imported;
-    imported.store = store;
-    imported.table = std::move(r.table);
-    imported.table.columns.clear();
-    return imported;
+LogImport loadLog(const std::string& path, const ArgParser& args, bool withTimeUs) {
+    return logs::loadLog(path, readOptions(args), withTimeUs);
+}
+
+store::ImportedTable importLog(const std::string& path, const ArgParser& args,
+                               const store::ImportOptions& options) {
+    return logstore::importLog(path, readOptions(args), options);
 }
 
 } // namespace imutester::cli

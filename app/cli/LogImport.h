@@ -22,7 +22,12 @@ using logs::LogImport;
 [[nodiscard]] LogImport loadLog(const std::string& path, const ArgParser& args,
                                 bool withTimeUs = false);
 
-// The same in a store, for the commands that read through store::ImportedTable.
-[[nodiscard]] store::ImportedTable importLog(const std::string& path, const ArgParser& args);
+// The selection those options make.
+[[nodiscard]] logs::ReadOptions readOptions(const ArgParser& args);
+
+// The same in a store (logstore::importLog: one streaming pass, cached as options say), for the
+// commands that read through store::ImportedTable.
+[[nodiscard]] store::ImportedTable importLog(const std::string& path, const ArgParser& args,
+                                             const store::ImportOptions& options);
 
 } // namespace imutester::cli

@@ -18,8 +18,15 @@ std::string number(double v) {
 
 LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTimeUs) {
     LogImport r;
-    r.log = readTopic(path, read);
+    ReadOptions inMemory = read;
+    inMemory.rows = nullptr;
+    r.log = readTopic(path, inMemory);
     r.timing = repairTiming(r.log);
+    describeLog(r, path, read, withTimeUs);
+    return r;
+}
+
+void describeLog(LogImport& r, const std::string& path, const ReadOptions& read, bool withTimeUs) {
     io::TextTable& t = r.table;
     t.source = path;
     const bool named = !read.columns.empty();
@@ -29,6 +36,7 @@ LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTim
     }
     t.columns = std::move(r.log.columns);
     r.log.columns.clear();
+    t.columns.resize(t.fileColumns.size()); // none when the rows went to a RowSink
     if (withTimeUs) {
         t.fileColumns.push_back("t_us");
         t.columns.emplace_back();
@@ -67,7 +75,6 @@ LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTim
     std::stable_sort(
         t.annotations.begin(), t.annotations.end(),
         [](const io::TableAnnotation& a, const io::TableAnnotation& b) { return a.row < b.row; });
-    return r;
 }
 
 } // namespace imutester::logs

@@ -26,4 +26,9 @@ struct LogImport {
 [[nodiscard]] LogImport loadLog(const std::string& path, const ReadOptions& read,
                                 bool withTimeUs = false);
 
+// The table part of loadLog for a topic read (r.log, its columns moved into r.table.columns
+// when it has them) and its timing measured (r.timing).
+void describeLog(LogImport& r, const std::string& path, const ReadOptions& read,
+                 bool withTimeUs = false);
+
 } // namespace imutester::logs

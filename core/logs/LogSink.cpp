@@ -152,7 +152,11 @@ void LogSink::select(Topic& t) {
             pick(j);
         }
     }
-    columns_.assign(picked_.size(), {});
+    if (read_->rows != nullptr) {
+        read_->rows->columns(pickedInfo_);
+    } else {
+        columns_.assign(picked_.size(), {});
+    }
 }
 
 bool LogSink::wants(std::size_t handle) const noexcept {
@@ -222,6 +226,14 @@ void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
         }
     }
     timesNs_.push_back(ns);
+    if (read_->rows != nullptr) {
+        row_.resize(picked_.size());
+        for (std::size_t k = 0; k < picked_.size(); ++k) {
+            row_[k] = scratch_[picked_[k]];
+        }
+        read_->rows->row(ns, row_);
+        return;
+    }
     for (std::size_t k = 0; k < picked_.size(); ++k) {
         columns_[k].push_back(scratch_[picked_[k]]);
     }

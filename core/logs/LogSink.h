@@ -58,6 +58,7 @@ private:
     std::map<std::string, std::size_t> byName_;
     std::vector<std::string> warnings_;
     std::vector<double> scratch_;
+    std::vector<double> row_; // the picked values of a row, for ReadOptions::rows
     std::int64_t lastAnyNs_ = 0;
     bool anyMessage_ = false;
 

@@ -86,12 +86,27 @@ enum class TimeUnit { Nanoseconds, Microseconds, Milliseconds, Seconds };
 // "ns", "us", "ms", "s"; nullopt for anything else.
 [[nodiscard]] std::optional<TimeUnit> parseTimeUnit(std::string_view text) noexcept;
 
+// Where a reader hands the selected topic's rows as they decode, instead of keeping its columns
+// (LogTable::columns stays empty; its time is still filled): a log of any length is read in
+// bounded memory (importLog writes them into a store).
+class RowSink {
+public:
+    virtual ~RowSink() = default;
+    // The picked columns, once, before the first row.
+    virtual void columns(const std::vector<LogColumn>& picked) = 0;
+    // One row in the log's order: its time (ns, the log's clock) and one value per column.
+    virtual void row(std::int64_t ns, const std::vector<double>& values) = 0;
+};
+
 // What to read from a log.
 struct ReadOptions {
     std::string topic; // empty: LogContents::proposedImuTopic
     std::vector<std::string>
         columns; // field or axis names; empty: the topic's axes (else every field)
     std::optional<TimeUnit> csvTimeUnit; // overrides the detected unit of a CSV's timestamps
+    // Streams the rows there when set (ULog, bags, MCAP, rosbag2; a CSV log is read whole and its
+    // columns returned as without a sink).
+    RowSink* rows = nullptr;
 };
 
 } // namespace imutester::logs

@@ -690,48 +690,6 @@ std::string uniqueSuffix() {
     return std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
 }
 
-// The table a store stands for, from its attributes; nullopt when it carries none of ours.
-std::optional<io::TextTable> tableFromStore(const SampleStore& store, const std::string& path) {
-    io::TextTable t;
-    t.source = path;
-    bool ours = false;
-    for (const auto& [key, value] : store.source().attributes) {
-        if (key == "import") {
-            ours = value == kImportVersion;
-        } else if (key == "delimiter") {
-            t.delimiter = static_cast<char>(std::atoi(value.c_str()));
-        } else if (key == "file_column") {
-            t.fileColumns.push_back(value);
-        } else if (key == "header") {
-            t.header.push_back(value);
-        } else if (key == "annotation") {
-            const auto space = value.find(' ');
-            std::size_t row = 0;
-            const auto [end, ec] =
-                std::from_chars(value.data(), value.data() + std::min(space, value.size()), row);
-            if (ec != std::errc() || space == std::string::npos) {
-                return std::nullopt;
-            }
-            t.annotations.push_back({row, value.substr(space + 1)});
-        } else if (key == "warning_after_source") {
-            t.warnings.push_back(path + value);
-        } else if (key == "warning") {
-            t.warnings.push_back(value);
-        }
-    }
-    if (!ours || t.fileColumns.empty() || t.fileColumns.size() > store.columns().size()) {
-        return std::nullopt;
-    }
-    for (std::size_t k = 0; k < t.fileColumns.size(); ++k) {
-        if (store.columns()[k].name != t.fileColumns[k]) {
-            return std::nullopt;
-        }
-    }
-    t.names = t.fileColumns;
-    t.rows = store.rows();
-    return t;
-}
-
 std::optional<ImportedTable> openCached(const std::string& folder, const StoreSource& now,
                                         const std::string& path, bool checkPath) {
     std::error_code ec;
@@ -1140,6 +1098,47 @@ std::vector<std::pair<std::string, std::string>> tableAttributes(const io::TextT
         }
     }
     return a;
+}
+
+std::optional<io::TextTable> tableFromStore(const SampleStore& store, const std::string& path) {
+    io::TextTable t;
+    t.source = path;
+    bool ours = false;
+    for (const auto& [key, value] : store.source().attributes) {
+        if (key == "import") {
+            ours = value == kImportVersion;
+        } else if (key == "delimiter") {
+            t.delimiter = static_cast<char>(std::atoi(value.c_str()));
+        } else if (key == "file_column") {
+            t.fileColumns.push_back(value);
+        } else if (key == "header") {
+            t.header.push_back(value);
+        } else if (key == "annotation") {
+            const auto space = value.find(' ');
+            std::size_t row = 0;
+            const auto [end, ec] =
+                std::from_chars(value.data(), value.data() + std::min(space, value.size()), row);
+            if (ec != std::errc() || space == std::string::npos) {
+                return std::nullopt;
+            }
+            t.annotations.push_back({row, value.substr(space + 1)});
+        } else if (key == "warning_after_source") {
+            t.warnings.push_back(path + value);
+        } else if (key == "warning") {
+            t.warnings.push_back(value);
+        }
+    }
+    if (!ours || t.fileColumns.empty() || t.fileColumns.size() > store.columns().size()) {
+        return std::nullopt;
+    }
+    for (std::size_t k = 0; k < t.fileColumns.size(); ++k) {
+        if (store.columns()[k].name != t.fileColumns[k]) {
+            return std::nullopt;
+        }
+    }
+    t.names = t.fileColumns;
+    t.rows = store.rows();
+    return t;
 }
 
 std::size_t resolveColumn(const io::TextTable& table, const std::string& selector) {

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -82,6 +83,11 @@ public:
 // finish() so that importTable can use that store.
 [[nodiscard]] std::vector<std::pair<std::string, std::string>>
 tableAttributes(const io::TextTable& table);
+
+// The table a store stands for, from the attributes tableAttributes put there (source: path);
+// nullopt when it carries none of ours or its columns are not the table's.
+[[nodiscard]] std::optional<io::TextTable> tableFromStore(const SampleStore& store,
+                                                          const std::string& path);
 
 // Resolves a column selector (a name from the header row or a 1-based number) among
 // table.fileColumns, with io::loadTextTable's messages. Throws io::InputError.

@@ -7,11 +7,14 @@
 #include "io/InputError.h"
 #include "logs/ByteSource.h"
 #include "logs/CsvLogReader.h"
+#include "logs/LogImport.h"
 #include "logs/LogReader.h"
 #include "logs/LogSink.h"
 #include "logs/McapReader.h"
 #include "logs/RosBagReader.h"
 #include "logs/ULogReader.h"
+#include "logstore/LogStore.h"
+#include "store/SampleStore.h"
 
 #include <QTemporaryDir>
 #include <QtTest>
@@ -113,6 +116,8 @@ private slots:
     void corrupted();
     void hostile_data();
     void hostile();
+    void storeImportEqualsInMemory_data();
+    void storeImportEqualsInMemory();
 
 private:
     std::string write(const std::string& name, const Bytes& bytes) {
@@ -695,6 +700,87 @@ void TestLogReaders::hostile() {
         seen += e.what();
     }
     QVERIFY2(seen.find(expected.toStdString()) != std::string::npos, seen.c_str());
+}
+
+// Issue 13: a log's topic goes into a store in one streaming pass (logstore::importLog): the
+// same table, columns and timing as the in-memory read (logs::loadLog), bit for bit, for every
+// format, and for a topic that needs a repair (the in-memory path, then written); the second
+// import is the cached store.
+void TestLogReaders::storeImportEqualsInMemory_data() {
+    QTest::addColumn<QString>("kind");
+    for (const char* k : {"ulog dropout", "rosbag lz4", "mcap zstd", "sqlite", "sqlite shuffled",
+                          "euroc", "euroc duplicate"}) {
+        QTest::newRow(k) << QString::fromLatin1(k);
+    }
+}
+
+void TestLogReaders::storeImportEqualsInMemory() {
+    QFETCH(QString, kind);
+    const std::string name = kind.toStdString();
+    std::string path;
+    std::vector<ImuSample> rows = samples();
+    if (name == "ulog dropout") {
+        logwriters::ULogOptions o;
+        o.dropout = true;
+        path = write("a.ulg", logwriters::ulog(rows, o));
+    } else if (name == "rosbag lz4") {
+        path = write("a.bag", logwriters::rosbag(rows, "lz4"));
+    } else if (name == "mcap zstd") {
+        path = write("a.mcap", logwriters::mcap(rows, "zstd", true));
+    } else if (name.starts_with("sqlite")) {
+        logwriters::SqliteOptions o;
+        o.shuffleTwo = name == "sqlite shuffled";
+        const std::string dir = (dir_.path() + "/bag-").toStdString() + (o.shuffleTwo ? "s" : "n");
+        std::filesystem::create_directories(dir);
+        path = logwriters::sqliteBag(dir, "a", rows, o);
+    } else {
+        if (name == "euroc duplicate") {
+            rows.insert(rows.begin() + 100, rows[99]);
+        }
+        path = (dir_.path() + "/a.csv").toStdString();
+        logwriters::writeText(path, logwriters::euroc(rows));
+    }
+    const logs::LogImport memory = logs::loadLog(path, {});
+    store::ImportOptions options;
+    options.cacheFolder =
+        (dir_.path() + "/cache-").toStdString() + std::to_string(rows.size()) + name;
+    for (const bool second : {false, true}) {
+        const store::ImportedTable imported = logstore::importLog(path, {}, options);
+        QCOMPARE(imported.fromCache, second);
+        const io::TextTable& t = imported.table;
+        QCOMPARE(t.names, memory.table.names);
+        QCOMPARE(t.header, memory.table.header);
+        QCOMPARE(t.warnings, memory.table.warnings);
+        QCOMPARE(t.annotations.size(), memory.table.annotations.size());
+        QCOMPARE(t.rows, memory.table.rows);
+        QCOMPARE(imported.store->rows(), memory.table.rows);
+        for (std::size_t c = 0; c < t.names.size(); ++c) {
+            std::vector<double> column(imported.store->rows());
+            imported.store->read(c, 0, std::span<double>(column));
+            QVERIFY2(column == memory.table.columns[c], t.names[c].c_str());
+        }
+        const std::optional<logs::TimingQuality> q = logstore::storedTiming(*imported.store);
+        QVERIFY(q.has_value());
+        QCOMPARE(q->samples, memory.timing.samples);
+        QCOMPARE(q->rateHz, memory.timing.rateHz);
+        QCOMPARE(q->jitterRmsS, memory.timing.jitterRmsS);
+        QCOMPARE(q->duplicates, memory.timing.duplicates);
+        QCOMPARE(q->outOfOrder, memory.timing.outOfOrder);
+        QCOMPARE(q->gaps, memory.timing.gaps);
+        QCOMPARE(q->gapList.size(), memory.timing.gapList.size());
+        QCOMPARE(q->histogram, memory.timing.histogram);
+        QCOMPARE(q->actions, memory.timing.actions);
+    }
+    // One finished entry in the cache, nothing half-written beside it.
+    std::size_t entries = 0;
+    for (const auto& e : std::filesystem::directory_iterator(options.cacheFolder)) {
+        QVERIFY2(e.path().filename().string().find(".part-") == std::string::npos,
+                 e.path().c_str());
+        ++entries;
+    }
+    QCOMPARE(entries, std::size_t{1});
+    const bool repaired = memory.timing.duplicates > 0 || memory.timing.outOfOrder > 0;
+    QCOMPARE(repaired, name == "sqlite shuffled" || name == "euroc duplicate");
 }
 
 QTEST_GUILESS_MAIN(TestLogReaders)
