@@ -15,6 +15,7 @@
 
 #include "io/InputError.h"
 #include "logs/LogReader.h"
+#include "logstore/LogStore.h"
 #include "recording/RecordingError.h"
 #include "serial/SimulatedTransport.h"
 #include "store/TableImport.h"
@@ -384,38 +385,6 @@ void precomputeTimeSeries(const store::ImportedTable& imported) {
                                          std::max(1u, std::thread::hardware_concurrency()));
 }
 
-// A log's columns in the units the window shows: rad/s as deg/s when the user prefers (the fit's
-// units follow the channel's), tesla (ROS) as uT, which the noise units know. The header's
-// unit_<column> lines say the new unit.
-void convertLogUnits(logs::LogImport& log, bool angularRateInDegrees) {
-    constexpr double kPi = 3.14159265358979323846;
-    io::TextTable& t = log.table;
-    for (std::size_t k = 0; k < t.names.size() && k < t.columns.size(); ++k) {
-        const std::string key = "unit_" + t.names[k] + ": ";
-        for (std::string& line : t.header) {
-            if (line.rfind(key, 0) != 0) {
-                continue;
-            }
-            const std::string unit = line.substr(key.size());
-            double factor = 1.0;
-            std::string shown = unit;
-            if (unit == "rad/s" && angularRateInDegrees) {
-                factor = 180.0 / kPi;
-                shown = "deg/s";
-            } else if (unit == "T") {
-                factor = 1e6;
-                shown = "uT";
-            }
-            if (factor != 1.0) {
-                for (double& v : t.columns[k]) {
-                    v *= factor;
-                }
-                line = key + shown;
-            }
-        }
-    }
-}
-
 } // namespace
 
 void MainWindow::startLoading(const QString& path, std::function<LoadResult()> work) {
@@ -506,16 +475,29 @@ void MainWindow::openLog(const QString& path, std::optional<LogSelection> select
         });
         return;
     }
-    startLoading(path, [file, selection = *loadingLog_, cancel = loadCancel_]() {
+    store::ImportOptions options = importOptions_;
+    // As for tables: only big logs leave a cached store behind (a rosbag2 folder has no size).
+    if (QFileInfo(path).isFile() && QFileInfo(path).size() < (qint64{16} << 20) &&
+        options.cacheFolder.empty()) {
+        options.useCache = false;
+    }
+    // One streaming pass into a store (cached, so reopening is immediate): the window holds
+    // none of the log's samples in memory (issues 12 and 13).
+    startLoading(path, [file, options, selection = *loadingLog_, cancel = loadCancel_]() {
         LoadResult r;
+        r.fromLog = true;
         try {
             logs::ReadOptions read;
             read.topic = selection.topic;
             read.columns = selection.columns;
             read.csvTimeUnit = selection.csvTimeUnit;
-            r.log = std::make_shared<logs::LogImport>(logs::loadLog(file, read));
-            convertLogUnits(*r.log, selection.angularRateInDegrees);
+            r.imported = logstore::importLog(file, read, options);
+            r.logTiming = logstore::storedTiming(*r.imported->store);
+            if (options.useCache) {
+                precomputeTimeSeries(*r.imported);
+            }
         } catch (const std::exception& e) {
+            r.imported.reset();
             r.error = QString::fromStdString(e.what());
         }
         r.cancelled = cancel->load();
@@ -539,7 +521,7 @@ void MainWindow::loadFinished() {
         statusBar()->showMessage(tr("Opening %1 cancelled").arg(path), 5000);
         return;
     }
-    if (r.contents || r.log) {
+    if (r.contents || r.fromLog) {
         logLoaded(r, path);
         return;
     }
@@ -609,40 +591,60 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
         openLog(path, chosen);
         return;
     }
-    logs::LogImport& log = *r.log;
-    const logs::TimingQuality timing = log.timing;
-    const QString source =
-        tr("Timestamps of %1 (%2) in %3")
-            .arg(QString::fromStdString(log.log.topic), QString::fromStdString(log.log.timeSource),
-                 QFileInfo(path).fileName());
+    if (!r.imported) {
+        showError(r.error);
+        return;
+    }
+    const io::TextTable& table = r.imported->table;
+    const std::string topic = std::string(table.headerValue("topic"));
     ColumnMapping mapping;
-    mapping.columns = log.table.names;
-    mapping.sampleRateHz = timing.rateHz;
-    for (std::size_t k = 0; k < log.table.names.size(); ++k) {
-        const std::string& name = log.table.names[k];
-        const std::string unit = columnUnit(log.table.header, log.table.fileColumns, k);
-        const Sensor bySensorName = sensorOf(name);
+    mapping.columns = table.names;
+    mapping.sampleRateHz = r.logTiming ? r.logTiming->rateHz : 0.0;
+    for (std::size_t k = 0; k < table.names.size(); ++k) {
+        const std::string& name = table.names[k];
+        const std::string unit = columnUnit(table.header, table.fileColumns, k);
+        const Sensor byName = sensorOf(name);
         mapping.kinds.push_back(
-            {name, unit, bySensorName != Sensor::Other ? bySensorName : columnSensor(name, unit)});
+            {name, unit, byName != Sensor::Other ? byName : columnSensor(name, unit)});
     }
     if (!(mapping.sampleRateHz > 0.0)) {
         showError(tr("%1: topic %2 has fewer than two samples with distinct timestamps; there is "
                      "no rate to analyse at")
-                      .arg(path, QString::fromStdString(log.log.topic)));
+                      .arg(path, QString::fromStdString(topic)));
         return;
     }
+    const bool degrees =
+        loadingLog_
+            ? loadingLog_->angularRateInDegrees
+            : QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
     try {
-        showDataSet(std::make_shared<const DataSet>(makeDataSet(std::move(log.table), mapping)));
+        DataSet set = makeDataSet(*r.imported, mapping);
+        // Units follow the file; rad/s shown as deg/s when preferred, tesla (ROS) as uT, which
+        // the noise units know. The store keeps the file's values; the scale converts.
+        constexpr double kPi = 3.14159265358979323846;
+        for (Channel& c : set.channels) {
+            if (c.unit == "rad/s" && degrees) {
+                c.scale *= 180.0 / kPi;
+                c.unit = "deg/s";
+            } else if (c.unit == "T") {
+                c.scale *= 1e6;
+                c.unit = "uT";
+            }
+        }
+        showDataSet(std::make_shared<const DataSet>(std::move(set)));
     } catch (const std::exception& e) {
         showError(QString::fromStdString(e.what()));
         return;
     }
-    logTiming_ = timing;
-    timingSource_ = source;
-    const QString summary = timingSummary(timing);
-    if (!summary.isEmpty()) {
-        timingBanner_->setText(summary);
-        timingBanner_->show();
+    if (r.logTiming) {
+        logTiming_ = *r.logTiming;
+        timingSource_ = tr("Timestamps of %1 in %2")
+                            .arg(QString::fromStdString(topic), QFileInfo(path).fileName());
+        const QString summary = timingSummary(*r.logTiming);
+        if (!summary.isEmpty()) {
+            timingBanner_->setText(summary);
+            timingBanner_->show();
+        }
     }
     addRecentFile(path);
     rememberFolder(path);

@@ -6,7 +6,8 @@
 #include "LogOpenDialog.h"
 #include "TimeSeriesBuffer.h"
 
-#include "logs/LogImport.h"
+#include "logs/LogTable.h"
+#include "logs/TimingQuality.h"
 
 #include "serial/AcquisitionSession.h"
 #include "sim/Board.h"
@@ -111,9 +112,11 @@ protected:
 private:
     struct LoadResult {
         std::optional<store::ImportedTable> imported;
-        // A log: its topics (listing, before the topic picker), or the selected topic read.
+        // A log: its topics (listing, before the topic picker), or the selected topic in
+        // imported and the timing of its timestamps.
         std::shared_ptr<const logs::LogContents> contents;
-        std::shared_ptr<logs::LogImport> log;
+        bool fromLog = false;
+        std::optional<logs::TimingQuality> logTiming;
         QString error;
         bool cancelled = false;
     };

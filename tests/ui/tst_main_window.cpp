@@ -368,6 +368,16 @@ void TestMainWindow::longFileIsDecimatedForTheLaidOutWidth() {
 
 namespace {
 
+// A channel's sample k in its physical units, from memory or from its store.
+double valueAt(const ui::Channel& c, std::size_t k) {
+    if (c.values) {
+        return (*c.values)[k];
+    }
+    double v = 0.0;
+    c.store->read(static_cast<std::size_t>(c.column), k, std::span<double>(&v, 1));
+    return v * c.scale;
+}
+
 // The one modal dialog of opening a log, accepted after check(dialog) looked at it.
 template <class Check> void acceptLogDialog(QTimer& poll, bool& seen, Check check) {
     QObject::connect(&poll, &QTimer::timeout, [&seen, check] {
@@ -418,16 +428,17 @@ void TestMainWindow::logOpensItsImuTopicInDegrees() {
     for (int i = 0; i < 3; ++i) {
         const ui::Channel* g = data->channel(std::string("g") + "xyz"[i]);
         const ui::Channel* a = data->channel(std::string("a") + "xyz"[i]);
-        QVERIFY(g != nullptr && a != nullptr && g->values && a->values);
+        // In the log's store (one streaming pass), not in memory.
+        QVERIFY(g != nullptr && a != nullptr && g->store && a->store && !g->values);
         QCOMPARE(g->unit, std::string("deg/s"));
         QCOMPARE(a->unit, std::string("m/s2"));
         QCOMPARE(g->sensor, ui::Sensor::Gyroscope);
         QCOMPARE(a->sensor, ui::Sensor::Accelerometer);
         for (const std::size_t k : {std::size_t{0}, std::size_t{999}, std::size_t{1999}}) {
             // sensor_combined holds float32 values.
-            QCOMPARE((*g->values)[k],
+            QCOMPARE(valueAt(*g, k),
                      static_cast<double>(static_cast<float>(samples[k].g[i])) * kDeg);
-            QCOMPARE((*a->values)[k], static_cast<double>(static_cast<float>(samples[k].a[i])));
+            QCOMPARE(valueAt(*a, k), static_cast<double>(static_cast<float>(samples[k].a[i])));
         }
     }
     const QString banner = window.timingBannerText();
@@ -464,8 +475,8 @@ void TestMainWindow::logInRadiansAndItsTimingPanel() {
     QCOMPARE(gx->unit, std::string("rad/s"));
     QCOMPARE(gx->sensor, ui::Sensor::Gyroscope);
     // EuRoC writes %.17g: the values come back exactly.
-    QCOMPARE((*gx->values)[0], samples[0].g[0]);
-    QCOMPARE((*gx->values)[989], samples.back().g[0]);
+    QCOMPARE(valueAt(*gx, 0), samples[0].g[0]);
+    QCOMPARE(valueAt(*gx, 989), samples.back().g[0]);
 
     const QString banner = window.timingBannerText();
     QVERIFY2(banner.contains(QStringLiteral("1 gap")) &&
