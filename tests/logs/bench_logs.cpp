@@ -1,12 +1,14 @@
 // Read throughput of the log readers (core/logs) on ~1 GB logs written with the independent
 // writers of LogWriters.h: for each format, the file is written, then read in a child process
-// twice (listing every topic, and reading the IMU topic), with the wall time, MB/s, messages/s
+// three times (listing every topic, reading the IMU topic, and the IMU topic into a store, as the
+// window and the CLI open it), with the wall time, MB/s, messages/s
 // and the child's peak resident memory. The file is read hot (just written: in the page cache).
 // Usage: bench_logs [DIR (default /tmp)] [MiB (default 1024)] [FORMAT...]
 // Not a test: its figures go to docs/benchmarks.md.
 #include "LogWriters.h"
 
 #include "logs/LogReader.h"
+#include "logstore/LogStore.h"
 
 #include <algorithm>
 #include <chrono>
@@ -124,6 +126,20 @@ int readChild(const std::string& path, const std::string& topic) {
     return 0;
 }
 
+// In the child: the topic into a store (logstore::importLog, streaming, no cache: the store is
+// built in a temporary folder and deleted) and prints "seconds samples".
+int storeChild(const std::string& path, const std::string& topic) {
+    const auto t0 = std::chrono::steady_clock::now();
+    logs::ReadOptions o;
+    o.topic = topic;
+    store::ImportOptions options;
+    options.useCache = false;
+    const store::ImportedTable t = logstore::importLog(path, o, options);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("%.6f %zu\n", s, t.store->rows());
+    return 0;
+}
+
 struct Run {
     double seconds = 0;
     unsigned long long messages = 0;
@@ -171,6 +187,9 @@ int main(int argc, char** argv) {
     if (argc >= 4 && std::string(argv[1]) == "--read") {
         return readChild(argv[2], argv[3]);
     }
+    if (argc >= 4 && std::string(argv[1]) == "--store") {
+        return storeChild(argv[2], argv[3]);
+    }
     const std::string dir = argc > 1 ? argv[1] : "/tmp";
     const std::uint64_t mib = argc > 2 ? std::stoull(argv[2]) : 1024;
     std::vector<std::string> formats;
@@ -184,7 +203,8 @@ int main(int argc, char** argv) {
     const std::string self = fs::canonical("/proc/self/exe").string();
     std::printf(
         "| format | file MB | list: s | MB/s | messages/s | peak MB | read IMU topic: s | MB/s "
-        "| samples/s | peak MB |\n|---|---|---|---|---|---|---|---|---|---|\n");
+        "| samples/s | peak MB | into a store: s | MB/s | peak MB |\n"
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n");
     for (const std::string& f : formats) {
         const std::string path = writeLog(dir, f, mib << 20);
         ::sync(); // the reads below do not compete with the write-back of the file
@@ -196,12 +216,15 @@ int main(int argc, char** argv) {
                                                           : "csv";
         const Run list = spawn(self, {"--list", path});
         const Run read = spawn(self, {"--read", path, topic});
-        std::printf("| %s | %.0f | %.2f | %.0f | %.3g | %.0f | %.2f | %.0f | %.3g | %.0f |\n",
+        const Run stored = spawn(self, {"--store", path, topic});
+        std::printf("| %s | %.0f | %.2f | %.0f | %.3g | %.0f | %.2f | %.0f | %.3g | %.0f | %.2f | "
+                    "%.0f | %.0f |\n",
                     f.c_str(), mb, list.seconds, mb / list.seconds,
                     static_cast<double>(list.messages) / list.seconds,
                     static_cast<double>(list.peakKiB) / 1024.0, read.seconds, mb / read.seconds,
                     static_cast<double>(read.messages) / read.seconds,
-                    static_cast<double>(read.peakKiB) / 1024.0);
+                    static_cast<double>(read.peakKiB) / 1024.0, stored.seconds, mb / stored.seconds,
+                    static_cast<double>(stored.peakKiB) / 1024.0);
         std::fflush(stdout);
         if (std::getenv("BENCH_LOGS_KEEP") == nullptr) {
             fs::remove(path);
