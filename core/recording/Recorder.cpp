@@ -127,6 +127,7 @@ void Recorder::writeAll(std::string_view bytes) {
 
 void Recorder::writeHeader(const RecordingMetadata& m) {
     std::string& b = buffer_;
+    const std::size_t start = b.size(); // after any note written before the header
     b += "# IMUTester recording\n";
     b += "# format: imutester-recording 1\n";
     b += "# port: " + oneLine(m.port) + "\n";
@@ -158,6 +159,15 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
         b += "# " + oneLine(key) + ": " + oneLine(value) + "\n";
     }
     b += "# columns: seq = device counter, t_us = device time (us), axes in raw counts (LSB)\n";
+    // The header's comments, kept as a reader sees them.
+    for (std::size_t begin = start; begin < b.size();) {
+        const std::size_t end = b.find('\n', begin);
+        const std::string_view line(b.data() + begin, end - begin);
+        if (line.starts_with('#')) {
+            headerComments_.emplace_back(line.substr(1));
+        }
+        begin = end + 1;
+    }
     b += kRecordingColumns;
     b += '\n';
     headerWritten_ = true;
@@ -182,9 +192,15 @@ void Recorder::append(const protocol::Sample& sample) {
 }
 
 void Recorder::note(std::string_view text) {
+    const std::string line = oneLine(text);
     buffer_ += "# ";
-    buffer_ += oneLine(text);
+    buffer_ += line;
     buffer_ += '\n';
+    if (headerWritten_) {
+        notes_.emplace_back(rows_, " " + line);
+    } else {
+        headerComments_.push_back(" " + line); // before the header row: a reader's header line
+    }
 }
 
 void Recorder::tick() {

@@ -65,6 +65,15 @@ public:
     [[nodiscard]] std::uint64_t rows() const noexcept { return rows_; }
     [[nodiscard]] bool headerWritten() const noexcept { return headerWritten_; }
     [[nodiscard]] bool isOpen() const noexcept { return fd_ >= 0; }
+    // What the file holds besides its rows, as a reader of it meets them: the comment lines
+    // before the header row (the text after '#', untrimmed), and each comment after it with the
+    // rows written before it. A store beside the recording describes the file with them.
+    [[nodiscard]] const std::vector<std::string>& headerComments() const noexcept {
+        return headerComments_;
+    }
+    [[nodiscard]] const std::vector<std::pair<std::uint64_t, std::string>>& notes() const noexcept {
+        return notes_;
+    }
 
 private:
     void open(bool append);
@@ -78,6 +87,8 @@ private:
     int fd_ = -1;
     bool headerWritten_ = false;
     std::uint64_t rows_ = 0;
+    std::vector<std::string> headerComments_;
+    std::vector<std::pair<std::uint64_t, std::string>> notes_;
 };
 
 // Formats a time as ISO 8601 in UTC with milliseconds: 2026-12-13T10:45:00.123Z.

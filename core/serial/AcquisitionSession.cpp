@@ -1,10 +1,12 @@
 #include "serial/AcquisitionSession.h"
 
+#include "io/TextTable.h"
 #include "recording/Recorder.h"
 #include "recording/RecordingError.h"
 #include "serial/Ports.h"
 #include "serial/SerialError.h"
 #include "store/SampleStore.h"
+#include "store/TableImport.h"
 
 #include <algorithm>
 #include <charconv>
@@ -387,6 +389,40 @@ std::shared_ptr<const store::SampleStore> AcquisitionSession::history() const {
     return history_;
 }
 
+store::StoreSource AcquisitionSession::recordingSource() const {
+    // Only a recording whose every row is in the store, in the types its import gives (protocol
+    // v1: raw counts as int32), stands for the file; anything else is parsed when opened.
+    if (!recorder_ || !recorder_->headerWritten() || !store_ ||
+        settings_.format != protocol::StreamFormat::ImutesterV1 ||
+        recorder_->rows() != store_->rows()) {
+        return {};
+    }
+    io::TextTable t;
+    t.source = settings_.recordingPath;
+    t.delimiter = ',';
+    const std::string_view columns = recording::kRecordingColumns;
+    for (std::size_t begin = 0; begin <= columns.size();) {
+        const std::size_t comma = std::min(columns.find(',', begin), columns.size());
+        t.fileColumns.emplace_back(columns.substr(begin, comma - begin));
+        begin = comma + 1;
+    }
+    t.names = t.fileColumns;
+    for (const std::string& line : recorder_->headerComments()) {
+        t.header.emplace_back(io::trimBlanks(line));
+    }
+    for (const auto& [row, text] : recorder_->notes()) {
+        t.annotations.push_back({static_cast<std::size_t>(row), std::string(io::trimBlanks(text))});
+    }
+    t.rows = store_->rows();
+    try {
+        store::StoreSource source = store::describeSource(settings_.recordingPath);
+        source.attributes = store::tableAttributes(t);
+        return source;
+    } catch (const store::StoreError&) {
+        return {}; // the recording vanished: the store describes nothing
+    }
+}
+
 void AcquisitionSession::storeFailed(const std::string& message) {
     const std::lock_guard lock(mutex_);
     if (storeError_.empty()) {
@@ -638,18 +674,20 @@ void AcquisitionSession::workerLoop() {
         // neither recorded nor counted as malformed.
         sink.configured(true);
         flushStore();
-        if (store_ && !store_->failed()) {
-            try {
-                store_->finish();
-            } catch (const store::StoreError& e) {
-                storeFailed(e.what());
-            }
-        }
         if (recorder_) {
             recorder_->close();
             // A session that never received a sample leaves no empty file behind.
             if (!recorder_->headerWritten()) {
                 std::remove(recorder_->path().c_str());
+            }
+        }
+        // After the recording is closed: the store is finished as the cache of that file, so
+        // that opening the recording uses it instead of parsing the CSV again.
+        if (store_ && !store_->failed()) {
+            try {
+                store_->finish(recordingSource());
+            } catch (const store::StoreError& e) {
+                storeFailed(e.what());
             }
         }
     } catch (const recording::RecordingError& e) {

@@ -3,6 +3,7 @@
 #include "protocol/StreamDecoder.h"
 #include "serial/SpscRing.h"
 #include "serial/Transport.h"
+#include "store/SampleStore.h"
 
 #include <atomic>
 #include <chrono>
@@ -160,6 +161,9 @@ private:
     void pushMarker(Chunk::Kind kind, const std::string& text);
     void sleepUnlessStopped(std::chrono::milliseconds delay);
     void storeFailed(const std::string& message);
+    // What the finished store is a cache of: the recording with its table's attributes, or
+    // nothing when the store does not hold exactly the recording's rows.
+    [[nodiscard]] store::StoreSource recordingSource() const;
 
     SessionSettings settings_;
     TransportFactory factory_;

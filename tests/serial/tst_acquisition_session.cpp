@@ -3,6 +3,7 @@
 #include "serial/AcquisitionSession.h"
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
+#include "store/TableImport.h"
 #include "support/ScriptedTransport.h"
 #include "support/WaitFor.h"
 
@@ -48,6 +49,8 @@ private slots:
     void diskFullStopsCleanly();
     void pauseKeepsRecording();
     void commandsReachTheBoard();
+    void recordingOpensFromTheSessionsStore_data();
+    void recordingOpensFromTheSessionsStore();
 
 private:
     QTemporaryDir dir_;
@@ -247,6 +250,83 @@ void TestAcquisitionSession::commandsReachTheBoard() {
     QVERIFY(session.takeReplies().empty());
     QVERIFY(session.board().has_value());
     QCOMPARE(session.board()->pollHz, 75.0);
+}
+
+// Issue 12: the live session's store, finished after the recording is closed, stands for the
+// CSV: opening the recording uses it (no parse), and gives what a parse of the file gives, the
+// header, the gap notes with their rows, the warnings and every value.
+void TestAcquisitionSession::recordingOpensFromTheSessionsStore_data() {
+    QTest::addColumn<bool>("unplug");
+    QTest::newRow("simulated board") << false;
+    QTest::newRow("unplugged and back (notes)") << true;
+}
+
+void TestAcquisitionSession::recordingOpensFromTheSessionsStore() {
+    QFETCH(bool, unplug);
+    SessionSettings settings;
+    settings.recordingPath =
+        dir_.filePath(unplug ? "beside-unplug.csv" : "beside.csv").toStdString();
+    settings.storePath = store::storeFolderBeside(settings.recordingPath);
+    settings.appVersion = "test";
+    std::atomic<int> calls{0};
+    TransportFactory factory;
+    if (unplug) {
+        settings.port.port = "fake";
+        settings.reconnect.initialDelay = 10ms;
+        factory = [&](const PortSettings&) -> std::unique_ptr<Transport> {
+            const int call = calls++;
+            if (call == 0) {
+                return std::make_unique<test::ScriptedTransport>(lines(0, 100), true);
+            }
+            return std::make_unique<test::ScriptedTransport>(lines(150, 50), false);
+        };
+    } else {
+        sim::BoardConfig board;
+        board.pollHz = 1000.0;
+        settings.port.port = kSimulatedPortName;
+        settings.stopAfterDeviceSeconds = 2.0;
+        factory = simulatedTransportFactory(board, 50.0);
+    }
+    {
+        AcquisitionSession session(settings, factory);
+        session.start();
+        QVERIFY(test::waitFor(
+            [&] { return unplug ? session.counters().recordedRows == 150 : session.finished(); },
+            kWait));
+        session.stop();
+    }
+    store::ImportOptions cached;
+    cached.cacheFolder = dir_.filePath("cache").toStdString();
+    const store::ImportedTable fromStore = store::importTable(settings.recordingPath, cached);
+    QVERIFY(fromStore.fromCache);
+    QCOMPARE(QString::fromStdString(fromStore.store->source().path),
+             QFileInfo(QString::fromStdString(settings.recordingPath)).absoluteFilePath());
+    store::ImportOptions parse;
+    parse.useCache = false;
+    const store::ImportedTable parsed = store::importTable(settings.recordingPath, parse);
+    QVERIFY(!parsed.fromCache);
+    const io::TextTable& a = fromStore.table;
+    const io::TextTable& b = parsed.table;
+    QCOMPARE(a.rows, b.rows);
+    QCOMPARE(a.rows, std::size_t(unplug ? 150 : 2000));
+    QCOMPARE(a.header, b.header);
+    QCOMPARE(a.fileColumns, b.fileColumns);
+    QCOMPARE(a.names, b.names);
+    QCOMPARE(a.warnings, b.warnings);
+    QCOMPARE(a.delimiter, b.delimiter);
+    QCOMPARE(a.annotations.size(), b.annotations.size());
+    QCOMPARE(a.annotations.size(), std::size_t(unplug ? 3 : 0));
+    for (std::size_t k = 0; k < a.annotations.size(); ++k) {
+        QCOMPARE(a.annotations[k].row, b.annotations[k].row);
+        QCOMPARE(a.annotations[k].text, b.annotations[k].text);
+    }
+    for (std::size_t c = 0; c < a.names.size(); ++c) {
+        std::vector<double> x(a.rows);
+        std::vector<double> y(b.rows);
+        fromStore.store->read(c, 0, std::span<double>(x));
+        parsed.store->read(c, 0, std::span<double>(y));
+        QVERIFY2(x == y, a.names[c].c_str());
+    }
 }
 
 QTEST_GUILESS_MAIN(TestAcquisitionSession)
