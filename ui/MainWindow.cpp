@@ -461,16 +461,20 @@ void MainWindow::openLog(const QString& path, std::optional<LogSelection> select
     loadProgress_ = std::make_shared<std::atomic<double>>(0.0);
     loadCancel_ = std::make_shared<std::atomic<bool>>(false);
     if (!loadingLog_) {
-        // The readers report no progress: the bar stays empty until the listing is done; Cancel
-        // discards what it finds.
-        startLoading(path, [file, cancel = loadCancel_]() {
+        // One pass over the log lists its topics, with progress; Cancel stops it.
+        startLoading(path, [file, progress = loadProgress_, cancel = loadCancel_]() {
             LoadResult r;
+            logs::ReadProgress report;
+            report.progress = [progress](double fraction) { progress->store(fraction); };
+            report.cancel = cancel.get();
             try {
-                r.contents = std::make_shared<const logs::LogContents>(logs::listTopics(file));
+                r.contents =
+                    std::make_shared<const logs::LogContents>(logs::listTopics(file, &report));
+            } catch (const logs::ReadCancelled&) {
+                r.cancelled = true;
             } catch (const std::exception& e) {
                 r.error = QString::fromStdString(e.what());
             }
-            r.cancelled = cancel->load();
             return r;
         });
         return;
@@ -483,24 +487,31 @@ void MainWindow::openLog(const QString& path, std::optional<LogSelection> select
     }
     // One streaming pass into a store (cached, so reopening is immediate): the window holds
     // none of the log's samples in memory (issues 12 and 13).
-    startLoading(path, [file, options, selection = *loadingLog_, cancel = loadCancel_]() {
+    startLoading(path, [file, options, selection = *loadingLog_, progress = loadProgress_,
+                        cancel = loadCancel_]() {
         LoadResult r;
         r.fromLog = true;
+        logs::ReadProgress report;
+        report.progress = [progress](double fraction) { progress->store(fraction); };
+        report.cancel = cancel.get();
         try {
             logs::ReadOptions read;
             read.topic = selection.topic;
             read.columns = selection.columns;
             read.csvTimeUnit = selection.csvTimeUnit;
+            read.report = &report;
             r.imported = logstore::importLog(file, read, options);
             r.logTiming = logstore::storedTiming(*r.imported->store);
             if (options.useCache) {
                 precomputeTimeSeries(*r.imported);
             }
+        } catch (const logs::ReadCancelled&) {
+            r.imported.reset();
+            r.cancelled = true;
         } catch (const std::exception& e) {
             r.imported.reset();
             r.error = QString::fromStdString(e.what());
         }
-        r.cancelled = cancel->load();
         return r;
     });
 }

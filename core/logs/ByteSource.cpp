@@ -23,8 +23,9 @@ std::string ByteSource::at(std::uint64_t offset, const std::string& reason) {
     return "byte " + std::to_string(offset) + ": " + reason;
 }
 
-FileSource::FileSource(const std::string& path)
-    : ByteSource(path) {
+FileSource::FileSource(const std::string& path, const ReadProgress* report)
+    : ByteSource(path)
+    , report_(report) {
     fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd_ < 0) {
         throw io::InputError(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
@@ -63,11 +64,13 @@ std::span<const std::uint8_t> FileSource::view(std::uint64_t offset, std::size_t
         }
     };
     if (n > kWindowBytes) {
+        reportAt(offset);
         large_.resize(n);
         readAt(offset, large_.data(), n);
         return {large_.data(), n};
     }
     if (offset < windowOffset_ || offset + n > windowOffset_ + windowBytes_) {
+        reportAt(offset);
         window_.resize(kWindowBytes);
         windowOffset_ = offset;
         windowBytes_ =
@@ -75,6 +78,18 @@ std::span<const std::uint8_t> FileSource::view(std::uint64_t offset, std::size_t
         readAt(offset, window_.data(), windowBytes_);
     }
     return {window_.data() + (offset - windowOffset_), n};
+}
+
+void FileSource::reportAt(std::uint64_t offset) const {
+    if (report_ == nullptr) {
+        return;
+    }
+    if (report_->cancel != nullptr && report_->cancel->load(std::memory_order_relaxed)) {
+        throw ReadCancelled(name());
+    }
+    if (report_->progress && size_ > 0) {
+        report_->progress(static_cast<double>(offset) / static_cast<double>(size_));
+    }
 }
 
 } // namespace imutester::logs

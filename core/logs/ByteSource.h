@@ -1,5 +1,7 @@
 #pragma once
 
+#include "logs/LogTable.h"
+
 #include <bit>
 #include <cstddef>
 #include <cstdint>
@@ -44,8 +46,9 @@ private:
 // A file through a 1 MiB window; reads larger than the window go to a buffer of their size.
 class FileSource final : public ByteSource {
 public:
-    // Throws io::InputError when the file cannot be opened.
-    explicit FileSource(const std::string& path);
+    // Throws io::InputError when the file cannot be opened. report, when set, hears the offset
+    // of each window read and can stop the read (ReadCancelled).
+    explicit FileSource(const std::string& path, const ReadProgress* report = nullptr);
     ~FileSource() override;
 
     [[nodiscard]] std::uint64_t size() const noexcept override { return size_; }
@@ -58,6 +61,9 @@ private:
     std::uint64_t windowOffset_ = 0;
     std::size_t windowBytes_ = 0;
     std::vector<std::uint8_t> large_;
+    const ReadProgress* report_ = nullptr;
+
+    void reportAt(std::uint64_t offset) const;
 };
 
 // Bytes owned elsewhere (they must outlive the source).

@@ -95,17 +95,17 @@ BagMetadata bagDirectory(const std::string& dir) {
 void readInto(const std::string& path, LogFormat format, LogSink& sink) {
     switch (format) {
     case LogFormat::ULog: {
-        FileSource src(path);
+        FileSource src(path, sink.report());
         readULog(src, sink);
         return;
     }
     case LogFormat::RosBag: {
-        FileSource src(path);
+        FileSource src(path, sink.report());
         readRosBag(src, sink);
         return;
     }
     case LogFormat::Mcap: {
-        FileSource src(path);
+        FileSource src(path, sink.report());
         readMcap(src, sink);
         return;
     }
@@ -146,8 +146,9 @@ void readAll(const std::string& path, LogFormat format, LogSink& sink,
     }
 }
 
-LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& unit) {
-    FileSource src(path);
+LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& unit,
+                        const ReadProgress* report) {
+    FileSource src(path, report);
     CsvTimeUnit how;
     const LogTable t = readTimestampCsv(src, unit, &how);
     LogContents c;
@@ -220,12 +221,13 @@ bool isLogFile(const std::string& path) {
     return detectFormat(path).has_value();
 }
 
-LogContents listTopics(const std::string& path) {
+LogContents listTopics(const std::string& path, const ReadProgress* report) {
     const LogFormat format = formatOrThrow(path);
     if (format == LogFormat::TimestampCsv) {
-        return csvContents(path, std::nullopt);
+        return csvContents(path, std::nullopt, report);
     }
     LogSink sink(path, format, nullptr);
+    sink.setReport(report);
     std::vector<std::pair<std::string, std::uint64_t>> counts;
     readAll(path, format, sink, &counts);
     LogContents c = sink.contents();
@@ -236,7 +238,7 @@ LogContents listTopics(const std::string& path) {
 LogTable readTopic(const std::string& path, const ReadOptions& options) {
     const LogFormat format = formatOrThrow(path);
     if (format == LogFormat::TimestampCsv) {
-        FileSource src(path);
+        FileSource src(path, options.report);
         LogTable t = readTimestampCsv(src, options.csvTimeUnit);
         if (!options.columns.empty()) {
             LogTable picked = t;
@@ -261,7 +263,7 @@ LogTable readTopic(const std::string& path, const ReadOptions& options) {
     }
     ReadOptions read = options;
     if (read.topic.empty()) {
-        const LogContents c = listTopics(path);
+        const LogContents c = listTopics(path, options.report);
         const auto k = c.proposedImuTopic();
         if (!k) {
             std::string have;
@@ -276,6 +278,7 @@ LogTable readTopic(const std::string& path, const ReadOptions& options) {
         read.topic = c.topics[*k].name;
     }
     LogSink sink(path, format, &read);
+    sink.setReport(options.report);
     readAll(path, format, sink, nullptr);
     return sink.table();
 }

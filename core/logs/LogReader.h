@@ -16,7 +16,8 @@ namespace imutester::logs {
 
 // Every topic of the log with its message count, span and fields, in one pass.
 // Throws io::InputError for a file that is not a log or damaged at its start.
-[[nodiscard]] LogContents listTopics(const std::string& path);
+// report: progress and cancel (ReadCancelled), when given.
+[[nodiscard]] LogContents listTopics(const std::string& path, const ReadProgress* report = nullptr);
 
 // One topic's samples (options.topic, else the proposed IMU topic: then the log is read twice,
 // once to list it). Throws io::InputError naming the topics the log has when the topic is not in

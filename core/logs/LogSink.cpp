@@ -165,6 +165,10 @@ bool LogSink::wants(std::size_t handle) const noexcept {
 
 void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
                       std::span<const std::uint8_t> payload) {
+    if ((++messagesSeen_ & 0xFFFF) == 0 && report_ != nullptr && report_->cancel != nullptr &&
+        report_->cancel->load(std::memory_order_relaxed)) {
+        throw ReadCancelled(source_);
+    }
     Topic& t = topics_[handle];
     if (!t.layout || !wants(handle)) {
         // No definition, or not the topic being read: counted with the log's times only.

@@ -32,6 +32,10 @@ public:
     // A stretch the log says it lost (ULog dropout), after the last message seen.
     void dropout(std::int64_t durationNs, const std::string& reason);
     void warn(const std::string& text);
+    // Progress and cancel for the files the readers open (FileSource), and a cancel check every
+    // 64 Ki messages for the rest (rosbag2 SQLite).
+    void setReport(const ReadProgress* report) noexcept { report_ = report; }
+    [[nodiscard]] const ReadProgress* report() const noexcept { return report_; }
 
     [[nodiscard]] LogContents contents() const;
     // The selected topic's table; its columns move out of the sink (call once). Throws
@@ -59,6 +63,8 @@ private:
     std::vector<std::string> warnings_;
     std::vector<double> scratch_;
     std::vector<double> row_; // the picked values of a row, for ReadOptions::rows
+    const ReadProgress* report_ = nullptr;
+    std::uint64_t messagesSeen_ = 0;
     std::int64_t lastAnyNs_ = 0;
     bool anyMessage_ = false;
 

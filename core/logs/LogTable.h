@@ -1,8 +1,11 @@
 #pragma once
 
+#include <atomic>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -86,6 +89,21 @@ enum class TimeUnit { Nanoseconds, Microseconds, Milliseconds, Seconds };
 // "ns", "us", "ms", "s"; nullopt for anything else.
 [[nodiscard]] std::optional<TimeUnit> parseTimeUnit(std::string_view text) noexcept;
 
+// What a caller sees while a log is read (listTopics, readTopic): the fraction of the file's
+// bytes read so far (called from the reading thread, once per MiB or so; not for rosbag2 SQLite,
+// which is read through SQLite), and a flag that stops the read (ReadCancelled is thrown).
+struct ReadProgress {
+    std::function<void(double fraction)> progress;
+    const std::atomic<bool>* cancel = nullptr;
+};
+
+// A read stopped through ReadProgress::cancel.
+class ReadCancelled : public std::runtime_error {
+public:
+    explicit ReadCancelled(const std::string& path)
+        : std::runtime_error(path + ": reading cancelled") {}
+};
+
 // Where a reader hands the selected topic's rows as they decode, instead of keeping its columns
 // (LogTable::columns stays empty; its time is still filled): a log of any length is read in
 // bounded memory (importLog writes them into a store).
@@ -107,6 +125,7 @@ struct ReadOptions {
     // Streams the rows there when set (ULog, bags, MCAP, rosbag2; a CSV log is read whole and its
     // columns returned as without a sink).
     RowSink* rows = nullptr;
+    const ReadProgress* report = nullptr; // progress and cancel, when set
 };
 
 } // namespace imutester::logs

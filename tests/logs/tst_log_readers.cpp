@@ -117,6 +117,7 @@ private slots:
     void hostile_data();
     void hostile();
     void storeImportEqualsInMemory_data();
+    void progressAndCancel();
     void storeImportEqualsInMemory();
 
 private:
@@ -781,6 +782,46 @@ void TestLogReaders::storeImportEqualsInMemory() {
     QCOMPARE(entries, std::size_t{1});
     const bool repaired = memory.timing.duplicates > 0 || memory.timing.outOfOrder > 0;
     QCOMPARE(repaired, name == "sqlite shuffled" || name == "euroc duplicate");
+}
+
+// A read reports the fraction of the file read, in order, and stops when asked: for listing and
+// for reading a topic (FileSource), and through the message count for rosbag2 SQLite.
+void TestLogReaders::progressAndCancel() {
+    const std::vector<ImuSample> many = logwriters::makeSamples(70000, 400.0, 5);
+    const std::string path = write("big.ulg", logwriters::ulog(many));
+    QVERIFY(std::filesystem::file_size(path) > (std::uintmax_t{4} << 20));
+    std::vector<double> seen;
+    std::atomic<bool> cancel{false};
+    logs::ReadProgress report;
+    report.progress = [&](double f) { seen.push_back(f); };
+    report.cancel = &cancel;
+    const logs::LogContents c = logs::listTopics(path, &report);
+    QCOMPARE(topicNamed(c, "sensor_combined")->messages, std::uint64_t{70000});
+    QVERIFY(seen.size() >= 4);
+    QVERIFY(std::is_sorted(seen.begin(), seen.end()));
+    QVERIFY(seen.front() >= 0.0 && seen.back() < 1.0 && seen.back() > 0.5);
+
+    // Cancelled from the progress callback, half way.
+    report.progress = [&](double f) {
+        if (f > 0.5) {
+            cancel = true;
+        }
+    };
+    QVERIFY_THROWS_EXCEPTION(logs::ReadCancelled, (void)logs::listTopics(path, &report));
+    cancel = false;
+    logs::ReadOptions read;
+    read.report = &report;
+    QVERIFY_THROWS_EXCEPTION(logs::ReadCancelled, (void)logs::readTopic(path, read));
+
+    // rosbag2 SQLite: the sink's message count checks the flag.
+    const std::string dir = (dir_.path() + "/cancel-bag").toStdString();
+    std::filesystem::create_directories(dir);
+    const std::string db3 = logwriters::sqliteBag(dir, "big", many);
+    cancel = true;
+    QVERIFY_THROWS_EXCEPTION(logs::ReadCancelled, (void)logs::listTopics(db3, &report));
+    cancel = false;
+    const logs::LogContents listed = logs::listTopics(db3, &report);
+    QCOMPARE(topicNamed(listed, "/imu/data_raw")->messages, std::uint64_t{70000});
 }
 
 QTEST_GUILESS_MAIN(TestLogReaders)
