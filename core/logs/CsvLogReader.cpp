@@ -222,7 +222,12 @@ bool looksLikeTimestampCsv(std::string_view head) noexcept {
            l.starts_with("t_ns");
 }
 
-LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvTimeUnit* decided) {
+LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvTimeUnit* decided,
+                          const ReadOptions* stream) {
+    RowSink* const sink = stream != nullptr ? stream->rows : nullptr;
+    std::vector<std::size_t> picked; // streaming: the columns handed to sink, in its order
+    std::vector<double> all;         // streaming: one row's values
+    std::vector<double> out;
     LogTable table;
     table.source = source.name();
     table.format = LogFormat::TimestampCsv;
@@ -296,7 +301,36 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                 auto [name, u] = nameAndUnit(names[k]);
                 table.info.push_back({name, u, axisOf(name)});
             }
-            table.columns.assign(table.info.size(), {});
+            if (sink != nullptr) {
+                LogTable selected;
+                selected.info = table.info;
+                for (const std::string& selector : stream->columns) {
+                    const auto k = selected.find(selector);
+                    if (!k) {
+                        std::string have;
+                        for (const LogColumn& c : table.info) {
+                            have += (have.empty() ? "" : ", ") + c.name;
+                        }
+                        throw io::InputError(source.name(), 0, 0,
+                                             "no column or axis '" + selector +
+                                                 "'; columns: " + have);
+                    }
+                    picked.push_back(*k);
+                }
+                for (std::size_t k = 0; stream->columns.empty() && k < table.info.size(); ++k) {
+                    picked.push_back(k);
+                }
+                std::vector<LogColumn> info;
+                for (const std::size_t k : picked) {
+                    info.push_back(table.info[k]);
+                }
+                table.info = std::move(info);
+                all.resize(names.size());
+                out.resize(picked.size());
+                sink->columns(table.info);
+            } else {
+                table.columns.assign(table.info.size(), {});
+            }
             if (header) {
                 continue;
             }
@@ -344,7 +378,17 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                                      "'" + printable(cells[k].substr(0, 40)) +
                                          "' is not a finite number");
             }
-            table.columns[c++].push_back(v);
+            if (sink != nullptr) {
+                all[c++] = v;
+            } else {
+                table.columns[c++].push_back(v);
+            }
+        }
+        if (sink != nullptr) {
+            for (std::size_t k = 0; k < picked.size(); ++k) {
+                out[k] = all[picked[k]];
+            }
+            sink->row(0, out);
         }
         times.push_back(t);
     }

@@ -148,9 +148,16 @@ void readAll(const std::string& path, LogFormat format, LogSink& sink,
 
 LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& unit,
                         const ReadProgress* report) {
+    // Listing keeps no value: the rows go to a sink that drops them.
+    struct Drop final : RowSink {
+        void columns(const std::vector<LogColumn>&) override {}
+        void row(std::int64_t, const std::vector<double>&) override {}
+    } drop;
+    ReadOptions streamed;
+    streamed.rows = &drop;
     FileSource src(path, report);
     CsvTimeUnit how;
-    const LogTable t = readTimestampCsv(src, unit, &how);
+    const LogTable t = readTimestampCsv(src, unit, &how, &streamed);
     LogContents c;
     c.source = path;
     c.format = LogFormat::TimestampCsv;
@@ -239,6 +246,9 @@ LogTable readTopic(const std::string& path, const ReadOptions& options) {
     const LogFormat format = formatOrThrow(path);
     if (format == LogFormat::TimestampCsv) {
         FileSource src(path, options.report);
+        if (options.rows != nullptr) {
+            return readTimestampCsv(src, options.csvTimeUnit, nullptr, &options); // streamed
+        }
         LogTable t = readTimestampCsv(src, options.csvTimeUnit);
         if (!options.columns.empty()) {
             LogTable picked = t;

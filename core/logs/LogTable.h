@@ -112,7 +112,8 @@ public:
     virtual ~RowSink() = default;
     // The picked columns, once, before the first row.
     virtual void columns(const std::vector<LogColumn>& picked) = 0;
-    // One row in the log's order: its time (ns, the log's clock) and one value per column.
+    // One row in the log's order: its time (ns, the log's clock; 0 for a CSV log, whose time
+    // unit is decided at its end: LogTable::time has the times) and one value per column.
     virtual void row(std::int64_t ns, const std::vector<double>& values) = 0;
 };
 
@@ -122,8 +123,7 @@ struct ReadOptions {
     std::vector<std::string>
         columns; // field or axis names; empty: the topic's axes (else every field)
     std::optional<TimeUnit> csvTimeUnit; // overrides the detected unit of a CSV's timestamps
-    // Streams the rows there when set (ULog, bags, MCAP, rosbag2; a CSV log is read whole and its
-    // columns returned as without a sink).
+    // Streams the rows there when set (every format).
     RowSink* rows = nullptr;
     const ReadProgress* report = nullptr; // progress and cancel, when set
 };

@@ -230,8 +230,7 @@ store::ImportedTable importLog(const std::string& path, const logs::ReadOptions&
         }
     }
     if (!built) {
-        // A CSV log (read whole, its columns at hand), or timestamps to sort or deduplicate (read
-        // again, in memory): repaired, then written.
+        // Timestamps to sort or deduplicate: read again, in memory, repaired, then written.
         if (r.log.columns.empty()) {
             r = logs::loadLog(path, read);
         } else {

@@ -14,7 +14,7 @@ namespace imutester::logstore {
 // names them (the store's columns are the table's). Cached like store::importTable (options:
 // folder, bound, useCache; keyed by the log's path, size and modification time and by the
 // selection), so reopening is immediate. A topic whose timestamps need a repair (out of order,
-// duplicated) and a CSV log are read in memory, repaired, then written. Throws io::InputError as
+// duplicated) is read again in memory, repaired, then written. Throws io::InputError as
 // logs::readTopic does, store::StoreError when the store cannot be written.
 [[nodiscard]] store::ImportedTable importLog(const std::string& path, const logs::ReadOptions& read,
                                              const store::ImportOptions& options = {});

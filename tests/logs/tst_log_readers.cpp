@@ -118,6 +118,7 @@ private slots:
     void hostile();
     void storeImportEqualsInMemory_data();
     void progressAndCancel();
+    void csvStreamsTheSelectedColumns();
     void storeImportEqualsInMemory();
 
 private:
@@ -822,6 +823,37 @@ void TestLogReaders::progressAndCancel() {
     cancel = false;
     const logs::LogContents listed = logs::listTopics(db3, &report);
     QCOMPARE(topicNamed(listed, "/imu/data_raw")->messages, std::uint64_t{70000});
+}
+
+// A CSV log streams into a store too: the selected columns, by axis or field name, in the
+// selection's order, the same as the in-memory read; an unknown column names the columns.
+void TestLogReaders::csvStreamsTheSelectedColumns() {
+    const std::string path = (dir_.path() + "/select.csv").toStdString();
+    logwriters::writeText(path, logwriters::euroc(samples()));
+    logs::ReadOptions read;
+    read.columns = {"az", "w_RS_S_x"};
+    const logs::LogImport memory = logs::loadLog(path, read);
+    store::ImportOptions options;
+    options.useCache = false;
+    const store::ImportedTable streamed = logstore::importLog(path, read, options);
+    QCOMPARE(streamed.table.names, (std::vector<std::string>{"az", "w_RS_S_x"}));
+    QCOMPARE(streamed.table.header, memory.table.header);
+    QCOMPARE(streamed.store->rows(), std::size_t{kSamples});
+    for (std::size_t c = 0; c < 2; ++c) {
+        std::vector<double> column(kSamples);
+        streamed.store->read(c, 0, std::span<double>(column));
+        QVERIFY(column == memory.table.columns[c]);
+    }
+    QCOMPARE(memory.table.columns[1][7], samples()[7].g[0]);
+    read.columns = {"nope"};
+    try {
+        (void)logstore::importLog(path, read, options);
+        QFAIL("an unknown column was read");
+    } catch (const io::InputError& e) {
+        QVERIFY2(std::string(e.what()).find("no column or axis 'nope'; columns: w_RS_S_x") !=
+                     std::string::npos,
+                 e.what());
+    }
 }
 
 QTEST_GUILESS_MAIN(TestLogReaders)
