@@ -147,6 +147,29 @@ MainWindow::MainWindow(QWidget* parent)
     loadLayout->addWidget(cancelLoad);
     statusBar()->addPermanentWidget(loadWidget_);
     loadWidget_->hide();
+    exportWidget_ = new QWidget(this);
+    auto* exportLayout = new QHBoxLayout(exportWidget_);
+    exportLayout->setContentsMargins(0, 0, 0, 0);
+    exportLayout->addWidget(new QLabel(tr("Exporting the time series\u2026"), exportWidget_));
+    exportBar_ = new QProgressBar(exportWidget_);
+    exportBar_->setRange(0, 1000);
+    exportBar_->setTextVisible(false);
+    exportBar_->setFixedWidth(160);
+    exportLayout->addWidget(exportBar_);
+    auto* cancelExport = new QToolButton(exportWidget_);
+    cancelExport->setText(tr("Cancel"));
+    cancelExport->setAccessibleName(tr("Cancel the export"));
+    connect(cancelExport, &QToolButton::clicked, this, [this] {
+        if (export_) {
+            export_->cancel();
+            endExport(QStringLiteral("cancelled"));
+        }
+    });
+    exportLayout->addWidget(cancelExport);
+    statusBar()->addPermanentWidget(exportWidget_);
+    exportWidget_->hide();
+    exportTimer_.setInterval(0);
+    connect(&exportTimer_, &QTimer::timeout, this, &MainWindow::exportStep);
     loadTimer_.setInterval(100);
     connect(&loadTimer_, &QTimer::timeout, this, [this] {
         if (loadProgress_) {
@@ -714,6 +737,11 @@ bool MainWindow::showTimingPanel() {
 }
 
 void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
+    if (export_) {
+        // The rows being written are about to be replaced.
+        export_->cancel();
+        endExport(QStringLiteral("cancelled"));
+    }
     disconnectFromPort(); // a file replaces the live view
     data_ = std::move(data);
     // The timing panel follows the data: a log's figures are set by openLog after this; a
@@ -830,15 +858,65 @@ void MainWindow::exportTimeSeriesDialog() {
         return;
     }
     rememberFolder(path);
+    exportTimeSeries(path, ask.clickedButton() == visible);
+}
+
+void MainWindow::exportTimeSeries(const QString& path, bool visibleRangeOnly) {
+    if (export_) {
+        showError(tr("Still exporting to %1; export again when it is done (or cancel it in the "
+                     "status bar).")
+                      .arg(exportPath_));
+        return;
+    }
     std::optional<std::pair<double, double>> range;
-    if (ask.clickedButton() == visible) {
+    if (visibleRangeOnly) {
         range = series_->visibleRange();
     }
-    const QString error =
-        PlotExporter::exportTimeSeries(buffer_, path, series_->rawCounts(), range);
-    if (!error.isEmpty()) {
-        showError(error);
+    export_ = std::make_unique<TimeSeriesExport>(buffer_, path, series_->rawCounts(), range);
+    exportPath_ = path;
+    if (const QString error = export_->start(); !error.isEmpty()) {
+        endExport(error);
+        return;
     }
+    // A short series is written at once; a long one (an overnight recording: tens of millions
+    // of rows, gigabytes of text) in slices of 30 ms, the window staying usable.
+    if (export_->rows() <= 200000) {
+        while (!export_->step(1000)) {
+        }
+        endExport(export_->finish());
+        return;
+    }
+    exportBar_->setValue(0);
+    exportWidget_->show();
+    exportTimer_.start();
+}
+
+void MainWindow::exportStep() {
+    if (!export_) {
+        exportTimer_.stop();
+        return;
+    }
+    if (export_->step(30)) {
+        endExport(export_->finish());
+        return;
+    }
+    exportBar_->setValue(static_cast<int>(1000.0 * export_->progress()));
+}
+
+void MainWindow::endExport(const QString& error) {
+    exportTimer_.stop();
+    exportWidget_->hide();
+    export_.reset();
+    const QString path = exportPath_;
+    exportPath_.clear();
+    if (error == QStringLiteral("cancelled")) {
+        statusBar()->showMessage(tr("Export to %1 cancelled; nothing written").arg(path), 5000);
+    } else if (!error.isEmpty()) {
+        showError(error);
+    } else {
+        statusBar()->showMessage(tr("Wrote %1").arg(path), 5000);
+    }
+    emit timeSeriesExported(path, error);
 }
 
 void MainWindow::togglePause() {
@@ -905,6 +983,10 @@ void MainWindow::connectToPort(const QString& port, int baud) {
         showError(tr("Cannot record %1: %2").arg(port, QString::fromStdString(e.what())));
         bar_->setState(ConnectionBar::State::Disconnected);
         return;
+    }
+    if (export_) {
+        export_->cancel(); // its rows are about to be replaced
+        endExport(QStringLiteral("cancelled"));
     }
     data_.reset();
     haveBoardScale_ = false;

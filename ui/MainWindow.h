@@ -4,6 +4,7 @@
 #include "DataSet.h"
 #include "ImageExportDialog.h"
 #include "LogOpenDialog.h"
+#include "PlotExporter.h"
 #include "TimeSeriesBuffer.h"
 
 #include "logs/LogTable.h"
@@ -94,6 +95,9 @@ signals:
     void openFailed(const QString& message);
     // The timing panel got its figures (showTimingPanel).
     void timingShown(const QString& summary);
+    // A time series export ended: error is "" when the file was written, "cancelled" when the
+    // user stopped it.
+    void timeSeriesExported(const QString& path, const QString& error);
     // Emitted after every display tick that took new samples.
     void samplesDisplayed(qulonglong rows);
 
@@ -102,6 +106,11 @@ public slots:
     void exportImageDialog();
     void exportAllanTableDialog();
     void exportTimeSeriesDialog();
+    // Writes the time series (all rows, or the range on screen) to path. A long one is written
+    // in slices on the GUI thread with its progress and a Cancel in the status bar; the result
+    // comes with timeSeriesExported.
+    void exportTimeSeries(const QString& path, bool visibleRangeOnly);
+    [[nodiscard]] bool isExporting() const noexcept { return export_ != nullptr; }
     void togglePause();
 
 protected:
@@ -171,6 +180,15 @@ private:
     QLabel* loadLabel_ = nullptr;
     QProgressBar* loadBar_ = nullptr;
     QTimer loadTimer_;
+
+    // A time series export in progress (exportTimeSeries), a slice per timer tick.
+    std::unique_ptr<TimeSeriesExport> export_;
+    QString exportPath_;
+    QTimer exportTimer_;
+    QWidget* exportWidget_ = nullptr;
+    QProgressBar* exportBar_ = nullptr;
+    void exportStep();
+    void endExport(const QString& error);
 
     // Live acquisition. The session's threads post state changes to this object (queued).
     std::unique_ptr<serial::AcquisitionSession> session_;

@@ -4,6 +4,7 @@
 
 #include "io/JsonWriter.h"
 
+#include <QElapsedTimer>
 #include <QFile>
 #include <QFileInfo>
 #include <QImage>
@@ -13,7 +14,18 @@
 
 #include <qcustomplot.h>
 
+#include <atomic>
+#include <cerrno>
+#include <chrono>
 #include <cmath>
+#include <condition_variable>
+#include <cstring>
+#include <deque>
+#include <mutex>
+#include <thread>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace imutester::ui {
 namespace {
@@ -177,34 +189,225 @@ QString PlotExporter::exportAllanTable(const AllanJobResult& result, const QStri
 
 QString PlotExporter::exportTimeSeries(const TimeSeriesBuffer& buffer, const QString& path,
                                        bool raw, std::optional<std::pair<double, double>> range) {
-    std::size_t begin = 0;
-    std::size_t end = buffer.size();
-    if (range) {
-        std::tie(begin, end) = buffer.indexRange(range->first, range->second);
+    TimeSeriesExport job(buffer, path, raw, range);
+    if (QString error = job.start(); !error.isEmpty()) {
+        return error;
     }
-    // The units as a header line the window reads back (ui/DataSet.h, columnUnit).
-    std::string text = "# units: s";
-    for (const TimeSeriesBuffer::Column& c : buffer.columns()) {
-        text += ", ";
-        text += raw && c.scale != 1.0 ? "counts" : c.unit;
+    while (!job.step(1000)) {
     }
-    text += "\nt_s";
-    for (const TimeSeriesBuffer::Column& c : buffer.columns()) {
-        text += ',';
-        text += c.name;
-    }
-    text += '\n';
-    text.reserve(text.size() + (end - begin) * (buffer.columns().size() + 1) * 12);
-    for (std::size_t i = begin; i < end; ++i) {
-        text += csvNumber(buffer.timeAt(i));
-        for (std::size_t k = 0; k < buffer.columns().size(); ++k) {
-            const TimeSeriesBuffer::Column& c = buffer.columns()[k];
-            text += ',';
-            text += csvNumber(buffer.valueAt(static_cast<int>(k), i) * (raw ? 1.0 : c.scale));
+    return job.finish();
+}
+
+// The writer thread and what it shares with the exporter.
+struct TimeSeriesExport::Writer {
+    std::mutex mutex;
+    std::condition_variable changed;
+    std::deque<std::string> blocks;
+    std::size_t pendingBytes = 0;
+    bool close = false;  // no more blocks: sync and rename
+    bool cancel = false; // stop, remove the partial file
+    bool done = false;   // the thread ended (file in place, or error, or cancelled)
+    std::string error;
+    int fd = -1;
+    std::string part;
+    std::string target;
+    std::thread thread;
+
+    void run() {
+        std::unique_lock lock(mutex);
+        for (;;) {
+            changed.wait(lock, [&] { return cancel || close || !blocks.empty(); });
+            if (cancel) {
+                break;
+            }
+            if (blocks.empty() && close) {
+                lock.unlock();
+                std::string failure;
+                if (::fdatasync(fd) != 0 && errno != EINVAL && errno != EROFS) {
+                    failure = std::strerror(errno);
+                }
+                if (::close(fd) != 0 && failure.empty()) {
+                    failure = std::strerror(errno);
+                }
+                fd = -1;
+                if (failure.empty() && ::rename(part.c_str(), target.c_str()) != 0) {
+                    failure = std::strerror(errno);
+                }
+                lock.lock();
+                error = failure;
+                break;
+            }
+            std::string block = std::move(blocks.front());
+            blocks.pop_front();
+            lock.unlock();
+            std::string_view rest = block;
+            std::string failure;
+            while (!rest.empty()) {
+                const ssize_t n = ::write(fd, rest.data(), rest.size());
+                if (n < 0 && errno == EINTR) {
+                    continue;
+                }
+                if (n <= 0) {
+                    failure = std::strerror(n < 0 ? errno : EIO);
+                    break;
+                }
+                rest.remove_prefix(static_cast<std::size_t>(n));
+            }
+            lock.lock();
+            pendingBytes -= block.size();
+            changed.notify_all();
+            if (!failure.empty()) {
+                error = failure;
+                break;
+            }
         }
-        text += '\n';
+        if (fd >= 0) {
+            ::close(fd);
+            fd = -1;
+        }
+        if (!error.empty() || cancel) {
+            ::unlink(part.c_str());
+        }
+        done = true;
+        changed.notify_all();
     }
-    return writeText(path, text);
+};
+
+TimeSeriesExport::TimeSeriesExport(const TimeSeriesBuffer& buffer, const QString& path, bool raw,
+                                   std::optional<std::pair<double, double>> range)
+    : buffer_(buffer)
+    , path_(path)
+    , raw_(raw)
+    , end_(buffer.size()) {
+    if (range) {
+        std::tie(begin_, end_) = buffer.indexRange(range->first, range->second);
+    }
+    next_ = begin_;
+}
+
+TimeSeriesExport::~TimeSeriesExport() {
+    cancel();
+}
+
+QString TimeSeriesExport::start() {
+    auto w = std::make_shared<Writer>();
+    w->target = QFile::encodeName(path_).toStdString();
+    static std::atomic<unsigned> counter{0};
+    w->part = w->target + ".part-" + std::to_string(::getpid()) + "-" +
+              std::to_string(counter.fetch_add(1));
+    w->fd = ::open(w->part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (w->fd < 0) {
+        return QObject::tr("Cannot write %1: %2")
+            .arg(path_, QString::fromLocal8Bit(std::strerror(errno)));
+    }
+    writer_ = w;
+    w->thread = std::thread([w] { w->run(); });
+    // The units as a header line the window reads back (ui/DataSet.h, columnUnit).
+    text_ = "# units: s";
+    for (const TimeSeriesBuffer::Column& c : buffer_.columns()) {
+        text_ += ", ";
+        text_ += raw_ && c.scale != 1.0 ? "counts" : c.unit;
+    }
+    text_ += "\nt_s";
+    for (const TimeSeriesBuffer::Column& c : buffer_.columns()) {
+        text_ += ',';
+        text_ += c.name;
+    }
+    text_ += '\n';
+    return {};
+}
+
+bool TimeSeriesExport::step(int budgetMs) {
+    if (!writer_) {
+        return true;
+    }
+    Writer& w = *writer_;
+    constexpr std::size_t kBlockRows = 4096;
+    constexpr std::size_t kHandBytes = std::size_t{1} << 20;
+    constexpr std::size_t kPendingBytes = std::size_t{8} << 20;
+    QElapsedTimer clock;
+    clock.start();
+    const std::size_t columns = buffer_.columns().size();
+    for (;;) {
+        {
+            std::unique_lock lock(w.mutex);
+            if (w.done) {
+                return true;
+            }
+            if (closed_) {
+                // Only the writer's sync and rename are left: wait for them a little.
+                w.changed.wait_for(lock, std::chrono::milliseconds(budgetMs),
+                                   [&] { return w.done; });
+                return w.done;
+            }
+            if (w.pendingBytes >= kPendingBytes) {
+                // The disk is behind: give it the rest of this slice.
+                w.changed.wait_for(lock, std::chrono::milliseconds(
+                                             std::max<qint64>(0, budgetMs - clock.elapsed())));
+                if (w.pendingBytes >= kPendingBytes) {
+                    return false;
+                }
+            }
+        }
+        const std::size_t stop = std::min(end_, next_ + kBlockRows);
+        for (std::size_t i = next_; i < stop; ++i) {
+            text_ += csvNumber(buffer_.timeAt(i));
+            for (std::size_t k = 0; k < columns; ++k) {
+                const TimeSeriesBuffer::Column& c = buffer_.columns()[k];
+                text_ += ',';
+                text_ +=
+                    csvNumber(buffer_.valueAt(static_cast<int>(k), i) * (raw_ ? 1.0 : c.scale));
+            }
+            text_ += '\n';
+        }
+        next_ = stop;
+        if (text_.size() >= kHandBytes || next_ == end_) {
+            const std::lock_guard lock(w.mutex);
+            w.pendingBytes += text_.size();
+            w.blocks.push_back(std::move(text_));
+            text_.clear();
+            closed_ = next_ == end_;
+            w.close = closed_;
+            w.changed.notify_all();
+        }
+        if (clock.elapsed() >= budgetMs && !closed_) {
+            return false;
+        }
+    }
+}
+
+QString TimeSeriesExport::finish() const {
+    if (!writer_) {
+        return QObject::tr("Cannot write %1: the export was not started").arg(path_);
+    }
+    const std::lock_guard lock(writer_->mutex);
+    if (!writer_->done) {
+        return QObject::tr("Cannot write %1: the export is not finished").arg(path_);
+    }
+    return writer_->error.empty() ? QString()
+                                  : QObject::tr("Cannot write %1: %2")
+                                        .arg(path_, QString::fromLocal8Bit(writer_->error.c_str()));
+}
+
+void TimeSeriesExport::cancel() {
+    if (!writer_) {
+        return;
+    }
+    {
+        const std::lock_guard lock(writer_->mutex);
+        if (!writer_->done) {
+            writer_->cancel = true;
+            writer_->changed.notify_all();
+        }
+    }
+    // At most the block being written is left to finish; the partial file goes with it.
+    writer_->thread.join();
+    writer_.reset();
+}
+
+double TimeSeriesExport::progress() const noexcept {
+    return end_ > begin_ ? static_cast<double>(next_ - begin_) / static_cast<double>(end_ - begin_)
+                         : 1.0;
 }
 
 } // namespace imutester::ui

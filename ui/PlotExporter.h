@@ -6,7 +6,10 @@
 #include <QSize>
 #include <QString>
 
+#include <cstddef>
+#include <memory>
 #include <optional>
+#include <string>
 
 class QCustomPlot;
 
@@ -28,10 +31,51 @@ public:
     [[nodiscard]] static QString exportAllanTable(const AllanJobResult& result,
                                                   const QString& path);
     // Time and every column of buffer over [tBegin, tEnd] (all when not given) as CSV,
-    // physical units unless raw.
+    // physical units unless raw. At once (TimeSeriesExport in one slice).
     [[nodiscard]] static QString exportTimeSeries(const TimeSeriesBuffer& buffer,
                                                   const QString& path, bool raw,
                                                   std::optional<std::pair<double, double>> range);
+};
+
+// The time series export in slices, so that a long recording (tens of millions of rows) is
+// written in bounded memory while the GUI thread stays responsive: step() formats rows for about
+// budgetMs and hands the text to a writer thread, which does every write, the sync and the final
+// rename (the disk never blocks the caller; at most 8 MiB of text wait for it). The rows are
+// fixed when it starts (a live history only grows, so they stay valid). The file appears only
+// when the export is complete (written beside it, then renamed): an error or a cancel leaves
+// whatever was there before.
+class TimeSeriesExport {
+public:
+    TimeSeriesExport(const TimeSeriesBuffer& buffer, const QString& path, bool raw,
+                     std::optional<std::pair<double, double>> range);
+    ~TimeSeriesExport(); // cancels an export that did not finish
+    TimeSeriesExport(const TimeSeriesExport&) = delete;
+    TimeSeriesExport& operator=(const TimeSeriesExport&) = delete;
+
+    // Creates the file beside the target and writes the header; "" or the message to show.
+    [[nodiscard]] QString start();
+    // Formats rows for about budgetMs; true when the file is complete (renamed into place) or
+    // an error stopped it (finish() says which).
+    bool step(int budgetMs);
+    // "" when the file was written, else the message to show. Call after step() returned true.
+    [[nodiscard]] QString finish() const;
+    // Drops the export: the partial file is removed, the target left as it was.
+    void cancel();
+    [[nodiscard]] double progress() const noexcept;
+    [[nodiscard]] std::size_t rows() const noexcept { return end_ - begin_; }
+
+private:
+    struct Writer;
+
+    const TimeSeriesBuffer& buffer_;
+    QString path_;
+    bool raw_;
+    std::size_t begin_ = 0;
+    std::size_t end_ = 0;
+    std::size_t next_ = 0;
+    std::string text_;
+    std::shared_ptr<Writer> writer_;
+    bool closed_ = false; // every row handed to the writer
 };
 
 } // namespace imutester::ui

@@ -4,6 +4,7 @@
 #include "PlotExporter.h"
 #include "TimeSeriesView.h"
 
+#include <QDir>
 #include <QFile>
 #include <QImage>
 #include <QJsonArray>
@@ -14,6 +15,7 @@
 #include <QSvgRenderer>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QToolButton>
 #include <QXmlStreamReader>
 
 using namespace imutester;
@@ -26,6 +28,7 @@ private slots:
     void images();
     void allanTable();
     void timeSeries();
+    void longTimeSeriesInSlices();
 
 private:
     std::unique_ptr<ui::MainWindow> window_;
@@ -172,6 +175,75 @@ void TestExport::timeSeries() {
     const QStringList rows = QString::fromUtf8(g.readAll()).split('\n', Qt::SkipEmptyParts);
     QCOMPARE(rows.size(), 102); // the units, the names, t = 2.00 .. 2.99 at 100 Hz
     QCOMPARE(rows[2].split(',')[0].toDouble(), 2.0);
+}
+
+// Issue 12: a long series is exported in slices (the window stays usable, 1 MiB of text at a
+// time, not the whole file in memory), with Cancel; the file appears only once complete.
+void TestExport::longTimeSeriesInSlices() {
+    const QString source = dir_.filePath(QStringLiteral("long.csv"));
+    constexpr int kRows = 300000;
+    {
+        QFile f(source);
+        QVERIFY(f.open(QIODevice::WriteOnly | QIODevice::Text));
+        QByteArray text = "# rate_hz: 1000\nt_s,gx\n";
+        for (int i = 0; i < kRows; ++i) {
+            text +=
+                QByteArray::number(i * 1e-3, 'g', 10) + ',' + QByteArray::number(i % 977) + '\n';
+        }
+        f.write(text);
+    }
+    ui::MainWindow window;
+    window.show();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    ui::ColumnMapping mapping;
+    mapping.columns = {"gx"};
+    mapping.sampleRateHz = 0.0; // the header's
+    window.openFile(source, mapping);
+    QVERIFY(opened.wait(20000));
+    QCOMPARE(window.timeSeriesBuffer().size(), std::size_t{kRows});
+
+    QSignalSpy exported(&window, &ui::MainWindow::timeSeriesExported);
+    // Cancelled: nothing written.
+    const QString cancelled = dir_.filePath(QStringLiteral("cancelled.csv"));
+    window.exportTimeSeries(cancelled, false);
+    QVERIFY(window.isExporting()); // in slices, not at once
+    QToolButton* cancel = nullptr;
+    for (QToolButton* b : window.findChildren<QToolButton*>()) {
+        if (b->accessibleName() == QStringLiteral("Cancel the export")) {
+            cancel = b;
+        }
+    }
+    QVERIFY(cancel != nullptr && cancel->isVisible());
+    cancel->click(); // before the first slice: the event loop has not run since the start
+    QCOMPARE(exported.count(), 1);
+    QCOMPARE(exported.last().at(1).toString(), QStringLiteral("cancelled"));
+    QVERIFY(!window.isExporting());
+    QVERIFY(!QFile::exists(cancelled));
+    QVERIFY(QDir(dir_.path()).entryList({QStringLiteral("*.part-*")}).isEmpty());
+
+    // A folder that does not exist: one message, nothing left behind.
+    const QString nowhere = dir_.filePath(QStringLiteral("missing/folder/x.csv"));
+    window.exportTimeSeries(nowhere, false);
+    QCOMPARE(exported.count(), 2);
+    QVERIFY2(exported.last().at(1).toString().startsWith(QStringLiteral("Cannot write ")),
+             qPrintable(exported.last().at(1).toString()));
+    QVERIFY(!window.isExporting());
+
+    // Complete: every row, as the short export writes them.
+    const QString all = dir_.filePath(QStringLiteral("long-all.csv"));
+    window.exportTimeSeries(all, false);
+    QVERIFY(window.isExporting());
+    QVERIFY(QTest::qWaitFor([&] { return exported.count() == 3; }, 60000));
+    QCOMPARE(exported.last().at(1).toString(), QString());
+    QFile f(all);
+    QVERIFY(f.open(QIODevice::ReadOnly | QIODevice::Text));
+    const QStringList lines = QString::fromUtf8(f.readAll()).split('\n', Qt::SkipEmptyParts);
+    QCOMPARE(lines.size(), kRows + 2);
+    QCOMPARE(lines[1], QStringLiteral("t_s,gx"));
+    QCOMPARE(lines[2], QStringLiteral("0,0"));
+    QCOMPARE(lines.last().split(',')[1].toInt(), (kRows - 1) % 977);
+    QCOMPARE(lines.last().split(',')[0].toDouble(), (kRows - 1) * 1e-3);
+    QVERIFY(QDir(dir_.path()).entryList({QStringLiteral("*.part-*")}).isEmpty());
 }
 
 QTEST_MAIN(TestExport)
