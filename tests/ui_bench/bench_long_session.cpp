@@ -8,6 +8,10 @@
 //     Opens FILE in the window with its nine axes: time until the file is opened, until all nine
 //     Allan curves are on screen, peak resident memory (VmHWM, mapped file pages included), then
 //     the same again from the cache.
+//   bench_long_session export FILE OUT [--cache DIR] [--format json]
+//     Opens FILE with its nine axes, then exports the whole time series to OUT as the window's
+//     File > Export Time Series does: wall time, MB/s, resident memory before and at the end
+//     (VmRSS, VmHWM) and the worst gap of the GUI thread's 10 ms timer while it runs.
 //   IMUTESTER_SLOW_EVENTS_MS=T prints each GUI-thread event that took more than T ms.
 #include "AllanView.h"
 #include "MainWindow.h"
@@ -329,6 +333,71 @@ int runOpen(const QStringList& args, bool json) {
     return 0;
 }
 
+int runExport(const QStringList& args, bool json) {
+    if (args.size() < 3) {
+        std::fprintf(stderr, "usage: bench_long_session export FILE OUT [--cache DIR]\n");
+        return 2;
+    }
+    const QString file = args[1];
+    const QString out = args[2];
+    QTemporaryDir temp;
+    store::ImportOptions options;
+    options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
+    ui::ColumnMapping mapping;
+    for (const std::string_view axis : protocol::kAxisNames) {
+        mapping.columns.emplace_back(axis);
+    }
+    mapping.sampleRateHz = 0.0;
+    ui::MainWindow window;
+    window.setImportOptions(options);
+    window.resize(1600, 1000);
+    window.show();
+    bool opened = false;
+    QObject::connect(&window, &ui::MainWindow::fileOpened, [&] { opened = true; });
+    window.openFile(file, mapping);
+    QElapsedTimer clock;
+    clock.start();
+    while (!opened && clock.elapsed() < 600000) {
+        pump(5);
+    }
+    (void)waitForCurves(window, protocol::kAxisCount, clock, 600.0);
+    pump(500);
+    const double rssBefore = statusMiB("VmRSS");
+    const double hwmBefore = statusMiB("VmHWM");
+    QString error = QStringLiteral("not finished");
+    bool done = false;
+    QObject::connect(&window, &ui::MainWindow::timeSeriesExported,
+                     [&](const QString&, const QString& e) {
+                         error = e;
+                         done = true;
+                     });
+    StallMeter stalls;
+    QElapsedTimer wall;
+    wall.start();
+    window.exportTimeSeries(out, false);
+    while (!done && wall.elapsed() < 3600000) {
+        pump(20);
+    }
+    const double seconds = static_cast<double>(wall.elapsed()) / 1000.0;
+    const double mib = fileMiB(out.toStdString());
+    if (json) {
+        std::printf("{\"benchmark\":\"export\",\"file\":\"%s\",\"rows\":%zu,\"out_mib\":%.1f,"
+                    "\"seconds\":%.2f,\"mib_per_s\":%.1f,\"rss_before_mib\":%.1f,"
+                    "\"rss_end_mib\":%.1f,\"hwm_before_mib\":%.1f,\"hwm_end_mib\":%.1f,"
+                    "\"worst_gui_gap_ms\":%.1f,\"error\":\"%s\"}\n",
+                    qPrintable(file), window.timeSeriesBuffer().size(), mib, seconds, mib / seconds,
+                    rssBefore, statusMiB("VmRSS"), hwmBefore, statusMiB("VmHWM"), stalls.worst(),
+                    qPrintable(error));
+    } else {
+        std::printf("export of %zu rows: %.0f MiB in %.1f s (%.0f MiB/s), rss %.0f -> %.0f MiB, "
+                    "hwm %.0f -> %.0f MiB, worst GUI gap %.1f ms%s%s\n",
+                    window.timeSeriesBuffer().size(), mib, seconds, mib / seconds, rssBefore,
+                    statusMiB("VmRSS"), hwmBefore, statusMiB("VmHWM"), stalls.worst(),
+                    error.isEmpty() ? "" : ", error: ", qPrintable(error));
+    }
+    return error.isEmpty() ? 0 : 1;
+}
+
 } // namespace
 
 // With IMUTESTER_SLOW_EVENTS_MS=T, every event the GUI thread spends more than T ms on is
@@ -376,8 +445,13 @@ int main(int argc, char* argv[]) {
     if (!args.isEmpty() && args[0] == QLatin1String("open")) {
         return runOpen(args, json);
     }
-    std::fprintf(stderr, "usage: bench_long_session live [--hours H] [--speed S] [--rate HZ] "
-                         "[--folder DIR] [--format json]\n"
-                         "       bench_long_session open FILE [--cache DIR] [--format json]\n");
+    if (!args.isEmpty() && args[0] == QLatin1String("export")) {
+        return runExport(args, json);
+    }
+    std::fprintf(stderr,
+                 "usage: bench_long_session live [--hours H] [--speed S] [--rate HZ] "
+                 "[--folder DIR] [--format json]\n"
+                 "       bench_long_session open FILE [--cache DIR] [--format json]\n"
+                 "       bench_long_session export FILE OUT [--cache DIR] [--format json]\n");
     return 2;
 }
