@@ -444,6 +444,16 @@ void TestMainWindow::logOpensItsImuTopicInDegrees() {
     const QString banner = window.timingBannerText();
     QVERIFY2(banner.contains(QStringLiteral("1 gap")), qPrintable(banner));
     QVERIFY(window.recentFiles().value(0).endsWith(QStringLiteral("flight.ulg")));
+    // The fit's units follow the channel's: the gyro's N in deg/sqrt(h), as the table shows.
+    ui::AllanView* view = window.allanView();
+    QVERIFY(
+        QTest::qWaitFor([&] { return !view->busy() && !view->result().channels.empty(); }, 20000));
+    QCOMPARE(view->result().channels.at(0).name, std::string("gx"));
+    QCOMPARE(view->result().channels.at(0).unit, std::string("deg/s"));
+    const noise::TermUnits units = noise::termUnits(
+        noise::Sensor::Gyroscope, noise::RateUnit::DegPerSecond, noise::NoiseTerm::N);
+    const QString cell = view->termText(0, 2);
+    QVERIFY2(cell.contains(ui::displayUnit(units.primary.unit)), qPrintable(cell));
 }
 
 // The same log read in rad/s, without the dialog (a given selection), and its timing panel: the
@@ -482,6 +492,16 @@ void TestMainWindow::logInRadiansAndItsTimingPanel() {
     QVERIFY2(banner.contains(QStringLiteral("1 gap")) &&
                  banner.contains(QStringLiteral("1 duplicated timestamp")),
              qPrintable(banner));
+    // rad/s kept: the fit's N in rad/sqrt(h).
+    ui::AllanView* view = window.allanView();
+    QVERIFY(
+        QTest::qWaitFor([&] { return !view->busy() && !view->result().channels.empty(); }, 20000));
+    QCOMPARE(view->result().channels.at(0).unit, std::string("rad/s"));
+    const noise::TermUnits units = noise::termUnits(
+        noise::Sensor::Gyroscope, noise::RateUnit::RadPerSecond, noise::NoiseTerm::N);
+    const QString cell = view->termText(0, 2);
+    QVERIFY2(cell.contains(ui::displayUnit(units.primary.unit)), qPrintable(cell));
+
     QSignalSpy timing(&window, &ui::MainWindow::timingShown);
     QVERIFY(window.showTimingPanel());
     QCOMPARE(timing.count(), 1); // a log's figures are at hand
