@@ -61,6 +61,8 @@ namespace imutester::ui {
 namespace {
 
 constexpr int kMaxRecent = 8;
+// Whether a log's rad/s are shown as deg/s (the topic picker's choice, remembered).
+const QString kDegreesSetting = QStringLiteral("units/angularRateInDegrees");
 constexpr int kDisplayTickMs = 33; // about 30 Hz
 constexpr qint64 kDisplayBudgetMs = 15; // reading new rows on one display tick, at most
 // Room for the title bar a window manager adds (unknown before the window is shown).
@@ -436,8 +438,7 @@ void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapp
         // A log named with its columns (the command line): its IMU topic, no dialog.
         LogSelection selection;
         selection.columns = mapping->columns;
-        selection.angularRateInDegrees =
-            QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
+        selection.angularRateInDegrees = QSettings().value(kDegreesSetting, true).toBool();
         openLog(path, selection);
         return;
     }
@@ -613,15 +614,13 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
             return;
         }
         LogSelection chosen = *proposal;
-        chosen.angularRateInDegrees =
-            QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
+        chosen.angularRateInDegrees = QSettings().value(kDegreesSetting, true).toBool();
         LogOpenDialog dialog(*r.contents, chosen, this);
         if (dialog.exec() != QDialog::Accepted) {
             return;
         }
         chosen = dialog.selection();
-        QSettings().setValue(QStringLiteral("units/angularRateInDegrees"),
-                             chosen.angularRateInDegrees);
+        QSettings().setValue(kDegreesSetting, chosen.angularRateInDegrees);
         openLog(path, chosen);
         return;
     }
@@ -647,10 +646,8 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
                       .arg(path, QString::fromStdString(topic)));
         return;
     }
-    const bool degrees =
-        loadingLog_
-            ? loadingLog_->angularRateInDegrees
-            : QSettings().value(QStringLiteral("units/angularRateInDegrees"), true).toBool();
+    const bool degrees = loadingLog_ ? loadingLog_->angularRateInDegrees
+                                     : QSettings().value(kDegreesSetting, true).toBool();
     try {
         DataSet set = makeDataSet(*r.imported, mapping);
         // Units follow the file; rad/s shown as deg/s when preferred, tesla (ROS) as uT, which

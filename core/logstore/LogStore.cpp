@@ -3,16 +3,14 @@
 #include "logs/LogImport.h"
 #include "logs/LogReader.h"
 #include "store/Derived.h"
+#include "store/Folders.h"
 #include "store/SampleStore.h"
 
-#include <atomic>
 #include <charconv>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
-
-#include <unistd.h>
 
 namespace imutester::logstore {
 namespace {
@@ -21,11 +19,6 @@ namespace fs = std::filesystem;
 
 // Bumped when what a log's store holds changes: older entries are then rebuilt.
 constexpr const char* kLogStoreVersion = "1";
-
-std::string uniqueSuffix() {
-    static std::atomic<unsigned> counter{0};
-    return std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
-}
 
 // What identifies a log's store besides its file: the selection it was read with.
 std::string selectionKey(const std::string& path, const logs::ReadOptions& read) {
@@ -44,25 +37,6 @@ std::string selectionKey(const std::string& path, const logs::ReadOptions& read)
 std::string keyFact(const std::string& key) {
     return std::string(kLogStoreVersion) + " " + store::hashName(key);
 }
-
-// Removes a folder when it goes out of scope, unless released.
-class FolderGuard {
-public:
-    explicit FolderGuard(std::string folder)
-        : folder_(std::move(folder)) {}
-    ~FolderGuard() {
-        if (!folder_.empty()) {
-            std::error_code ec;
-            fs::remove_all(folder_, ec);
-        }
-    }
-    FolderGuard(const FolderGuard&) = delete;
-    FolderGuard& operator=(const FolderGuard&) = delete;
-    void release() noexcept { folder_.clear(); }
-
-private:
-    std::string folder_;
-};
 
 // The names loadLog gives the picked columns: as selected, else the axis, else the field.
 std::vector<std::string> columnNames(const std::vector<logs::LogColumn>& picked,
@@ -206,9 +180,9 @@ store::ImportedTable importLog(const std::string& path, const logs::ReadOptions&
     }
     const std::string folder =
         options.useCache
-            ? cached + ".part-" + uniqueSuffix()
-            : (fs::temp_directory_path() / ("imutester-log-" + uniqueSuffix())).string();
-    FolderGuard guard(folder);
+            ? cached + ".part-" + store::uniqueSuffix()
+            : (fs::temp_directory_path() / ("imutester-log-" + store::uniqueSuffix())).string();
+    store::FolderGuard guard(folder);
 
     logs::LogImport r;
     std::shared_ptr<const store::SampleStore> built;

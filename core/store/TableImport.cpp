@@ -1,5 +1,7 @@
 #include "store/TableImport.h"
 
+#include "store/Folders.h"
+
 #include "store/Derived.h"
 
 #include "io/InputError.h"
@@ -685,11 +687,6 @@ private:
     bool integerRows_; // a recording: integerRow instead of fastRow
 };
 
-std::string uniqueSuffix() {
-    static std::atomic<unsigned> counter{0};
-    return std::to_string(::getpid()) + "-" + std::to_string(counter.fetch_add(1));
-}
-
 std::optional<ImportedTable> openCached(const std::string& folder, const StoreSource& now,
                                         const std::string& path, bool checkPath) {
     std::error_code ec;
@@ -806,25 +803,6 @@ private:
     std::size_t next_ = 0;
     std::size_t merged_ = 0;
     bool stop_ = false;
-};
-
-// Removes a folder being built unless released (an error or a cancel leaves nothing behind).
-class FolderGuard {
-public:
-    explicit FolderGuard(std::string folder)
-        : folder_(std::move(folder)) {}
-    ~FolderGuard() {
-        if (!folder_.empty()) {
-            std::error_code ec;
-            std::filesystem::remove_all(folder_, ec);
-        }
-    }
-    FolderGuard(const FolderGuard&) = delete;
-    FolderGuard& operator=(const FolderGuard&) = delete;
-    void release() noexcept { folder_.clear(); }
-
-private:
-    std::string folder_;
 };
 
 struct Built {

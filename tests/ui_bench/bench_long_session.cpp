@@ -267,6 +267,16 @@ double waitForCurves(ui::MainWindow& window, std::size_t n, const QElapsedTimer&
     return -1.0;
 }
 
+// The board's nine axes at the rate the file's header says.
+ui::ColumnMapping nineAxes() {
+    ui::ColumnMapping mapping;
+    for (const std::string_view axis : protocol::kAxisNames) {
+        mapping.columns.emplace_back(axis);
+    }
+    mapping.sampleRateHz = 0.0;
+    return mapping;
+}
+
 int runOpen(const QStringList& args, bool json) {
     if (args.size() < 2) {
         std::fprintf(stderr, "bench_long_session open FILE\n");
@@ -276,11 +286,7 @@ int runOpen(const QStringList& args, bool json) {
     QTemporaryDir temp;
     store::ImportOptions options;
     options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
-    ui::ColumnMapping mapping;
-    for (const std::string_view axis : protocol::kAxisNames) {
-        mapping.columns.emplace_back(axis);
-    }
-    mapping.sampleRateHz = 0.0; // as the header says
+    const ui::ColumnMapping mapping = nineAxes();
     struct Run {
         double opened = -1.0;
         double curves = -1.0;
@@ -343,11 +349,7 @@ int runExport(const QStringList& args, bool json) {
     QTemporaryDir temp;
     store::ImportOptions options;
     options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
-    ui::ColumnMapping mapping;
-    for (const std::string_view axis : protocol::kAxisNames) {
-        mapping.columns.emplace_back(axis);
-    }
-    mapping.sampleRateHz = 0.0;
+    const ui::ColumnMapping mapping = nineAxes();
     ui::MainWindow window;
     window.setImportOptions(options);
     window.resize(1600, 1000);
