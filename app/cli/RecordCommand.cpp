@@ -9,6 +9,7 @@
 #include "protocol/BoardStatus.h"
 #include "serial/AcquisitionSession.h"
 #include "serial/Ports.h"
+#include "store/TableImport.h"
 
 #include <chrono>
 #include <ostream>
@@ -79,6 +80,8 @@ int runRecord(CommandContext& context) {
          {"rate", true, "HZ", "generic mode without a t field: the board's rate"},
          {"commands", true, "CMD;CMD", "host commands sent after connecting, e.g. 'RATE 75'"},
          {"give-up", true, "S", "stop when the board stays away S seconds (default 30)"},
+         {"no-store", false, "",
+          "write no sample store beside the recording (opening it then parses the CSV)"},
          {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (args.has("help")) {
@@ -98,6 +101,11 @@ int runRecord(CommandContext& context) {
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
     settings.recordingPath = output;
     settings.appVersion = kVersion;
+    // The store beside the recording, as the window writes it: finished as the CSV's cache when
+    // the session ends, so that opening the recording reads it instead of parsing the text.
+    if (!args.has("no-store")) {
+        settings.storePath = store::storeFolderBeside(output);
+    }
     settings.stopAfterDeviceSeconds = args.numberOr("duration", 0.0);
     if (settings.stopAfterDeviceSeconds < 0.0) {
         throw io::InputError("--duration must not be negative");
@@ -105,6 +113,7 @@ int runRecord(CommandContext& context) {
     if (args.choiceOr("protocol", {"v1", "generic"}, "v1") == "generic") {
         settings.format = protocol::StreamFormat::Generic;
         settings.generic = genericConfig(args);
+        settings.storePath.clear(); // a generic board's store could not stand for its CSV
     }
     if (const auto commands = args.value("commands")) {
         std::size_t start = 0;
@@ -179,6 +188,11 @@ int runRecord(CommandContext& context) {
             context.err << "imutester-cli record: warning: the board reports its " << problem
                         << '\n';
         }
+    }
+    if (!c.storeError.empty()) {
+        context.err << "imutester-cli record: warning: the sample store beside the recording "
+                       "stopped ("
+                    << c.storeError << "); the recording is complete, opening it parses it\n";
     }
     if (c.configurationChanges > 0) {
         context.err << "imutester-cli record: warning: the board's configuration changed "

@@ -1,6 +1,7 @@
 // End-to-end acceptance of issue #5: imutester-sim on a pseudo-terminal, recorded by
 // imutester-cli record, checked against the simulator's own log of what it sent.
 #include "io/TextTable.h"
+#include "store/TableImport.h"
 
 #include <QtTest>
 
@@ -121,6 +122,20 @@ void TestBoardLink::everySequenceNumberOnceAt1kHz() {
     QVERIFY(rec.warnings.empty());
     QCOMPARE(rec.headerValue("poll_hz"), std::string("1000"));
     QCOMPARE(rec.headerValue("port"), link_.toStdString());
+    // The store beside the recording stands for it: opened without a parse, the same rows.
+    {
+        store::ImportOptions options;
+        options.cacheFolder = path("cache").toStdString();
+        const store::ImportedTable opened =
+            store::importTable(path("rec.csv").toStdString(), options);
+        QVERIFY(opened.fromCache);
+        QCOMPARE(opened.table.rows, rec.rows);
+        QCOMPARE(opened.table.header, rec.header);
+        std::vector<double> gz(rec.rows);
+        opened.store->read(static_cast<std::size_t>(opened.store->columnIndex("gz")), 0,
+                           std::span<double>(gz));
+        QVERIFY(gz == rec.columns[rec.indexOf("gz")]);
+    }
     // Every sequence number once, in order, with the values the simulator sent.
     for (std::size_t i = 0; i < rec.rows; ++i) {
         QCOMPARE(rec.columns[0][i], double(i));
