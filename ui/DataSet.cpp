@@ -342,48 +342,24 @@ DataSet dataSetFrame(const io::TextTable& table, const ColumnMapping& mapping) {
 
 } // namespace
 
-namespace {
-
-// Both makeDataSet overloads of an in-memory table: columns are copied, or moved out of a table
-// given as an rvalue (a column chosen twice is copied the second time).
-DataSet inMemoryDataSet(const io::TextTable& table, std::vector<std::vector<double>>* movable,
-                        const ColumnMapping& mapping) {
+DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
     DataSet set = dataSetFrame(table, mapping);
-    std::vector<bool> moved(table.columns.size(), false);
     for (const std::string& selector : mapping.columns) {
         const std::size_t k = table.indexOf(selector); // throws InputError for unknown names
         Channel c;
         const double scale = describeChannel(table, mapping, set.isRecording, k, c);
-        std::shared_ptr<std::vector<double>> values;
-        if (movable != nullptr && !moved[k]) {
-            values = std::make_shared<std::vector<double>>(std::move((*movable)[k]));
-            moved[k] = true;
-        } else {
-            values = std::make_shared<std::vector<double>>(table.columns[k]);
-        }
         if (scale != 1.0) {
+            auto values = std::make_shared<std::vector<double>>(table.columns[k]);
             for (double& v : *values) {
                 v *= scale;
             }
+            c.values = std::move(values);
+        } else {
+            c.values = std::make_shared<const std::vector<double>>(table.columns[k]);
         }
-        c.values = std::move(values);
         set.channels.push_back(std::move(c));
     }
     return set;
-}
-
-} // namespace
-
-DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
-    return inMemoryDataSet(table, nullptr, mapping);
-}
-
-DataSet makeDataSet(io::TextTable&& table, const ColumnMapping& mapping) {
-    // Resolve every selector before anything moves: a bad one throws with the table intact.
-    for (const std::string& selector : mapping.columns) {
-        (void)table.indexOf(selector);
-    }
-    return inMemoryDataSet(table, &table.columns, mapping);
 }
 
 DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping) {

@@ -67,8 +67,6 @@ struct DataSet {
 // The channels of table selected by mapping. Throws io::InputError for an unknown column or a
 // rate that is not positive.
 [[nodiscard]] DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping);
-// The same, moving the chosen columns out of the table (a log read for the window).
-[[nodiscard]] DataSet makeDataSet(io::TextTable&& table, const ColumnMapping& mapping);
 // The same channels of a file imported into a store: the values stay in the store
 // (Channel::store, column and scale), so a file of any size costs no memory here.
 [[nodiscard]] DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping);

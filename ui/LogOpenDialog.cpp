@@ -40,13 +40,8 @@ std::string selectorOf(const logs::TopicInfo& topic, const std::string& field) {
 // What a topic offers by default: its axes in gx..mz order, else its numeric fields.
 std::vector<std::string> defaultColumns(const logs::TopicInfo& topic) {
     std::vector<std::string> out;
-    for (const char* axis : {"gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz"}) {
-        for (const std::string& f : topic.fields) {
-            if (logs::fieldMeaning(topic.type, f).axis == axis) {
-                out.push_back(selectorOf(topic, f));
-                break;
-            }
-        }
+    for (const std::size_t j : logs::axisFields(topic.type, topic.fields)) {
+        out.push_back(selectorOf(topic, topic.fields[j]));
     }
     if (out.empty()) {
         for (const std::string& f : topic.fields) {
@@ -89,15 +84,6 @@ std::optional<LogSelection> proposedLogSelection(const logs::LogContents& conten
     s.topic = contents.topics[*k].name;
     s.columns = defaultColumns(contents.topics[*k]);
     return s;
-}
-
-std::string noImuTopicMessage(const logs::LogContents& contents) {
-    std::string have;
-    for (const logs::TopicInfo& t : contents.topics) {
-        have += (have.empty() ? "" : ", ") + t.name + " (" + t.type + ")";
-    }
-    return contents.source + ": no IMU topic in the log (gyro, accelerometer or magnetometer); " +
-           "it has: " + (have.empty() ? std::string("no topics") : have);
 }
 
 LogOpenDialog::LogOpenDialog(const logs::LogContents& contents, const LogSelection& proposal,

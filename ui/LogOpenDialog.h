@@ -29,9 +29,6 @@ struct LogSelection {
 
 // The proposed IMU topic and its axes; nullopt when the log has no IMU topic.
 [[nodiscard]] std::optional<LogSelection> proposedLogSelection(const logs::LogContents& contents);
-// "no IMU topic in <file> ...; it has: a (type), b (type)": the one line shown instead of an
-// empty plot.
-[[nodiscard]] std::string noImuTopicMessage(const logs::LogContents& contents);
 
 // The topic picker: the log's topics with message count, rate and span, the proposed one
 // selected; the selected topic's numeric fields, its axes ticked; for a CSV log the unit of

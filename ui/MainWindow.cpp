@@ -424,10 +424,17 @@ void MainWindow::startLoading(const QString& path, std::function<LoadResult()> w
     loadTimer_.start();
 }
 
+bool MainWindow::refuseWhileOpening(const QString& path) {
+    if (!loader_.isRunning()) {
+        return false;
+    }
+    showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
+                  .arg(loadingPath_, path));
+    return true;
+}
+
 void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapping) {
-    if (loader_.isRunning()) {
-        showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
-                      .arg(loadingPath_, path));
+    if (refuseWhileOpening(path)) {
         return;
     }
     if (logs::isLogFile(path.toStdString())) {
@@ -474,9 +481,7 @@ void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapp
 }
 
 void MainWindow::openLog(const QString& path, std::optional<LogSelection> selection) {
-    if (loader_.isRunning()) {
-        showError(tr("Still opening %1; open %2 when it is done (or cancel it in the status bar).")
-                      .arg(loadingPath_, path));
+    if (refuseWhileOpening(path)) {
         return;
     }
     loadingMapping_.reset();
@@ -610,7 +615,7 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
         // The topics are listed: ask which one and which fields, then read them.
         const std::optional<LogSelection> proposal = proposedLogSelection(*r.contents);
         if (!proposal) {
-            showError(QString::fromStdString(noImuTopicMessage(*r.contents)));
+            showError(QString::fromStdString(r.contents->noImuTopicError().what()));
             return;
         }
         LogSelection chosen = *proposal;

@@ -134,6 +134,8 @@ private:
     void loadFinished();
     void logLoaded(LoadResult& r, const QString& path);
     void startLoading(const QString& path, std::function<LoadResult()> work);
+    // Whether a file is being opened (then says so, naming path, which waits).
+    bool refuseWhileOpening(const QString& path);
     void cancelLoading();
     void showDataSet(std::shared_ptr<const DataSet> data);
     void showError(const QString& message);

@@ -225,7 +225,7 @@ bool looksLikeTimestampCsv(std::string_view head) noexcept {
 LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvTimeUnit* decided,
                           const ReadOptions* stream) {
     RowSink* const sink = stream != nullptr ? stream->rows : nullptr;
-    std::vector<std::size_t> picked; // streaming: the columns handed to sink, in its order
+    std::vector<std::size_t> picked; // with a selection: the columns kept, in its order
     std::vector<double> all;         // streaming: one row's values
     std::vector<double> out;
     LogTable table;
@@ -301,7 +301,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                 auto [name, u] = nameAndUnit(names[k]);
                 table.info.push_back({name, u, axisOf(name)});
             }
-            if (sink != nullptr) {
+            if (stream != nullptr) {
                 LogTable selected;
                 selected.info = table.info;
                 for (const std::string& selector : stream->columns) {
@@ -327,7 +327,11 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                 table.info = std::move(info);
                 all.resize(names.size());
                 out.resize(picked.size());
-                sink->columns(table.info);
+                if (sink != nullptr) {
+                    sink->columns(table.info);
+                } else {
+                    table.columns.assign(table.info.size(), {});
+                }
             } else {
                 table.columns.assign(table.info.size(), {});
             }
@@ -378,17 +382,23 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                                      "'" + printable(cells[k].substr(0, 40)) +
                                          "' is not a finite number");
             }
-            if (sink != nullptr) {
+            if (stream != nullptr) {
                 all[c++] = v;
             } else {
                 table.columns[c++].push_back(v);
             }
         }
-        if (sink != nullptr) {
+        if (stream != nullptr) {
             for (std::size_t k = 0; k < picked.size(); ++k) {
                 out[k] = all[picked[k]];
             }
-            sink->row(0, out);
+            if (sink != nullptr) {
+                sink->row(0, out);
+            } else {
+                for (std::size_t k = 0; k < picked.size(); ++k) {
+                    table.columns[k].push_back(out[k]);
+                }
+            }
         }
         times.push_back(t);
     }

@@ -21,9 +21,10 @@ struct CsvTimeUnit {
 // parsed exactly (decimal digits, not through a double). Returns one table; contents() of the
 // same file lists it as one topic named "csv". Throws io::InputError naming line and column for
 // a cell that is not a number; a last line cut short is dropped with a warning.
-// stream, when given, picks stream->columns (by field or axis name; all when empty) and hands
-// their values to stream->rows row by row (the row's time as 0: the unit is decided at the end);
-// the table then has those columns' info and the time, no values.
+// stream, when given, picks stream->columns (by field or axis name, in that order; all when
+// empty; an unknown one throws, naming the columns) and, when stream->rows is set, hands their
+// values to it row by row (the row's time as 0: the unit is decided at the end), the table then
+// holding those columns' info and the time but no values.
 [[nodiscard]] LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit,
                                         CsvTimeUnit* decided = nullptr,
                                         const ReadOptions* stream = nullptr);

@@ -246,44 +246,14 @@ LogTable readTopic(const std::string& path, const ReadOptions& options) {
     const LogFormat format = formatOrThrow(path);
     if (format == LogFormat::TimestampCsv) {
         FileSource src(path, options.report);
-        if (options.rows != nullptr) {
-            return readTimestampCsv(src, options.csvTimeUnit, nullptr, &options); // streamed
-        }
-        LogTable t = readTimestampCsv(src, options.csvTimeUnit);
-        if (!options.columns.empty()) {
-            LogTable picked = t;
-            picked.info.clear();
-            picked.columns.clear();
-            for (const std::string& s : options.columns) {
-                const auto k = t.find(s);
-                if (!k) {
-                    std::string have;
-                    for (const LogColumn& c : t.info) {
-                        have += (have.empty() ? "" : ", ") + c.name;
-                    }
-                    throw io::InputError(path, 0, 0,
-                                         "no column or axis '" + s + "'; columns: " + have);
-                }
-                picked.info.push_back(t.info[*k]);
-                picked.columns.push_back(t.columns[*k]);
-            }
-            return picked;
-        }
-        return t;
+        return readTimestampCsv(src, options.csvTimeUnit, nullptr, &options);
     }
     ReadOptions read = options;
     if (read.topic.empty()) {
         const LogContents c = listTopics(path, options.report);
         const auto k = c.proposedImuTopic();
         if (!k) {
-            std::string have;
-            for (const TopicInfo& t : c.topics) {
-                have += (have.empty() ? "" : ", ") + t.name + " (" + t.type + ")";
-            }
-            throw io::InputError(path, 0, 0,
-                                 "no IMU topic in the log (gyro, accelerometer or magnetometer); "
-                                 "it has: " +
-                                     (have.empty() ? std::string("no topics") : have));
+            throw c.noImuTopicError();
         }
         read.topic = c.topics[*k].name;
     }

@@ -135,13 +135,8 @@ void LogSink::select(Topic& t) {
         }
     } else {
         // The standard axes in gx..mz order, else every default field.
-        for (const char* axis : {"gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz"}) {
-            for (std::size_t j = 0; j < names.size(); ++j) {
-                if (fieldMeaning(t.info.type, names[j]).axis == axis) {
-                    pick(j);
-                    break;
-                }
-            }
+        for (const std::size_t j : axisFields(t.info.type, names)) {
+            pick(j);
         }
         for (std::size_t j = 0; picked_.empty() && j < names.size(); ++j) {
             if (isDefaultColumn(names[j])) {

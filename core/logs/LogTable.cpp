@@ -36,6 +36,17 @@ double TopicInfo::rateHz() const noexcept {
     return messages > 1 && span > 0.0 ? static_cast<double>(messages - 1) / span : 0.0;
 }
 
+io::InputError LogContents::noImuTopicError() const {
+    std::string have;
+    for (const TopicInfo& t : topics) {
+        have += (have.empty() ? "" : ", ") + t.name + " (" + t.type + ")";
+    }
+    return io::InputError(
+        source, 0, 0,
+        "no IMU topic in the log (gyro, accelerometer or magnetometer); it has: " +
+            (have.empty() ? std::string("no topics") : have));
+}
+
 std::optional<std::size_t> LogContents::proposedImuTopic() const {
     std::optional<std::size_t> best;
     auto score = [](const TopicInfo& t) {

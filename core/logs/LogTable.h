@@ -1,5 +1,7 @@
 #pragma once
 
+#include "io/InputError.h"
+
 #include <atomic>
 #include <cstddef>
 #include <cstdint>
@@ -46,6 +48,9 @@ struct LogContents {
     // The topic the app proposes for an Allan analysis: the one with gyro and accelerometer
     // axes and the most messages (ULog's sensor_combined first), else any with axes.
     [[nodiscard]] std::optional<std::size_t> proposedImuTopic() const;
+    // "no IMU topic in the log (...); it has: a (type), b (type)", located at the source: what
+    // reading without a named topic throws, and what the window says, when there is none.
+    [[nodiscard]] io::InputError noImuTopicError() const;
 };
 
 // A column of a topic: its field name, physical unit as the format defines it, and its standard

@@ -630,6 +630,19 @@ FieldMeaning fieldMeaning(std::string_view type, std::string_view field) {
     return {};
 }
 
+std::vector<std::size_t> axisFields(std::string_view type, const std::vector<std::string>& fields) {
+    std::vector<std::size_t> out;
+    for (const char* axis : {"gx", "gy", "gz", "ax", "ay", "az", "mx", "my", "mz"}) {
+        for (std::size_t j = 0; j < fields.size(); ++j) {
+            if (fieldMeaning(type, fields[j]).axis == axis) {
+                out.push_back(j);
+                break;
+            }
+        }
+    }
+    return out;
+}
+
 bool isDefaultColumn(std::string_view field) noexcept {
     return field.find("covariance") == std::string_view::npos && !field.starts_with("header.") &&
            !field.starts_with("_padding") && field != "timestamp";

@@ -48,6 +48,11 @@ struct FieldMeaning {
 };
 [[nodiscard]] FieldMeaning fieldMeaning(std::string_view type, std::string_view field);
 
+// The standard axes a message type's fields hold, in gx..mz order: for each axis the index of
+// the first field with it (what a topic offers by default).
+[[nodiscard]] std::vector<std::size_t> axisFields(std::string_view type,
+                                                  const std::vector<std::string>& fields);
+
 // Whether a field belongs in the default column set (not a covariance, header, counter or pad).
 [[nodiscard]] bool isDefaultColumn(std::string_view field) noexcept;
 

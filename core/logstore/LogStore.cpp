@@ -132,56 +132,39 @@ void finishInto(store::StoreWriter& writer, const store::StoreSource& now, const
     writer.finish(source);
 }
 
-std::optional<store::ImportedTable> openCached(const std::string& folder,
+// The cache entry of this selection, when it holds it (and its timing).
+std::optional<store::ImportedTable> openCached(const std::string& cached,
                                                const store::StoreSource& now,
                                                const std::string& path, const std::string& key) {
-    std::error_code ec;
-    if (!fs::exists(folder + "/store.meta", ec)) {
+    std::optional<store::ImportedTable> hit = store::openCacheEntry(cached, now, path);
+    if (!hit) {
         return std::nullopt;
     }
-    try {
-        std::shared_ptr<store::SampleStore> s = store::SampleStore::open(folder);
-        if (!store::storeMatches(*s, now) || s->source().path != now.path) {
-            return std::nullopt;
-        }
-        bool same = false;
-        for (const auto& [k, v] : s->source().attributes) {
-            same = same || (k == "log_import" && v == keyFact(key));
-        }
-        std::optional<io::TextTable> table = store::tableFromStore(*s, path);
-        if (!same || !table || !storedTiming(*s)) {
-            return std::nullopt;
-        }
-        return store::ImportedTable{std::move(s), std::move(*table), true};
-    } catch (const std::exception&) {
-        return std::nullopt; // damaged or unreadable: rebuilt
+    bool same = false;
+    for (const auto& [k, v] : hit->store->source().attributes) {
+        same = same || (k == "log_import" && v == keyFact(key));
     }
+    if (!same || !storedTiming(*hit->store)) {
+        return std::nullopt;
+    }
+    return hit;
 }
 
 } // namespace
 
 store::ImportedTable importLog(const std::string& path, const logs::ReadOptions& read,
                                const store::ImportOptions& options) {
-    store::StoreSource now = store::describeSource(path);
-    std::error_code canonical;
-    if (const auto c = fs::weakly_canonical(now.path, canonical); !canonical) {
-        now.path = c.string();
-    }
+    const store::StoreSource now = store::canonicalSource(path);
     const std::string key = selectionKey(now.path, read);
     const std::string root =
         options.cacheFolder.empty() ? store::defaultCacheFolder() : options.cacheFolder;
     const std::string cached = root + "/" + store::hashName(key);
     if (options.useCache) {
         if (auto hit = openCached(cached, now, path, key)) {
-            std::error_code ec;
-            fs::last_write_time(cached, fs::file_time_type::clock::now(), ec); // a use
             return std::move(*hit);
         }
     }
-    const std::string folder =
-        options.useCache
-            ? cached + ".part-" + store::uniqueSuffix()
-            : (fs::temp_directory_path() / ("imutester-log-" + store::uniqueSuffix())).string();
+    const std::string folder = store::buildFolder(options, cached, "imutester-log-");
     store::FolderGuard guard(folder);
 
     logs::LogImport r;
@@ -235,19 +218,7 @@ store::ImportedTable importLog(const std::string& path, const logs::ReadOptions&
         return {std::move(built), std::move(r.table), false};
     }
     built.reset();
-    std::error_code ec;
-    fs::remove_all(cached, ec);
-    fs::rename(folder, cached, ec);
-    if (ec) {
-        throw store::StoreError(store::StoreError::Kind::Io,
-                                cached + ": cannot keep the log's store: " + ec.message());
-    }
-    guard.release();
-    std::shared_ptr<store::SampleStore> reopened = store::SampleStore::open(cached);
-    if (options.cacheLimitBytes > 0) {
-        (void)store::trimCache(root, cached, options.cacheLimitBytes);
-    }
-    return {std::move(reopened), std::move(r.table), false};
+    return {store::keepInCache(guard, folder, cached, root, options), std::move(r.table), false};
 }
 
 std::optional<logs::TimingQuality> storedTiming(const store::SampleStore& store) {

@@ -687,29 +687,6 @@ private:
     bool integerRows_; // a recording: integerRow instead of fastRow
 };
 
-std::optional<ImportedTable> openCached(const std::string& folder, const StoreSource& now,
-                                        const std::string& path, bool checkPath) {
-    std::error_code ec;
-    if (!std::filesystem::exists(folder + "/store.meta", ec)) {
-        return std::nullopt;
-    }
-    try {
-        std::shared_ptr<SampleStore> store = SampleStore::open(folder);
-        if (!storeMatches(*store, now) || (checkPath && store->source().path != now.path)) {
-            return std::nullopt;
-        }
-        std::optional<io::TextTable> table = tableFromStore(*store, path);
-        if (!table) {
-            return std::nullopt;
-        }
-        return ImportedTable{std::move(store), std::move(*table), true};
-    } catch (const StoreError&) {
-        return std::nullopt; // damaged or unreadable: rebuilt
-    } catch (const std::exception&) {
-        return std::nullopt; // a meta file whose numbers do not parse
-    }
-}
-
 // Runs the body's pieces on worker threads and hands them to the writer in order.
 class Pipeline {
 public:
@@ -1144,43 +1121,60 @@ std::size_t resolveColumn(const io::TextTable& table, const std::string& selecto
                          "no column named '" + selector + "' (columns: " + known + ")");
 }
 
-ImportedTable importTable(const std::string& path, const ImportOptions& options,
-                          const ImportProgress& progress) {
-    const InputFile file(path);
+StoreSource canonicalSource(const std::string& path) {
     StoreSource now = describeSource(path);
     // One cache whatever the path's spelling ("./a.csv", a link to it).
     std::error_code canonical;
     if (const auto c = std::filesystem::weakly_canonical(now.path, canonical); !canonical) {
         now.path = c.string();
     }
-    const std::string cacheRoot =
-        options.cacheFolder.empty() ? defaultCacheFolder() : options.cacheFolder;
-    const std::string cached = cacheRoot + "/" + hashName(now.path);
-    if (options.useCache) {
-        if (auto beside = openCached(storeFolderBeside(path), now, path, false)) {
-            return std::move(*beside);
-        }
-        if (auto hit = openCached(cached, now, path, true)) {
-            // Used now: the last entry the bounded cache would remove.
-            std::error_code ec;
-            std::filesystem::last_write_time(cached, std::filesystem::file_time_type::clock::now(),
-                                             ec);
-            return std::move(*hit);
-        }
+    return now;
+}
+
+std::optional<ImportedTable> openCachedTable(const std::string& folder, const StoreSource& now,
+                                             const std::string& path, bool checkPath) {
+    std::error_code ec;
+    if (!std::filesystem::exists(folder + "/store.meta", ec)) {
+        return std::nullopt;
     }
-    const std::string folder =
-        options.useCache
-            ? cached + ".part-" + uniqueSuffix()
-            : (std::filesystem::temp_directory_path() / ("imutester-import-" + uniqueSuffix()))
-                  .string();
-    FolderGuard guard(folder);
-    Importer importer(path, options, progress);
-    Built built = importer.build(file, folder, now);
-    if (!options.useCache) {
-        // The store keeps its files open; their names go now, so nothing stays on disk.
-        return {std::move(built.store), std::move(built.table), false};
+    try {
+        std::shared_ptr<SampleStore> store = SampleStore::open(folder);
+        if (!storeMatches(*store, now) || (checkPath && store->source().path != now.path)) {
+            return std::nullopt;
+        }
+        std::optional<io::TextTable> table = tableFromStore(*store, path);
+        if (!table) {
+            return std::nullopt;
+        }
+        return ImportedTable{std::move(store), std::move(*table), true};
+    } catch (const StoreError&) {
+        return std::nullopt; // damaged or unreadable: rebuilt
+    } catch (const std::exception&) {
+        return std::nullopt; // a meta file whose numbers do not parse
     }
-    built.store.reset();
+}
+
+std::optional<ImportedTable> openCacheEntry(const std::string& cached, const StoreSource& now,
+                                            const std::string& path) {
+    std::optional<ImportedTable> hit = openCachedTable(cached, now, path, true);
+    if (hit) {
+        // Used now: the last entry the bounded cache would remove.
+        std::error_code ec;
+        std::filesystem::last_write_time(cached, std::filesystem::file_time_type::clock::now(), ec);
+    }
+    return hit;
+}
+
+std::string buildFolder(const ImportOptions& options, const std::string& cached,
+                        const std::string& tempPrefix) {
+    return options.useCache
+               ? cached + ".part-" + uniqueSuffix()
+               : (std::filesystem::temp_directory_path() / (tempPrefix + uniqueSuffix())).string();
+}
+
+std::shared_ptr<SampleStore> keepInCache(FolderGuard& guard, const std::string& folder,
+                                         const std::string& cached, const std::string& cacheRoot,
+                                         const ImportOptions& options) {
     std::error_code ec;
     std::filesystem::remove_all(cached, ec);
     std::filesystem::rename(folder, cached, ec);
@@ -1193,7 +1187,34 @@ ImportedTable importTable(const std::string& path, const ImportOptions& options,
     if (options.cacheLimitBytes > 0) {
         (void)trimCache(cacheRoot, cached, options.cacheLimitBytes);
     }
-    return {std::move(store), std::move(built.table), false};
+    return store;
+}
+
+ImportedTable importTable(const std::string& path, const ImportOptions& options,
+                          const ImportProgress& progress) {
+    const InputFile file(path);
+    const StoreSource now = canonicalSource(path);
+    const std::string cacheRoot =
+        options.cacheFolder.empty() ? defaultCacheFolder() : options.cacheFolder;
+    const std::string cached = cacheRoot + "/" + hashName(now.path);
+    if (options.useCache) {
+        if (auto beside = openCachedTable(storeFolderBeside(path), now, path, false)) {
+            return std::move(*beside);
+        }
+        if (auto hit = openCacheEntry(cached, now, path)) {
+            return std::move(*hit);
+        }
+    }
+    const std::string folder = buildFolder(options, cached, "imutester-import-");
+    FolderGuard guard(folder);
+    Importer importer(path, options, progress);
+    Built built = importer.build(file, folder, now);
+    if (!options.useCache) {
+        // The store keeps its files open; their names go now, so nothing stays on disk.
+        return {std::move(built.store), std::move(built.table), false};
+    }
+    built.store.reset();
+    return {keepInCache(guard, folder, cached, cacheRoot, options), std::move(built.table), false};
 }
 
 } // namespace imutester::store

@@ -75,6 +75,29 @@ public:
 [[nodiscard]] ImportedTable importTable(const std::string& path, const ImportOptions& options = {},
                                         const ImportProgress& progress = {});
 
+// The pieces of the import cache, shared by importTable and the log imports (core/logstore):
+// - the file's size, mtime and canonical path (one cache entry whatever the path's spelling);
+[[nodiscard]] StoreSource canonicalSource(const std::string& path);
+// - a finished store in folder that stands for the file now (its size and mtime, its path
+//   too when checkPath) with its table's attributes; nullopt when it does not, is unfinished or
+//   damaged;
+[[nodiscard]] std::optional<ImportedTable> openCachedTable(const std::string& folder,
+                                                           const StoreSource& now,
+                                                           const std::string& path, bool checkPath);
+// - the same for the cache entry `cached`, counted as a use (the bound removes it last);
+[[nodiscard]] std::optional<ImportedTable>
+openCacheEntry(const std::string& cached, const StoreSource& now, const std::string& path);
+// - where a new store is built: beside the entry (options.useCache), else in a temporary folder
+//   named tempPrefix...;
+[[nodiscard]] std::string buildFolder(const ImportOptions& options, const std::string& cached,
+                                      const std::string& tempPrefix);
+// - the built store renamed into the entry (replacing an older one; guard released), reopened
+//   there, and the cache trimmed to options.cacheLimitBytes. Throws StoreError.
+class FolderGuard;
+[[nodiscard]] std::shared_ptr<SampleStore>
+keepInCache(FolderGuard& guard, const std::string& folder, const std::string& cached,
+            const std::string& cacheRoot, const ImportOptions& options);
+
 // $XDG_CACHE_HOME or ~/.cache, + "/imutester/stores".
 [[nodiscard]] std::string defaultCacheFolder();
 
