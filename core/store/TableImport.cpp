@@ -28,7 +28,6 @@
 
 #include <emmintrin.h>
 #include <fcntl.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -73,53 +72,91 @@ private:
     std::uint64_t size_ = 0;
 };
 
-// Bytes [begin, end) of a file, mapped read-only; unmapped on scope exit so that the pages
-// leave the resident set.
-class MappedRange {
+// Bytes of a file from `from` up to `limit`, read a window at a time into a buffer that stays
+// in the caches. Reading beats mapping here: on the 2-core VM of docs/benchmarks.md, pread into
+// a 256 KiB buffer moves 9 GB/s per core out of the page cache, while mapping the same pages
+// (page tables set up and torn down, each entry a hypervisor call) and reading them gave
+// 2 GB/s, which was a third of the parse's time.
+class TextWindow {
 public:
-    // The first `populate` bytes from begin are prefaulted at once (one call instead of a
-    // page fault every few pages); the rest, a reserve for a line that runs on, only if read.
-    MappedRange(int fd, std::uint64_t begin, std::uint64_t end, std::uint64_t populate,
-                const std::string& path) {
-        static const auto page = static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
-        const std::uint64_t aligned = begin - begin % page;
-        bytes_ = static_cast<std::size_t>(end - aligned);
-        if (bytes_ == 0) {
-            return;
+    TextWindow(const InputFile& file, std::uint64_t from, std::uint64_t limit, std::size_t chunk,
+               std::unique_ptr<char[]>& buffer, std::size_t& capacity, const std::string& path)
+        : file_(file)
+        , path_(path)
+        , chunk_(std::max<std::size_t>(1, chunk))
+        , base_(from)
+        , next_(from)
+        , limit_(limit) {
+        // Room for a window and a line of the loader's longest: the general path reads a line
+        // of up to kMaxLineBytes + 1 bytes into one piece of memory.
+        const std::size_t needed = chunk_ + kMaxLineBytes + 2;
+        if (capacity < needed) {
+            // Not value-initialised: only the bytes read are ever touched.
+            buffer.reset(new char[needed]);
+            capacity = needed;
         }
-        base_ = ::mmap(nullptr, bytes_, PROT_READ, MAP_PRIVATE, fd, static_cast<off_t>(aligned));
-        if (base_ == MAP_FAILED) {
-            base_ = nullptr;
-            throw io::InputError(path, 0, 0, std::string("read error: ") + std::strerror(errno));
-        }
-        ::madvise(base_, bytes_, MADV_SEQUENTIAL);
-#ifdef MADV_POPULATE_READ
-        // Failure (an older kernel) only means page faults instead.
-        ::madvise(base_, std::min<std::size_t>(bytes_, (begin - aligned) + populate),
-                  MADV_POPULATE_READ);
-#endif
-        data_ = static_cast<const char*>(base_) + (begin - aligned);
-        size_ = static_cast<std::size_t>(end - begin);
+        data_ = buffer.get();
+        capacity_ = capacity;
     }
-    ~MappedRange() {
-        if (base_ != nullptr) {
-            ::munmap(base_, bytes_);
-        }
+
+    [[nodiscard]] const char* begin() const noexcept { return data_; }
+    [[nodiscard]] const char* end() const noexcept { return data_ + size_; }
+    // Everything up to the limit has been read.
+    [[nodiscard]] bool complete() const noexcept { return next_ == limit_; }
+    [[nodiscard]] std::uint64_t offsetOf(const char* p) const noexcept {
+        return base_ + static_cast<std::uint64_t>(p - data_);
     }
-    MappedRange(const MappedRange&) = delete;
-    MappedRange& operator=(const MappedRange&) = delete;
-    [[nodiscard]] const char* data() const noexcept {
+
+    // Keeps the bytes from p on and reads on until `want` bytes follow p, or to the limit;
+    // returns p's new address (the kept bytes move to the buffer's start).
+    const char* fill(const char* p, std::size_t want) {
+        const auto kept = static_cast<std::size_t>(end() - p);
+        if (kept >= want || complete()) {
+            return p;
+        }
+        want = std::min(want, capacity_);
+        std::memmove(data_, p, kept);
+        base_ = offsetOf(p);
+        size_ = kept;
+        while (size_ < want && next_ < limit_) {
+            const std::size_t ask =
+                static_cast<std::size_t>(std::min<std::uint64_t>(want - size_, limit_ - next_));
+            const ssize_t got = ::pread(file_.fd(), data_ + size_, ask, static_cast<off_t>(next_));
+            if (got < 0) {
+                if (errno == EINTR) {
+                    continue;
+                }
+                throw io::InputError(path_, 0, 0,
+                                     std::string("read error: ") + std::strerror(errno));
+            }
+            if (got == 0) {
+                throw io::InputError(path_, 0, 0, "read error: the file got shorter while read");
+            }
+            size_ += static_cast<std::size_t>(got);
+            next_ += static_cast<std::uint64_t>(got);
+        }
         return data_;
     }
-    [[nodiscard]] std::size_t size() const noexcept {
-        return size_;
+
+    // fill(p, chunk): the next window.
+    const char* refill(const char* p) { return fill(p, chunk_); }
+    // fill with more than what follows p (a line not yet ended): a window more, or twice as
+    // much, so that a long line is not moved again and again.
+    const char* extend(const char* p) {
+        const auto kept = static_cast<std::size_t>(end() - p);
+        return fill(p, kept + std::max(kept, chunk_));
     }
 
 private:
-    void* base_ = nullptr;
-    std::size_t bytes_ = 0;
-    const char* data_ = nullptr;
-    std::size_t size_ = 0;
+    const InputFile& file_;
+    const std::string& path_;
+    std::size_t chunk_;
+    char* data_ = nullptr;
+    std::size_t capacity_ = 0;
+    std::size_t size_ = 0;   // bytes in the buffer
+    std::uint64_t base_ = 0; // the file offset of data_[0]
+    std::uint64_t next_ = 0; // the file offset of the next byte to read
+    std::uint64_t limit_ = 0;
 };
 
 // Thrown inside the import when a recording's integer column meets a value that is not an
@@ -237,19 +274,22 @@ struct Slot {
     std::optional<io::InputError> error;          // the piece's first bad line
     std::size_t errorLine = 0;                    // its local line (0: keep error's own)
     bool needsFloat = false;
-    std::exception_ptr failure; // anything else (out of memory, a mapping error)
+    std::exception_ptr failure;   // anything else (out of memory, a read error)
+    std::unique_ptr<char[]> text; // the piece's text, a window at a time (TextWindow)
+    std::size_t textCapacity = 0;
 };
 
 class BodyParser {
 public:
     BodyParser(const std::string& path, const InputFile& file, const Head& head,
-               std::vector<ValueType> types, std::size_t pieceBytes)
+               std::vector<ValueType> types, std::size_t pieceBytes, std::size_t readBytes)
         : path_(path)
         , file_(file)
         , head_(head)
         , types_(std::move(types))
         , width_(types_.size())
         , pieceBytes_(std::max<std::size_t>(1, pieceBytes))
+        , readBytes_(std::max<std::size_t>(1, readBytes))
         , delimiter_(head.table.delimiter)
         , blankDelimited_(delimiter_ == ' ' || delimiter_ == '\t')
         , integerRows_(!blankDelimited_ && width_ <= kMaxIntegerWidth &&
@@ -303,39 +343,41 @@ private:
         const std::uint64_t begin = head_.end + static_cast<std::uint64_t>(piece) * pieceBytes_;
         const std::uint64_t end = std::min<std::uint64_t>(size, begin + pieceBytes_);
         slot.bytes = end - begin;
-        const std::uint64_t mapBegin = piece == 0 ? begin : begin - 1;
-        const std::uint64_t mapEnd = std::min<std::uint64_t>(size, end + kMaxLineBytes + 2);
-        const MappedRange map(file_.fd(), mapBegin, mapEnd, end - mapBegin, path_);
-        const char* const data = map.data();
-        const char* const limit = data + map.size();
-        const char* const stop = data + (end - mapBegin); // lines starting before it are ours
-        const bool atEof = mapEnd == size;
-        const char* p = data;
+        // Lines that start before `end` are ours; the last may run on for a line's length.
+        const std::uint64_t limit = std::min<std::uint64_t>(size, end + kMaxLineBytes + 2);
+        const bool atEof = limit == size;
+        TextWindow text(file_, piece == 0 ? begin : begin - 1, limit, readBytes_, slot.text,
+                        slot.textCapacity, path_);
+        reserve(slot, std::max<std::size_t>(64, pieceBytes_ / (2 * width_) + 16));
+        const char* p = text.refill(text.begin());
         if (piece > 0) {
             // The piece's first line starts after the first newline at or past begin - 1.
-            const auto* nl = static_cast<const char*>(std::memchr(data, '\n', map.size()));
-            if (nl == nullptr) {
-                return; // inside an over-long line that an earlier piece reports
+            while (true) {
+                const auto* nl = static_cast<const char*>(
+                    std::memchr(p, '\n', static_cast<std::size_t>(text.end() - p)));
+                if (nl != nullptr) {
+                    p = nl + 1;
+                    break;
+                }
+                if (text.complete() || text.offsetOf(text.end()) >= end) {
+                    return; // no line starts here: inside one that an earlier piece reads
+                }
+                p = text.refill(text.end());
             }
-            p = nl + 1;
         }
-        reserve(slot, std::max<std::size_t>(64, pieceBytes_ / (2 * width_) + 16));
-        // The text is read ahead, 256 KiB at a time, in a pass of independent loads (one per
-        // cache line) that the processor runs many at once; the parse that follows finds it in
-        // L2. A row's bytes are known only once the row before is parsed, so the parse alone
-        // waited for memory at every line: this halved the import's time on one core.
-        const char* touched = p;
-        while (p < stop) {
-            ++slot.lines;
-            if (touched - p < 4096) {
-                touched = touch(touched, std::min<const char*>(limit, touched + (256 << 10)));
+        // A window is refilled when fewer bytes than this are left in it.
+        const std::size_t lowWater = std::min<std::size_t>(4096, readBytes_ / 2 + 1);
+        while (text.offsetOf(p) < end) {
+            if (static_cast<std::size_t>(text.end() - p) < lowWater) {
+                p = text.refill(p);
             }
+            ++slot.lines;
             if (slot.rows == slot.capacity) {
                 reserve(slot, slot.capacity * 2);
             }
             if (*p != '#' && *p != '\n') {
                 const char* next =
-                    integerRows_ ? integerRow(p, limit, slot) : fastRow(p, limit, slot);
+                    integerRows_ ? integerRow(p, text.end(), slot) : fastRow(p, text.end(), slot);
                 if (next != nullptr && static_cast<std::size_t>(next - p - 1) <= kMaxLineBytes) {
                     ++slot.rows;
                     p = next;
@@ -343,35 +385,33 @@ private:
                 }
             }
             // The general path: find the line, classify it, and parse it as the loader does.
-            const auto* nl =
-                static_cast<const char*>(std::memchr(p, '\n', static_cast<std::size_t>(limit - p)));
+            const char* nl = nullptr;
+            for (std::size_t searched = 0;;) {
+                nl = static_cast<const char*>(std::memchr(
+                    p + searched, '\n', static_cast<std::size_t>(text.end() - p) - searched));
+                const auto held = static_cast<std::size_t>(text.end() - p);
+                if (nl != nullptr || text.complete() || held >= kMaxLineBytes + 2) {
+                    break;
+                }
+                searched = held;
+                p = text.extend(p);
+            }
             bool terminated = nl != nullptr;
             std::string_view line;
             if (nl != nullptr) {
                 line = std::string_view(p, static_cast<std::size_t>(nl - p));
-            } else if (atEof) {
-                line = std::string_view(p, static_cast<std::size_t>(limit - p));
+            } else if (atEof && text.complete()) {
+                line = std::string_view(p, static_cast<std::size_t>(text.end() - p));
             } else {
-                // Longer than the mapping's reach: the loader's "line longer than 1 MiB".
+                // Longer than the loader's limit: its "line longer than 1 MiB".
                 line = std::string_view(p, kMaxLineBytes + 1);
                 terminated = true;
             }
             if (!generalLine(line, terminated, slot)) {
                 return;
             }
-            p = nl != nullptr ? nl + 1 : limit;
+            p = nl != nullptr ? nl + 1 : text.end();
         }
-    }
-
-    // Reads one byte of every cache line of [from, to); returns to.
-    static const char* touch(const char* from, const char* to) noexcept {
-        unsigned sum = 0;
-        for (const char* q = from; q < to; q += 64) {
-            sum += static_cast<unsigned char>(*q);
-        }
-        // Keeps the loads (their value is not needed, only their effect on the caches).
-        asm volatile("" : : "r"(sum));
-        return to;
     }
 
     // One line that the fast path did not take; false when the piece stops at it (an error).
@@ -497,13 +537,17 @@ private:
         const std::uint64_t inRow = masks.newline ^ (masks.newline - 1);
         const std::uint64_t separators = masks.separators & inRow;    // the newline the last one
         const std::uint64_t starts = ((separators << 1) | 1) & inRow; // each cell's first byte
-        if ((masks.other & inRow) != 0 || (masks.minus & inRow & ~starts) != 0 ||
-            static_cast<std::size_t>(std::popcount(separators)) != width_) {
-            return nullptr; // blanks, '\r', '.', 'e', '+', a wrong count: the other paths
+        if ((masks.other & inRow) != 0 || (masks.minus & inRow & ~starts) != 0) {
+            return nullptr; // blanks, '\r', '.', 'e', '+': the other paths
         }
+        // One separator per cell, counted as the cells are taken (std::popcount is a library
+        // call on the x86-64 baseline, which has no popcnt instruction).
         std::uint64_t mask = separators;
         const char* cell = p;
         for (std::size_t k = 0; k < width_; ++k) {
+            if (mask == 0) {
+                return nullptr; // too few cells: the other paths report it
+            }
             const char* const stop = p + std::countr_zero(mask);
             mask &= mask - 1;
             const bool negative = *cell == '-';
@@ -527,6 +571,9 @@ private:
             }
             values[k] = negative ? -static_cast<std::int64_t>(v) : static_cast<std::int64_t>(v);
             cell = stop + 1;
+        }
+        if (mask != 0) {
+            return nullptr; // too many cells
         }
         p = cell;
         return storeIntegers(values, slot) ? p : nullptr;
@@ -682,6 +729,7 @@ private:
     std::vector<ValueType> types_;
     std::size_t width_;
     std::size_t pieceBytes_;
+    std::size_t readBytes_;
     char delimiter_;
     bool blankDelimited_;
     bool integerRows_; // a recording: integerRow instead of fastRow
@@ -903,7 +951,7 @@ private:
         for (const ColumnSpec& c : specs) {
             types.push_back(c.type);
         }
-        const BodyParser parser(path_, file, head, types, options_.pieceBytes);
+        const BodyParser parser(path_, file, head, types, options_.pieceBytes, options_.readBytes);
         std::size_t line = head.lines + 1; // the number of the next piece's first line
         std::uint64_t done = head.end;
         const double total = static_cast<double>(std::max<std::uint64_t>(1, file.size()));

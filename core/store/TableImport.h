@@ -26,6 +26,9 @@ struct ImportOptions {
     bool useCache = true;
     // Bytes of text per parallel piece (tests make it small so that many boundaries are met).
     std::size_t pieceBytes = std::size_t{8} << 20;
+    // Bytes of a piece read at a time, into a buffer that stays in the caches (tests make it
+    // small so that lines are met across its edges).
+    std::size_t readBytes = std::size_t{256} << 10;
     // The cache folder's bound: after an import into it, the stores used least recently go
     // until the rest fits (the one just opened always stays). 0: no bound.
     std::uint64_t cacheLimitBytes = std::uint64_t{20} << 30;

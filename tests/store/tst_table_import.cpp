@@ -19,6 +19,11 @@ using namespace imutester;
 
 namespace {
 
+// Piece sizes and read windows (ImportOptions::pieceBytes, readBytes): windows smaller than a
+// row inside small pieces, small windows inside large pieces, and the defaults' window.
+constexpr std::pair<qulonglong, qulonglong> kPieceAndRead[] = {
+    {29, 7}, {29, 256 << 10}, {1 << 20, 100}, {1 << 20, 256 << 10}};
+
 void writeFile(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
     out << text;
@@ -160,11 +165,13 @@ private:
         return dir_.filePath(QString::fromLatin1(name)).toStdString();
     }
     [[nodiscard]] store::ImportOptions options(unsigned threads = 2,
-                                               std::size_t piece = std::size_t{8} << 20) const {
+                                               std::size_t piece = std::size_t{8} << 20,
+                                               std::size_t read = std::size_t{256} << 10) const {
         store::ImportOptions o;
         o.cacheFolder = cache_;
         o.threads = threads;
         o.pieceBytes = piece;
+        o.readBytes = read;
         return o;
     }
 };
@@ -179,6 +186,7 @@ void TestTableImport::equalsLoader_data() {
     QTest::addColumn<QByteArray>("text");
     QTest::addColumn<uint>("threads");
     QTest::addColumn<qulonglong>("piece");
+    QTest::addColumn<qulonglong>("read");
     // A recording's rows without its header, to follow rows of another.
     const auto rowsOf = [](const std::string& rec) { return rec.substr(rec.find("mz\n") + 3); };
     const std::vector<std::pair<const char*, std::string>> files = {
@@ -220,9 +228,11 @@ void TestTableImport::equalsLoader_data() {
     };
     for (const auto& [name, text] : files) {
         for (const uint threads : {1u, 2u}) {
-            for (const qulonglong piece : {29ull, 1ull << 20}) {
-                QTest::addRow("%s, %u threads, %llu-byte pieces", name, threads, piece)
-                    << QByteArray::fromStdString(text) << threads << piece;
+            // Pieces and read windows small and large, so that rows meet both edges.
+            for (const auto& [piece, read] : kPieceAndRead) {
+                QTest::addRow("%s, %u threads, %llu-byte pieces read %llu bytes at a time", name,
+                              threads, piece, read)
+                    << QByteArray::fromStdString(text) << threads << piece << read;
             }
         }
     }
@@ -232,10 +242,11 @@ void TestTableImport::equalsLoader() {
     QFETCH(QByteArray, text);
     QFETCH(uint, threads);
     QFETCH(qulonglong, piece);
+    QFETCH(qulonglong, read);
     const std::string file = path("table.csv");
     writeFile(file, text.toStdString());
     const io::TextTable ref = io::loadTextTable(file);
-    const store::ImportedTable got = store::importTable(file, options(threads, piece));
+    const store::ImportedTable got = store::importTable(file, options(threads, piece, read));
     QVERIFY(!got.fromCache);
     compareTables(ref, got);
 }
@@ -265,6 +276,7 @@ void TestTableImport::recordingColumnsAreTyped() {
 void TestTableImport::sameErrors_data() {
     QTest::addColumn<QByteArray>("text");
     QTest::addColumn<qulonglong>("piece");
+    QTest::addColumn<qulonglong>("read");
     const std::string rec = recording(80, true);
     const std::string plainText = plain(80, ",", true, false);
     const std::vector<std::pair<const char*, std::string>> files = {
@@ -291,9 +303,9 @@ void TestTableImport::sameErrors_data() {
         {"blank delimited, too few", plain(40, " ", false, false) + "1 2\n"},
     };
     for (const auto& [name, text] : files) {
-        for (const qulonglong piece : {17ull, 1ull << 20}) {
-            QTest::addRow("%s, %llu-byte pieces", name, piece)
-                << QByteArray::fromStdString(text) << piece;
+        for (const auto& [piece, read] : kPieceAndRead) {
+            QTest::addRow("%s, %llu-byte pieces read %llu bytes at a time", name, piece, read)
+                << QByteArray::fromStdString(text) << piece << read;
         }
     }
 }
@@ -301,13 +313,14 @@ void TestTableImport::sameErrors_data() {
 void TestTableImport::sameErrors() {
     QFETCH(QByteArray, text);
     QFETCH(qulonglong, piece);
+    QFETCH(qulonglong, read);
     const std::string file = path("bad.csv");
     writeFile(file, text.toStdString());
     const std::string expected = loadError(file);
     QVERIFY(expected != "no error");
     for (const unsigned threads : {1u, 2u}) {
         try {
-            (void)store::importTable(file, options(threads, piece));
+            (void)store::importTable(file, options(threads, piece, read));
             QFAIL("no error");
         } catch (const io::InputError& e) {
             QCOMPARE(std::string(e.what()), expected);
