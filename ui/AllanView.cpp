@@ -154,9 +154,16 @@ AllanView::AllanView(QWidget* parent)
     controls->addWidget(cancel_button_);
     layout->addLayout(controls);
 
-    banners_ = new QVBoxLayout;
+    // The banners live in a box of their own, hidden while it is rebuilt and shown once: each
+    // banner shown on its own relaid the whole window and resized (so replotted) the plot, and
+    // two banners at the first live verdict held the GUI thread for 30 ms.
+    bannerBox_ = new QWidget(this);
+    bannerBox_->setObjectName(QStringLiteral("oversamplingBanners"));
+    bannerBox_->setVisible(false);
+    banners_ = new QVBoxLayout(bannerBox_);
+    banners_->setContentsMargins(0, 0, 0, 0);
     banners_->setSpacing(2);
-    layout->addLayout(banners_);
+    layout->addWidget(bannerBox_);
 
     plot_ = new QCustomPlot(this);
     plot_->setObjectName(QStringLiteral("allanPlot"));
@@ -508,12 +515,15 @@ void AllanView::updateBanners() {
         }
         return;
     }
+    bannerBox_->setVisible(false);
     for (QWidget* w : bannerWidgets_) {
+        banners_->removeWidget(w);
+        w->hide();
         w->deleteLater();
     }
     bannerWidgets_.clear();
     for (const QString& text : wanted) {
-        auto* banner = new Banner(Banner::Kind::Warning, this);
+        auto* banner = new Banner(Banner::Kind::Warning, bannerBox_);
         banner->setObjectName(QStringLiteral("oversamplingBanner"));
         banner->setText(text);
         QAbstractButton* repaired = banner->addAction(
@@ -538,6 +548,7 @@ void AllanView::updateBanners() {
         banners_->addWidget(banner);
         bannerWidgets_.push_back(banner);
     }
+    bannerBox_->setVisible(!bannerWidgets_.empty());
 }
 
 void AllanView::showCurves(AllanJobResult curves) {

@@ -117,6 +117,7 @@ private:
     ElidedLabel* status_ = nullptr;
     QToolButton* resetZoom_ = nullptr;
     QToolButton* cancel_button_ = nullptr;
+    QWidget* bannerBox_ = nullptr; // holds banners_, shown when it has any
     QVBoxLayout* banners_ = nullptr;
     QCustomPlot* plot_ = nullptr;
     QTableWidget* readouts_ = nullptr;

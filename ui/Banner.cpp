@@ -4,6 +4,7 @@
 
 #include <QHBoxLayout>
 #include <QLabel>
+#include <QPainter>
 #include <QPushButton>
 #include <QStyle>
 #include <QToolButton>
@@ -65,9 +66,12 @@ void Banner::setKind(Kind kind) {
         pixmap = QStyle::SP_MessageBoxCritical;
         break;
     }
-    setStyleSheet(QStringLiteral("QFrame#banner { background: %1; border: 1px solid %2; "
-                                 "border-radius: 4px; }")
-                      .arg(background, border));
+    // Painted here rather than by a style sheet: a style sheet gives the banner and each of
+    // its children a style of their own, and building them was most of the 15 ms a banner
+    // cost the GUI thread when the first live verdict put two of them up.
+    background_ = QColor(background);
+    border_ = QColor(border);
+    update();
     const int size = style()->pixelMetric(QStyle::PM_SmallIconSize);
     icon_->setPixmap(style()->standardIcon(pixmap).pixmap(size, size));
 }
@@ -91,6 +95,14 @@ void Banner::setText(const QString& text) {
     }
     label_->setText(shown);
     label_->setAccessibleName(text);
+}
+
+void Banner::paintEvent(QPaintEvent* /*event*/) {
+    QPainter painter(this);
+    painter.setRenderHint(QPainter::Antialiasing);
+    painter.setPen(QPen(border_, 1.0));
+    painter.setBrush(background_);
+    painter.drawRoundedRect(QRectF(rect()).adjusted(0.5, 0.5, -0.5, -0.5), 4.0, 4.0);
 }
 
 QString Banner::text() const {

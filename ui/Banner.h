@@ -1,5 +1,6 @@
 #pragma once
 
+#include <QColor>
 #include <QFrame>
 
 #include <functional>
@@ -31,7 +32,12 @@ public:
     void setDetails(const QString& text);
     void setDetailsVisible(bool visible);
 
+protected:
+    void paintEvent(QPaintEvent* event) override;
+
 private:
+    QColor background_;
+    QColor border_;
     QLabel* icon_ = nullptr;
     QLabel* label_ = nullptr;
     QString text_; // as given; the label's copy may carry break opportunities

@@ -1,6 +1,7 @@
 // The real window on the simulated board: samples arrive, pause loses no rows, the statistic
 // switches, and the oversampling banner appears for a magnetometer polled faster than its ODR.
 #include "AllanView.h"
+#include "Banner.h"
 #include "ConnectionBar.h"
 #include "MainWindow.h"
 #include "TimeSeriesView.h"
@@ -221,6 +222,11 @@ void TestLiveWindow::oversamplingBanner() {
     QVERIFY(mag->determined);
     QCOMPARE(mag->oversampled, expectBanner);
     const QStringList banners = allan->bannerTexts();
+    // On screen, not only built (the banners' box is shown once they are all in it).
+    const auto built = allan->findChildren<ui::Banner*>(QStringLiteral("oversamplingBanner"));
+    QCOMPARE(std::count_if(built.begin(), built.end(),
+                           [](const ui::Banner* b) { return b->isVisible() && b->height() > 0; }),
+             expectBanner ? 1 : 0);
     if (expectBanner) {
         QCOMPARE(banners.size(), 1);
         QVERIFY2(banners[0].startsWith(QStringLiteral("Magnetometer: 80 % of readings repeat")),

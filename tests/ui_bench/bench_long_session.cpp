@@ -416,14 +416,16 @@ public:
         QElapsedTimer t;
         t.start();
         const int type = event->type();
+        // Named before the event: its handler may delete the receiver.
+        const char* const className = receiver->metaObject()->className();
+        const QString objectName = receiver->objectName();
         const bool done = QApplication::notify(receiver, event);
         const double ms = static_cast<double>(t.nsecsElapsed()) * 1e-6;
         --depth_;
         if (ms > thresholdMs_) {
             std::fprintf(stderr, "slow event: %.1f ms ending at %.3f s, %s '%s', type %d\n", ms,
-                         static_cast<double>(traceClock().nsecsElapsed()) * 1e-9,
-                         receiver->metaObject()->className(),
-                         qPrintable(receiver->objectName()), type);
+                         static_cast<double>(traceClock().nsecsElapsed()) * 1e-9, className,
+                         qPrintable(objectName), type);
         }
         return done;
     }
