@@ -155,8 +155,8 @@ AllanView::AllanView(QWidget* parent)
     layout->addLayout(controls);
 
     // The banners live in a box of their own, hidden while it is rebuilt and shown once: each
-    // banner shown on its own relaid the whole window and resized (so replotted) the plot, and
-    // two banners at the first live verdict held the GUI thread for 30 ms.
+    // banner shown on its own relaid the whole window and resized (so replotted) the plot:
+    // 38 ms of the GUI thread for the two banners of the first live verdict.
     bannerBox_ = new QWidget(this);
     bannerBox_->setObjectName(QStringLiteral("oversamplingBanners"));
     bannerBox_->setVisible(false);

@@ -67,8 +67,8 @@ void Banner::setKind(Kind kind) {
         break;
     }
     // Painted here rather than by a style sheet: a style sheet gives the banner and each of
-    // its children a style of their own, and building them was most of the 15 ms a banner
-    // cost the GUI thread when the first live verdict put two of them up.
+    // its children a style of their own, which was most of a banner's construction in a
+    // profile (about 1.5 ms of the GUI thread each).
     background_ = QColor(background);
     border_ = QColor(border);
     update();
