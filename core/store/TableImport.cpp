@@ -48,7 +48,8 @@ std::string truncatedWarning(const std::string& source, std::size_t line) {
 // The file, open for reading; closes on scope exit.
 class InputFile {
 public:
-    explicit InputFile(const std::string& path) {
+    explicit InputFile(const std::string& path)
+        : path_(path) {
         fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
         if (fd_ < 0) {
             throw io::InputError(path, 0, 0, std::string("cannot open: ") + std::strerror(errno));
@@ -64,10 +65,25 @@ public:
     ~InputFile() { ::close(fd_); }
     InputFile(const InputFile&) = delete;
     InputFile& operator=(const InputFile&) = delete;
-    [[nodiscard]] int fd() const noexcept { return fd_; }
     [[nodiscard]] std::uint64_t size() const noexcept { return size_; }
 
+    // Up to n bytes at offset into to; 0 at the end of the file. A failure is the loader's
+    // "read error".
+    std::size_t readAt(char* to, std::size_t n, std::uint64_t offset) const {
+        while (true) {
+            const ssize_t got = ::pread(fd_, to, n, static_cast<off_t>(offset));
+            if (got >= 0) {
+                return static_cast<std::size_t>(got);
+            }
+            if (errno != EINTR) {
+                throw io::InputError(path_, 0, 0,
+                                     std::string("read error: ") + std::strerror(errno));
+            }
+        }
+    }
+
 private:
+    std::string path_;
     int fd_ = -1;
     std::uint64_t size_ = 0;
 };
@@ -121,19 +137,12 @@ public:
         while (size_ < want && next_ < limit_) {
             const std::size_t ask =
                 static_cast<std::size_t>(std::min<std::uint64_t>(want - size_, limit_ - next_));
-            const ssize_t got = ::pread(file_.fd(), data_ + size_, ask, static_cast<off_t>(next_));
-            if (got < 0) {
-                if (errno == EINTR) {
-                    continue;
-                }
-                throw io::InputError(path_, 0, 0,
-                                     std::string("read error: ") + std::strerror(errno));
-            }
+            const std::size_t got = file_.readAt(data_ + size_, ask, next_);
             if (got == 0) {
                 throw io::InputError(path_, 0, 0, "read error: the file got shorter while read");
             }
-            size_ += static_cast<std::size_t>(got);
-            next_ += static_cast<std::uint64_t>(got);
+            size_ += got;
+            next_ += got;
         }
         return data_;
     }
@@ -205,20 +214,13 @@ Head readHead(const InputFile& file, const std::string& path) {
                 head.tooLong = true;
                 return head;
             }
-            const ssize_t got = ::pread(file.fd(), block, sizeof block, static_cast<off_t>(offset));
-            if (got < 0) {
-                if (errno == EINTR) {
-                    continue;
-                }
-                throw io::InputError(path, 0, 0,
-                                     std::string("read error: ") + std::strerror(errno));
-            }
+            const std::size_t got = file.readAt(block, sizeof block, offset);
             if (got == 0) {
                 eof = true;
                 continue;
             }
-            text.append(block, static_cast<std::size_t>(got));
-            offset += static_cast<std::uint64_t>(got);
+            text.append(block, got);
+            offset += got;
             continue;
         }
         ++head.lines;
