@@ -155,6 +155,7 @@ private slots:
     void damagedStoreIsRebuilt();
     void storeBesideTheRecordingIsUsed();
     void cancelLeavesNoStore();
+    void fileCutWhileImportedIsAnError();
     void withoutCacheNothingStays();
     void cacheIsBounded();
 
@@ -472,6 +473,34 @@ void TestTableImport::cancelLeavesNoStore() {
     QVERIFY(std::is_sorted(fractions.begin(), fractions.end()));
     QCOMPARE(fractions.back(), 1.0);
     compareTables(io::loadTextTable(file), got);
+}
+
+// The file gets shorter after the import measured it (a recording being rewritten, a file
+// on a network share): a read error naming the file, nothing left in the cache, no crash (a
+// mapped file would have raised SIGBUS).
+void TestTableImport::fileCutWhileImportedIsAnError() {
+    const std::string file = path("rec.csv");
+    const std::string text = recording(4000, true);
+    for (const unsigned threads : {1u, 2u}) {
+        writeFile(file, text);
+        store::ImportProgress progress;
+        bool cut = false;
+        progress.progress = [&](double) {
+            if (!cut) {
+                // The first report comes after the head is read, before any piece.
+                std::filesystem::resize_file(file, text.size() / 2);
+                cut = true;
+            }
+        };
+        try {
+            (void)store::importTable(file, options(threads, 4096, 1000), progress);
+            QFAIL("no error");
+        } catch (const io::InputError& e) {
+            QVERIFY(cut);
+            QCOMPARE(std::string(e.what()), file + ": read error: the file got shorter while read");
+        }
+        QVERIFY(!std::filesystem::exists(cache_) || std::filesystem::is_empty(cache_));
+    }
 }
 
 void TestTableImport::withoutCacheNothingStays() {
