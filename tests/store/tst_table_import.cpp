@@ -22,7 +22,7 @@ namespace {
 // Piece sizes and read windows (ImportOptions::pieceBytes, readBytes): windows smaller than a
 // row inside small pieces, small windows inside large pieces, and the defaults' window.
 constexpr std::pair<qulonglong, qulonglong> kPieceAndRead[] = {
-    {29, 7}, {29, 256 << 10}, {1 << 20, 100}, {1 << 20, 256 << 10}};
+    {17, 256 << 10}, {29, 7}, {29, 256 << 10}, {1 << 20, 100}, {1 << 20, 256 << 10}};
 
 void writeFile(const std::string& path, const std::string& text) {
     std::ofstream out(path, std::ios::binary | std::ios::trunc);
