@@ -51,6 +51,7 @@
 #include <algorithm>
 #include <array>
 #include <exception>
+#include <numbers>
 #include <thread>
 
 #include <sys/resource.h>
@@ -123,13 +124,9 @@ MainWindow::MainWindow(QWidget* parent)
 
     connect(&loader_, &QFutureWatcher<LoadResult>::finished, this, &MainWindow::loadFinished);
     connect(&timingWatcher_, &QFutureWatcher<logs::TimingQuality>::finished, this, [this] {
-        auto* panel = findChild<TimingPanel*>();
         statusBar()->clearMessage();
-        if (panel != nullptr) {
-            panel->setQuality(timingPendingSource_, timingWatcher_.result());
-            panel->show();
-            panel->raise();
-            emit timingShown(panel->summaryText());
+        if (auto* panel = findChild<TimingPanel*>(); panel != nullptr) {
+            presentTiming(*panel, timingPendingSource_, timingWatcher_.result());
         }
     });
     loadWidget_ = new QWidget(this);
@@ -657,10 +654,9 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
         DataSet set = makeDataSet(*r.imported, mapping);
         // Units follow the file; rad/s shown as deg/s when preferred, tesla (ROS) as uT, which
         // the noise units know. The store keeps the file's values; the scale converts.
-        constexpr double kPi = 3.14159265358979323846;
         for (Channel& c : set.channels) {
             if (c.unit == "rad/s" && degrees) {
-                c.scale *= 180.0 / kPi;
+                c.scale *= 180.0 / std::numbers::pi;
                 c.unit = "deg/s";
             } else if (c.unit == "T") {
                 c.scale *= 1e6;
@@ -691,16 +687,21 @@ QString MainWindow::timingBannerText() const {
     return timingBanner_->isVisible() ? timingBanner_->text() : QString();
 }
 
+void MainWindow::presentTiming(TimingPanel& panel, const QString& source,
+                               const logs::TimingQuality& quality) {
+    panel.setQuality(source, quality);
+    panel.show();
+    panel.raise();
+    emit timingShown(panel.summaryText());
+}
+
 bool MainWindow::showTimingPanel() {
     auto* panel = findChild<TimingPanel*>();
     if (panel == nullptr) {
         panel = new TimingPanel(this); // non-modal, kept for the session
     }
     if (logTiming_) {
-        panel->setQuality(timingSource_, *logTiming_);
-        panel->show();
-        panel->raise();
-        emit timingShown(panel->summaryText());
+        presentTiming(*panel, timingSource_, *logTiming_);
         return true;
     }
     std::shared_ptr<const store::SampleStore> store = session_ ? session_->history() : timingStore_;

@@ -38,6 +38,7 @@ class ElidedLabel;
 class ConnectionBar;
 class LiveAnalysis;
 class TimeSeriesView;
+class TimingPanel;
 
 // The window a technician works in: the connection bar at the top, the stacked time series and
 // the Allan view side by side. Owns the data on screen and the acquisition session; hands
@@ -174,6 +175,9 @@ private:
     QString timingSource_;
     QFutureWatcher<logs::TimingQuality> timingWatcher_;
     QString timingPendingSource_; // what the running measurement measures
+    // Shows quality in the panel, raised, and says so (timingShown).
+    void presentTiming(TimingPanel& panel, const QString& source,
+                       const logs::TimingQuality& quality);
     std::optional<ColumnMapping> loadingMapping_;
     std::shared_ptr<std::atomic<double>> loadProgress_;
     std::shared_ptr<std::atomic<bool>> loadCancel_;

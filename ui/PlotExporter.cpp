@@ -3,6 +3,7 @@
 #include "TimeSeriesBuffer.h"
 
 #include "io/JsonWriter.h"
+#include "store/Folders.h"
 
 #include <QElapsedTimer>
 #include <QFile>
@@ -14,7 +15,6 @@
 
 #include <qcustomplot.h>
 
-#include <atomic>
 #include <cerrno>
 #include <chrono>
 #include <cmath>
@@ -292,9 +292,7 @@ TimeSeriesExport::~TimeSeriesExport() {
 QString TimeSeriesExport::start() {
     auto w = std::make_shared<Writer>();
     w->target = QFile::encodeName(path_).toStdString();
-    static std::atomic<unsigned> counter{0};
-    w->part = w->target + ".part-" + std::to_string(::getpid()) + "-" +
-              std::to_string(counter.fetch_add(1));
+    w->part = w->target + ".part-" + store::uniqueSuffix();
     w->fd = ::open(w->part.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
     if (w->fd < 0) {
         return QObject::tr("Cannot write %1: %2")

@@ -6,15 +6,23 @@
 #include <cstdio>
 
 namespace imutester::logs {
-namespace {
 
-std::string number(double v) {
+std::string numberText(double v) {
     char buffer[32];
     std::snprintf(buffer, sizeof buffer, "%.17g", v);
     return buffer;
 }
 
-} // namespace
+std::vector<std::string> columnNames(const std::vector<LogColumn>& picked,
+                                     const ReadOptions& read) {
+    std::vector<std::string> names;
+    for (std::size_t k = 0; k < picked.size(); ++k) {
+        names.push_back(!read.columns.empty() && k < read.columns.size()
+                            ? read.columns[k]
+                            : (picked[k].axis.empty() ? picked[k].name : picked[k].axis));
+    }
+    return names;
+}
 
 LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTimeUs) {
     LogImport r;
@@ -29,11 +37,7 @@ LogImport loadLog(const std::string& path, const ReadOptions& read, bool withTim
 void describeLog(LogImport& r, const std::string& path, const ReadOptions& read, bool withTimeUs) {
     io::TextTable& t = r.table;
     t.source = path;
-    const bool named = !read.columns.empty();
-    for (std::size_t k = 0; k < r.log.info.size(); ++k) {
-        const LogColumn& c = r.log.info[k];
-        t.fileColumns.push_back(named ? read.columns[k] : (c.axis.empty() ? c.name : c.axis));
-    }
+    t.fileColumns = columnNames(r.log.info, read);
     t.columns = std::move(r.log.columns);
     r.log.columns.clear();
     t.columns.resize(t.fileColumns.size()); // none when the rows went to a RowSink
@@ -50,7 +54,7 @@ void describeLog(LogImport& r, const std::string& path, const ReadOptions& read,
     t.header.push_back("format: " + std::string(formatName(r.log.format)));
     t.header.push_back("topic: " + r.log.topic);
     if (r.timing.rateHz > 0.0) {
-        t.header.push_back("rate_hz: " + number(r.timing.rateHz));
+        t.header.push_back("rate_hz: " + numberText(r.timing.rateHz));
     }
     for (std::size_t k = 0; k < r.log.info.size(); ++k) {
         if (!r.log.info[k].unit.empty()) {
@@ -59,13 +63,13 @@ void describeLog(LogImport& r, const std::string& path, const ReadOptions& read,
     }
     t.warnings = r.log.warnings;
     t.warnings.push_back("read " + std::to_string(t.rows) + " samples of topic " + r.log.topic +
-                         " (" + r.log.type + "), " + number(r.timing.rateHz) +
+                         " (" + r.log.type + "), " + numberText(r.timing.rateHz) +
                          " Hz from the timestamps (" + r.log.timeSource + ")");
     for (const std::string& a : r.timing.actions) {
         t.warnings.push_back("timing: " + a);
     }
     for (const TimingGap& g : r.timing.gapList) {
-        t.annotations.push_back({g.row, "gap of " + number(g.durationS) + " s"});
+        t.annotations.push_back({g.row, "gap of " + numberText(g.durationS) + " s"});
     }
     for (const LogGap& g : r.log.gaps) {
         const auto row = static_cast<std::size_t>(

@@ -5,6 +5,7 @@
 #include "logs/TimingQuality.h"
 
 #include <string>
+#include <vector>
 
 namespace imutester::logs {
 
@@ -25,6 +26,14 @@ struct LogImport {
 // Throws io::InputError as readTopic does.
 [[nodiscard]] LogImport loadLog(const std::string& path, const ReadOptions& read,
                                 bool withTimeUs = false);
+
+// The names loadLog gives the picked columns (one per selected field): as selected, else the
+// axis, else the field's name.
+[[nodiscard]] std::vector<std::string> columnNames(const std::vector<LogColumn>& picked,
+                                                   const ReadOptions& read);
+
+// A number as loadLog's header lines and warnings give it, "%.17g": it reads back exactly.
+[[nodiscard]] std::string numberText(double v);
 
 // The table part of loadLog for a topic read (r.log, its columns moved into r.table.columns
 // when it has them) and its timing measured (r.timing).

@@ -7,7 +7,6 @@
 #include "store/SampleStore.h"
 
 #include <charconv>
-#include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <sstream>
@@ -38,18 +37,6 @@ std::string keyFact(const std::string& key) {
     return std::string(kLogStoreVersion) + " " + store::hashName(key);
 }
 
-// The names loadLog gives the picked columns: as selected, else the axis, else the field.
-std::vector<std::string> columnNames(const std::vector<logs::LogColumn>& picked,
-                                     const logs::ReadOptions& read) {
-    std::vector<std::string> names;
-    for (std::size_t k = 0; k < picked.size(); ++k) {
-        names.push_back(!read.columns.empty() && k < read.columns.size()
-                            ? read.columns[k]
-                            : (picked[k].axis.empty() ? picked[k].name : picked[k].axis));
-    }
-    return names;
-}
-
 // The rows of the selected topic straight into a store writer.
 class StoreRows : public logs::RowSink {
 public:
@@ -62,7 +49,7 @@ public:
             return;
         }
         std::vector<store::ColumnSpec> specs;
-        for (const std::string& name : columnNames(picked, read_)) {
+        for (const std::string& name : logs::columnNames(picked, read_)) {
             specs.push_back({name, store::ValueType::Float64});
         }
         writer_ = std::make_unique<store::StoreWriter>(folder_, std::move(specs));
@@ -87,19 +74,13 @@ private:
     std::size_t rows_ = 0;
 };
 
-std::string number(double v) {
-    char buffer[32];
-    std::snprintf(buffer, sizeof buffer, "%.17g", v);
-    return buffer;
-}
-
 // The timing as store attributes, one fact each ("timing_*").
 void addTiming(std::vector<std::pair<std::string, std::string>>& a, const logs::TimingQuality& q) {
     std::string figures = std::to_string(q.samples);
     for (const double v : {q.medianIntervalS, q.rateHz, q.meanIntervalS, q.jitterRmsS, q.jitterMaxS,
                            q.longestGapS, q.missingSamples}) {
         figures += ' ';
-        figures += number(v);
+        figures += logs::numberText(v);
     }
     for (const std::size_t n : {q.outOfOrder, q.duplicates, q.gaps, q.bursts}) {
         figures += ' ';
@@ -108,15 +89,16 @@ void addTiming(std::vector<std::pair<std::string, std::string>>& a, const logs::
     a.emplace_back("timing_figures", figures);
     std::string histogram;
     for (std::size_t i = 0; i < q.histogram.size() && i < q.histogramCentres.size(); ++i) {
-        histogram += number(q.histogramCentres[i]);
+        histogram += logs::numberText(q.histogramCentres[i]);
         histogram += ':';
         histogram += std::to_string(q.histogram[i]);
         histogram += ' ';
     }
     a.emplace_back("timing_histogram", histogram);
     for (const logs::TimingGap& g : q.gapList) {
-        a.emplace_back("timing_gap", std::to_string(g.row) + " " + number(g.atS) + " " +
-                                         number(g.durationS) + " " + number(g.missing));
+        a.emplace_back("timing_gap", std::to_string(g.row) + " " + logs::numberText(g.atS) + " " +
+                                         logs::numberText(g.durationS) + " " +
+                                         logs::numberText(g.missing));
     }
     for (const std::string& action : q.actions) {
         a.emplace_back("timing_action", action);

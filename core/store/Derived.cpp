@@ -1,18 +1,16 @@
 #include "store/Derived.h"
 
-#include <atomic>
+#include "store/Folders.h"
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
-#include <unistd.h>
-
 namespace imutester::store {
 namespace {
 
 constexpr std::string_view kMagic = "imutester-derived 1\n";
-std::atomic<unsigned> counter{0}; // part files of one process never share a name
 
 std::string fileName(std::string_view key) {
     return hashName(key) + ".bin";
@@ -103,9 +101,7 @@ bool writeDerived(const SampleStore& store, std::string_view key,
             return false;
         }
         const std::filesystem::path path = derivedPath(store, key);
-        const std::filesystem::path part =
-            dir / (fileName(key) + ".part-" + std::to_string(::getpid()) + "-" +
-                   std::to_string(counter.fetch_add(1)));
+        const std::filesystem::path part = dir / (fileName(key) + ".part-" + uniqueSuffix());
         {
             std::ofstream out(part, std::ios::binary | std::ios::trunc);
             out << header(store, key, bytes.size());
