@@ -277,6 +277,30 @@ ui::ColumnMapping nineAxes() {
     return mapping;
 }
 
+// Opens file in the window with the nine axes, clock started as it is asked; the seconds until
+// fileOpened, or -1 when the window reports openFailed (its message on stderr) or 10 minutes
+// pass.
+double openInWindow(ui::MainWindow& window, const QString& file, QElapsedTimer& clock) {
+    double opened = -1.0;
+    bool failed = false;
+    const QMetaObject::Connection done =
+        QObject::connect(&window, &ui::MainWindow::fileOpened,
+                         [&] { opened = static_cast<double>(clock.elapsed()) / 1000.0; });
+    const QMetaObject::Connection failure =
+        QObject::connect(&window, &ui::MainWindow::openFailed, [&](const QString& m) {
+            std::fprintf(stderr, "open failed: %s\n", qPrintable(m));
+            failed = true;
+        });
+    clock.start();
+    window.openFile(file, nineAxes());
+    while (opened < 0.0 && !failed && clock.elapsed() < 600000) {
+        pump(2);
+    }
+    QObject::disconnect(done);
+    QObject::disconnect(failure);
+    return opened;
+}
+
 int runOpen(const QStringList& args, bool json) {
     if (args.size() < 2) {
         std::fprintf(stderr, "bench_long_session open FILE\n");
@@ -286,7 +310,6 @@ int runOpen(const QStringList& args, bool json) {
     QTemporaryDir temp;
     store::ImportOptions options;
     options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
-    const ui::ColumnMapping mapping = nineAxes();
     struct Run {
         double opened = -1.0;
         double curves = -1.0;
@@ -301,20 +324,8 @@ int runOpen(const QStringList& args, bool json) {
         QTest::qWait(50);
         Run run;
         QElapsedTimer clock;
-        bool failed = false;
-        QObject::connect(&window, &ui::MainWindow::fileOpened, [&] {
-            run.opened = static_cast<double>(clock.elapsed()) / 1000.0;
-        });
-        QObject::connect(&window, &ui::MainWindow::openFailed, [&](const QString& m) {
-            std::fprintf(stderr, "open failed: %s\n", qPrintable(m));
-            failed = true;
-        });
-        clock.start();
-        window.openFile(file, mapping);
-        while (run.opened < 0.0 && !failed && clock.elapsed() < 600000) {
-            pump(2);
-        }
-        if (failed) {
+        run.opened = openInWindow(window, file, clock);
+        if (run.opened < 0.0) {
             return 1;
         }
         run.curves = waitForCurves(window, protocol::kAxisCount, clock, 600.0);
@@ -349,18 +360,13 @@ int runExport(const QStringList& args, bool json) {
     QTemporaryDir temp;
     store::ImportOptions options;
     options.cacheFolder = option(args, "--cache", temp.path()).toStdString();
-    const ui::ColumnMapping mapping = nineAxes();
     ui::MainWindow window;
     window.setImportOptions(options);
     window.resize(1600, 1000);
     window.show();
-    bool opened = false;
-    QObject::connect(&window, &ui::MainWindow::fileOpened, [&] { opened = true; });
-    window.openFile(file, mapping);
     QElapsedTimer clock;
-    clock.start();
-    while (!opened && clock.elapsed() < 600000) {
-        pump(5);
+    if (openInWindow(window, file, clock) < 0.0) {
+        return 1;
     }
     (void)waitForCurves(window, protocol::kAxisCount, clock, 600.0);
     pump(500);
