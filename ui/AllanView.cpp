@@ -254,25 +254,27 @@ AllanView::AllanView(QWidget* parent)
     // height those rows take (the plot keeping its room; the handle still moves), and the readouts
     // give the plot its room back.
     auto readoutsHeight = std::make_shared<int>(0); // the tables' height before the terms
-    connect(tabs, &QTabWidget::currentChanged, this, [this, split, tabs, readoutsHeight](int index) {
-        const int total = split->sizes().value(0) + split->sizes().value(1);
-        if (total <= 0) {
-            return;
-        }
-        int wanted = *readoutsHeight > 0 ? *readoutsHeight : split->sizes().value(1);
-        if (tabs->widget(index) == terms_) {
-            *readoutsHeight = split->sizes().value(1);
-            wanted = tabs->tabBar()->sizeHint().height() + terms_->horizontalHeader()->height() +
-                     terms_->horizontalScrollBar()->sizeHint().height() + 8;
-            for (int r = 0; r < terms_->rowCount(); ++r) {
-                wanted += terms_->rowHeight(r);
+    connect(
+        tabs, &QTabWidget::currentChanged, this, [this, split, tabs, readoutsHeight](int index) {
+            const int total = split->sizes().value(0) + split->sizes().value(1);
+            if (total <= 0) {
+                return;
             }
-            wanted = std::max(wanted, split->sizes().value(1));
-        }
-        // At most 60 % of the pane while the plot keeps 260 px, and half of it in any case.
-        wanted = std::min(wanted, std::max(total / 2, std::min(total * 3 / 5, total - 260)));
-        split->setSizes({total - wanted, wanted});
-    });
+            int wanted = *readoutsHeight > 0 ? *readoutsHeight : split->sizes().value(1);
+            if (tabs->widget(index) == terms_) {
+                *readoutsHeight = split->sizes().value(1);
+                wanted = tabs->tabBar()->sizeHint().height() +
+                         terms_->horizontalHeader()->height() +
+                         terms_->horizontalScrollBar()->sizeHint().height() + 8;
+                for (int r = 0; r < terms_->rowCount(); ++r) {
+                    wanted += terms_->rowHeight(r);
+                }
+                wanted = std::max(wanted, split->sizes().value(1));
+            }
+            // At most 60 % of the pane while the plot keeps 260 px, and half of it in any case.
+            wanted = std::min(wanted, std::max(total / 2, std::min(total * 3 / 5, total - 260)));
+            split->setSizes({total - wanted, wanted});
+        });
 
     connect(statistic_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
     connect(grid_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
@@ -739,8 +741,8 @@ void AllanView::describePlot() {
             parts << tr("%1: no points").arg(name);
             continue;
         }
-        const QString unit = ch.unit.empty() ? QString() : QStringLiteral(" ") +
-                                                               QString::fromStdString(ch.unit);
+        const QString unit =
+            ch.unit.empty() ? QString() : QStringLiteral(" ") + QString::fromStdString(ch.unit);
         parts << tr("%1: %2 %3%4 at %5 s to %6%4 at %7 s, lowest %8%4 at %9 s")
                      .arg(name, stat)
                      .arg(first->dev, 0, 'g', 3)
@@ -751,7 +753,8 @@ void AllanView::describePlot() {
                      .arg(lowest->dev, 0, 'g', 3)
                      .arg(lowest->tau, 0, 'g', 3);
     }
-    plot_->setAccessibleDescription(parts.isEmpty() ? tr("No curves") : parts.join(QStringLiteral("; ")));
+    plot_->setAccessibleDescription(parts.isEmpty() ? tr("No curves")
+                                                    : parts.join(QStringLiteral("; ")));
 }
 
 void AllanView::drawSlopes() {

@@ -11,8 +11,7 @@ namespace imutester::ui {
 // page faults of its fresh memory) came every time the history doubled: 100 ms at 2.3 hours of
 // 1 kHz, 200 ms at 4.7 hours. Here each chunk is allocated once, when the first element in it
 // arrives.
-template <class T, std::size_t Shift = 10>
-class ChunkedVector {
+template <class T, std::size_t Shift = 10> class ChunkedVector {
 public:
     static constexpr std::size_t kChunk = std::size_t{1} << Shift;
 

@@ -69,7 +69,8 @@ struct DataSet {
 [[nodiscard]] DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping);
 // The same channels of a file imported into a store: the values stay in the store
 // (Channel::store, column and scale), so a file of any size costs no memory here.
-[[nodiscard]] DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping);
+[[nodiscard]] DataSet makeDataSet(const store::ImportedTable& imported,
+                                  const ColumnMapping& mapping);
 // The sensor and physical unit a recording column name stands for.
 [[nodiscard]] Sensor sensorOf(const std::string& column) noexcept;
 // A unit as written in files ("rad s^-1", "°/s", "m/s^2", "µT", "dps") in the noise module's

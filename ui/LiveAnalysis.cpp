@@ -163,9 +163,8 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
                 units.emplace_back(unitOf(sensor, request.physicalUnits));
             }
             if (complete) {
-                out.sensors.push_back(analyseSensor(sensor, spans, names, units,
-                                                    request.settings.tau0, times,
-                                                    request.settings));
+                out.sensors.push_back(analyseSensor(
+                    sensor, spans, names, units, request.settings.tau0, times, request.settings));
             }
         }
     }

@@ -33,16 +33,16 @@
 #include <QFileInfo>
 #include <QHBoxLayout>
 #include <QLabel>
-#include <QProgressBar>
-#include <QToolButton>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
+#include <QProgressBar>
 #include <QScreen>
 #include <QSettings>
 #include <QSplitter>
 #include <QStandardPaths>
 #include <QStatusBar>
+#include <QToolButton>
 #include <QVBoxLayout>
 #include <QtConcurrent>
 
@@ -64,7 +64,7 @@ namespace {
 constexpr int kMaxRecent = 8;
 // Whether a log's rad/s are shown as deg/s (the topic picker's choice, remembered).
 const QString kDegreesSetting = QStringLiteral("units/angularRateInDegrees");
-constexpr int kDisplayTickMs = 33; // about 30 Hz
+constexpr int kDisplayTickMs = 33;      // about 30 Hz
 constexpr qint64 kDisplayBudgetMs = 15; // reading new rows on one display tick, at most
 // Room for the title bar a window manager adds (unknown before the window is shown).
 constexpr int kFrameAllowance = 32;

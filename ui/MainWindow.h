@@ -201,14 +201,15 @@ private:
     // The embedded board a newcomer meets first: polled at 75 Hz, the accelerometer and the
     // gyroscope refresh faster (100 Hz) and the magnetometer at its default 15 Hz, the seed paper's
     // case. So one banner shows the trap, on the magnetometer only.
-    sim::BoardConfig simConfig_{.pollHz = 75.0, .accelOdrHz = 100.0, .gyroOdrHz = 100.0, .magOdrHz = 15.0};
+    sim::BoardConfig simConfig_{
+        .pollHz = 75.0, .accelOdrHz = 100.0, .gyroOdrHz = 100.0, .magOdrHz = 15.0};
     double simSpeed_ = 1.0;
     QString recordingFolder_;
     QString recordingPath_;
     bool errorShownThisAttempt_ = false;
     bool haveBoardScale_ = false;
     bool storeErrorShown_ = false;
-    QElapsedTimer sinceReplot_; // since the time series last followed the data
+    QElapsedTimer sinceReplot_;  // since the time series last followed the data
     bool pendingReplot_ = false; // rows came while a replot was not due
     protocol::ScaleFactors scale_;
     QTimer displayTimer_;

@@ -33,8 +33,7 @@ std::string extremesKey(const std::array<int, 3>& columns) {
 
 // The extremes of every complete block of 64 rows of a store column, or of |B| of three, from
 // the derived cache, else computed from the rows (and then kept in the cache).
-ExtremesVector storeExtremes(const store::SampleStore& store,
-                                    const std::array<int, 3>& columns) {
+ExtremesVector storeExtremes(const store::SampleStore& store, const std::array<int, 3>& columns) {
     const std::size_t rows = store.rows();
     const std::size_t blocks = rows / kBlock;
     const std::string key = extremesKey(columns);
@@ -380,12 +379,11 @@ std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size
     return lo;
 }
 
-std::pair<std::size_t, std::size_t> TimeSeriesBuffer::indexRange(double tBegin,
-                                                                 double tEnd) const {
+std::pair<std::size_t, std::size_t> TimeSeriesBuffer::indexRange(double tBegin, double tEnd) const {
     const std::size_t b = rowAtOrAfter(tBegin, 0, rows_);
     // upper bound of tEnd: first row with time > tEnd.
-    std::size_t e = rowAtOrAfter(std::nextafter(tEnd, std::numeric_limits<double>::infinity()), b,
-                                 rows_);
+    std::size_t e =
+        rowAtOrAfter(std::nextafter(tEnd, std::numeric_limits<double>::infinity()), b, rows_);
     return {b, e};
 }
 

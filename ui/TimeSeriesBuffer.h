@@ -83,8 +83,7 @@ public:
     [[nodiscard]] std::size_t memoryBytes() const noexcept;
 
     // Index range of the rows with tBegin <= time < tEnd (time ascending).
-    [[nodiscard]] std::pair<std::size_t, std::size_t> indexRange(double tBegin,
-                                                                 double tEnd) const;
+    [[nodiscard]] std::pair<std::size_t, std::size_t> indexRange(double tBegin, double tEnd) const;
     // Per-pixel min/max decimation of a column over [tBegin, tEnd] into about `pixels` buckets:
     // two points (min, max) per bucket, or the samples themselves when there are fewer than two
     // per bucket. factor multiplies the values (1 for raw, scale for physical). Buckets wider
@@ -108,9 +107,9 @@ private:
     int timeColumn_ = -1;
     double rateHz_ = 0.0;
     double t0Us_ = 0.0;
-    ChunkedVector<double> blockTime_; // time of rows 0, 64, 128, ... taken so far
+    ChunkedVector<double> blockTime_;              // time of rows 0, 64, 128, ... taken so far
     mutable std::vector<store::ColumnView> views_; // per store column, for random access
-    std::vector<double> scratch_;                   // one column of new rows in update()
+    std::vector<double> scratch_;                  // one column of new rows in update()
     std::vector<double> scratch2_;
     std::vector<double> scratch3_;
     // Bucket boundaries of the last decimation, shared by every column of one redraw.

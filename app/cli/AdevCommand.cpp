@@ -133,7 +133,8 @@ int run(CommandContext& context) {
                  {"format", true, "csv|json", "output format (default csv)"},
                  {"output", true, "PATH", "write to PATH instead of standard output"},
                  {"threads", true, "N", "worker threads (default: all cores)"},
-                 logOptions()[0], logOptions()[1],
+                 logOptions()[0],
+                 logOptions()[1],
                  {"help", false, "", "show this help"}});
     args.parse(context.args);
     if (printHelpIfAsked(args, kSynopsis, context.out)) {

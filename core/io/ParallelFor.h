@@ -12,8 +12,7 @@ namespace imutester::io {
 // thread takes the next index from a shared counter, so items of unequal cost still finish
 // together; the order in which indices run is not fixed, so body writes its result to slot i.
 // body must not throw (catch inside it). Returns when every index has run.
-template <class Body>
-void parallelFor(std::size_t count, unsigned workers, const Body& body) {
+template <class Body> void parallelFor(std::size_t count, unsigned workers, const Body& body) {
     std::atomic<std::size_t> next{0};
     const auto run = [&] {
         for (std::size_t i = next++; i < count; i = next++) {

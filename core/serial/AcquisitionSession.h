@@ -168,12 +168,12 @@ private:
     SessionSettings settings_;
     TransportFactory factory_;
     std::function<void(SessionState, const std::string&)> callback_;
-    std::unique_ptr<recording::Recorder> recorder_; // used by the worker thread only
-    std::unique_ptr<store::StoreWriter> store_;     // used by the worker thread only
+    std::unique_ptr<recording::Recorder> recorder_;     // used by the worker thread only
+    std::unique_ptr<store::StoreWriter> store_;         // used by the worker thread only
     std::shared_ptr<const store::SampleStore> history_; // set in start(), then constant
-    std::string storeError_;                             // guarded by mutex_
-    SpscRing<Chunk> bytes_;                         // reader -> worker
-    SpscRing<protocol::Sample> samples_;            // worker -> consumer
+    std::string storeError_;                            // guarded by mutex_
+    SpscRing<Chunk> bytes_;                             // reader -> worker
+    SpscRing<protocol::Sample> samples_;                // worker -> consumer
     std::thread reader_;
     std::thread worker_;
     std::atomic<bool> stopReader_{false};

@@ -24,15 +24,14 @@ std::filesystem::path derivedPath(const SampleStore& store, std::string_view key
 std::string header(const SampleStore& store, std::string_view key, std::size_t payload) {
     std::ostringstream h;
     h << kMagic << "key: " << key << "\nrows: " << store.rows()
-      << "\nsource_size: " << store.source().size << "\nsource_mtime_ns: "
-      << store.source().mtimeNs << "\nbytes: " << payload << "\n\n";
+      << "\nsource_size: " << store.source().size << "\nsource_mtime_ns: " << store.source().mtimeNs
+      << "\nbytes: " << payload << "\n\n";
     return h.str();
 }
 
 } // namespace
 
-bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
-                     std::size_t bytes) {
+bool readDerivedInto(const SampleStore& store, std::string_view key, void* out, std::size_t bytes) {
     std::ifstream in(derivedPath(store, key), std::ios::binary | std::ios::ate);
     if (!in) {
         return false;
@@ -86,8 +85,7 @@ std::optional<std::string> readDerived(const SampleStore& store, std::string_vie
     return text;
 }
 
-bool writeDerived(const SampleStore& store, std::string_view key,
-                  std::string_view bytes) noexcept {
+bool writeDerived(const SampleStore& store, std::string_view key, std::string_view bytes) noexcept {
     try {
         const std::filesystem::path dir = std::filesystem::path(store.folder()) / "derived";
         std::error_code ec;

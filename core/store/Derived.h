@@ -24,8 +24,7 @@ namespace imutester::store {
 
 [[nodiscard]] std::optional<std::string> readDerived(const SampleStore& store,
                                                      std::string_view key);
-bool writeDerived(const SampleStore& store, std::string_view key,
-                  std::string_view bytes) noexcept;
+bool writeDerived(const SampleStore& store, std::string_view key, std::string_view bytes) noexcept;
 // readDerived of a payload of exactly `bytes` bytes, straight into out (no copy of a big
 // payload through a string); false when absent, stale or of another length.
 [[nodiscard]] bool readDerivedInto(const SampleStore& store, std::string_view key, void* out,
@@ -35,8 +34,7 @@ bool writeDerived(const SampleStore& store, std::string_view key,
 // checked (a short payload reads as false, never past its end).
 class DerivedWriter {
 public:
-    template <class T>
-    void put(const T& value) {
+    template <class T> void put(const T& value) {
         static_assert(std::is_trivially_copyable_v<T>);
         bytes_.append(reinterpret_cast<const char*>(&value), sizeof value);
     }
@@ -54,8 +52,7 @@ class DerivedReader {
 public:
     explicit DerivedReader(std::string_view bytes)
         : bytes_(bytes) {}
-    template <class T>
-    [[nodiscard]] bool get(T& value) {
+    template <class T> [[nodiscard]] bool get(T& value) {
         static_assert(std::is_trivially_copyable_v<T>);
         if (bytes_.size() - at_ < sizeof value) {
             return false;

@@ -58,8 +58,7 @@ T parseNumber(const std::string& text, const std::string& metaPath, const std::s
     return value;
 }
 
-template <class T, class S>
-void convert(const S* in, std::size_t n, T* out) noexcept {
+template <class T, class S> void convert(const S* in, std::size_t n, T* out) noexcept {
     for (std::size_t i = 0; i < n; ++i) {
         out[i] = static_cast<T>(in[i]);
     }
@@ -312,8 +311,8 @@ const std::byte* ColumnView::chunkData(std::size_t chunk) const {
     void* p = ::mmap(nullptr, bytes + skip, PROT_READ, MAP_SHARED, store_->fds_[column_],
                      static_cast<off_t>(offset - skip));
     if (p == MAP_FAILED) {
-        throw StoreError(StoreError::Kind::Io, columnFile(store_->folder(), column_) +
-                                                   ": cannot map: " + reason(errno));
+        throw StoreError(StoreError::Kind::Io,
+                         columnFile(store_->folder(), column_) + ": cannot map: " + reason(errno));
     }
     m = {chunk, static_cast<const std::byte*>(p), bytes + skip, skip};
     lastUsed_ = slot;
@@ -360,8 +359,8 @@ double ColumnView::at(std::size_t i) const {
 
 // ---- StoreWriter ----------------------------------------------------------------------------
 
-StoreWriter::StoreWriter(std::string folder, std::vector<ColumnSpec> columns,
-                         std::size_t blockRows, std::size_t chunkRows)
+StoreWriter::StoreWriter(std::string folder, std::vector<ColumnSpec> columns, std::size_t blockRows,
+                         std::size_t chunkRows)
     : store_(new SampleStore())
     , blockRows_(std::max<std::size_t>(1, blockRows)) {
     store_->folder_ = std::move(folder);
@@ -484,10 +483,9 @@ void StoreWriter::writeRows(std::size_t rows, std::span<const std::span<const st
         const std::size_t width = widthOf(store_->columns_[k].type);
         if (b.size() != rows * width) {
             failed_ = true;
-            throw StoreError(StoreError::Kind::Io, store_->folder_ + ": row " +
-                                                       std::to_string(written_) +
-                                                       " is missing a value in column " +
-                                                       store_->columns_[k].name);
+            throw StoreError(StoreError::Kind::Io,
+                             store_->folder_ + ": row " + std::to_string(written_) +
+                                 " is missing a value in column " + store_->columns_[k].name);
         }
         const auto* p = reinterpret_cast<const char*>(b.data());
         std::size_t left = b.size();
@@ -498,8 +496,7 @@ void StoreWriter::writeRows(std::size_t rows, std::span<const std::span<const st
                 continue;
             }
             if (n <= 0) {
-                fail(columnFile(store_->folder_, k) + ": cannot write",
-                     n < 0 ? errno : ENOSPC);
+                fail(columnFile(store_->folder_, k) + ": cannot write", n < 0 ? errno : ENOSPC);
             }
             p += n;
             left -= static_cast<std::size_t>(n);

@@ -42,9 +42,9 @@ private:
 
 // What a store is a cache of, written into its meta file, so that a stale store is recognised.
 struct StoreSource {
-    std::string path;           // the CSV (absolute), empty for none
-    std::uint64_t size = 0;     // its size in bytes when the store was completed
-    std::int64_t mtimeNs = 0;   // its modification time, ns since the epoch
+    std::string path;         // the CSV (absolute), empty for none
+    std::uint64_t size = 0;   // its size in bytes when the store was completed
+    std::int64_t mtimeNs = 0; // its modification time, ns since the epoch
     std::vector<std::pair<std::string, std::string>> attributes; // free "key: value" facts
 };
 
@@ -81,8 +81,7 @@ public:
 
     // Copies values [begin, begin + out.size()) of a column into out, converted to T (int32_t,
     // int64_t, float or double). The range must lie within rows(). Thread-safe (pread).
-    template <class T>
-    void read(std::size_t column, std::size_t begin, std::span<T> out) const;
+    template <class T> void read(std::size_t column, std::size_t begin, std::span<T> out) const;
 
 private:
     friend class StoreWriter;
@@ -141,8 +140,7 @@ private:
 
 // A sequential reader of one column that moves forward (the running Allan sums' cursors):
 // reads blocks with pread into a small buffer, so memory does not grow with the history.
-template <class T>
-class ColumnCursor {
+template <class T> class ColumnCursor {
 public:
     ColumnCursor() = default;
     ColumnCursor(std::shared_ptr<const SampleStore> store, std::size_t column, std::size_t at,

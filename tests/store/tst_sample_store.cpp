@@ -152,8 +152,7 @@ void TestSampleStore::concurrentReaderSeesAConsistentPrefix() {
                 // The new rows and a window at the start of the latest complete chunk.
                 std::string why;
                 if (!matchesPattern(*s, last, rows, &why) ||
-                    !matchesPattern(*s, rows / 4096 * 4096 / 2, rows / 4096 * 4096 / 2 + 1,
-                                    &why)) {
+                    !matchesPattern(*s, rows / 4096 * 4096 / 2, rows / 4096 * 4096 / 2 + 1, &why)) {
                     failure = why;
                     return;
                 }
@@ -219,8 +218,7 @@ void TestSampleStore::cutStoreIsDetected() {
                                      .arg(offset)));
             } catch (const store::StoreError& e) {
                 QCOMPARE(e.kind(), store::StoreError::Kind::Damaged);
-                QVERIFY2(std::string(e.what()).find("does not hold 1000 rows") !=
-                             std::string::npos,
+                QVERIFY2(std::string(e.what()).find("does not hold 1000 rows") != std::string::npos,
                          e.what());
             }
             ++cuts;
@@ -246,9 +244,8 @@ void TestSampleStore::cutStoreIsDetected() {
         try {
             const auto s = store::SampleStore::open(copy);
             // A cut inside the count ("rows: 10") reads another number: the files say no.
-            QFAIL(qPrintable(QStringLiteral("meta cut at %1 accepted (%2 rows)")
-                                 .arg(cut)
-                                 .arg(s->rows())));
+            QFAIL(qPrintable(
+                QStringLiteral("meta cut at %1 accepted (%2 rows)").arg(cut).arg(s->rows())));
         } catch (const store::StoreError& e) {
             QVERIFY(e.kind() == store::StoreError::Kind::Damaged);
         } catch (const std::exception& e) {
@@ -401,13 +398,13 @@ void TestSampleStore::derivedDataFollowItsStore() {
     copyInto(same);
     QCOMPARE(store::readDerived(*same, "extremes 1 0").value_or(""), payload);
     // Cut anywhere: absent.
-    const std::string file =
-        std::filesystem::directory_iterator(derived)->path().string();
+    const std::string file = std::filesystem::directory_iterator(derived)->path().string();
     const auto full = std::filesystem::file_size(file);
-    for (const std::uintmax_t cut : {std::uintmax_t{0}, std::uintmax_t{5}, std::uintmax_t{60},
-                                     full / 2, full - 1}) {
+    for (const std::uintmax_t cut :
+         {std::uintmax_t{0}, std::uintmax_t{5}, std::uintmax_t{60}, full / 2, full - 1}) {
         std::filesystem::resize_file(file, cut);
-        QVERIFY2(!store::readDerived(*store, "extremes 1 0").has_value(), qPrintable(QString::number(cut)));
+        QVERIFY2(!store::readDerived(*store, "extremes 1 0").has_value(),
+                 qPrintable(QString::number(cut)));
     }
     // Written again over the cut file.
     QVERIFY(store::writeDerived(*store, "extremes 1 0", "x"));

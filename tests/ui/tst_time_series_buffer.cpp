@@ -241,9 +241,9 @@ void TestTimeSeriesBuffer::fileExtremesFromDerivedCache() {
         }
     }
     const QString folder = dir.filePath("s");
-    const std::shared_ptr<const store::SampleStore> store =
-        writeSession(folder, rows, [&](std::size_t i, std::size_t k) { return axes[i][k]; },
-                     store::StoreSource{"/nowhere/file.csv", 1234, 5678, {}});
+    const std::shared_ptr<const store::SampleStore> store = writeSession(
+        folder, rows, [&](std::size_t i, std::size_t k) { return axes[i][k]; },
+        store::StoreSource{"/nowhere/file.csv", 1234, 5678, {}});
     ui::DataSet data;
     data.sampleRateHz = 1000.0;
     data.rows = rows;

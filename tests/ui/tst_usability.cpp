@@ -637,9 +637,9 @@ void TestUsability::plotsDescribeTheirCurves() {
     const QString allan = view->plot()->accessibleDescription();
     QCOMPARE(view->plot()->accessibleName(), QStringLiteral("Allan deviation plot"));
     for (const ui::AllanChannelResult& ch : view->result().channels) {
-        const auto lowest = std::min_element(
-            ch.deviation.points.begin(), ch.deviation.points.end(),
-            [](const auto& a, const auto& b) { return a.dev < b.dev; });
+        const auto lowest =
+            std::min_element(ch.deviation.points.begin(), ch.deviation.points.end(),
+                             [](const auto& a, const auto& b) { return a.dev < b.dev; });
         QVERIFY(lowest != ch.deviation.points.end());
         const QString expected = QStringLiteral("%1: OADEV %2")
                                      .arg(QString::fromStdString(ch.name))

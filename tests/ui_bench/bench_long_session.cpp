@@ -188,8 +188,8 @@ int runLive(const QStringList& args, bool json) {
         }
     }
     sample(window.timeSeriesBuffer().lastTime() / 3600.0);
-    const serial::SessionCounters counters = window.session() ? window.session()->counters()
-                                                              : serial::SessionCounters{};
+    const serial::SessionCounters counters =
+        window.session() ? window.session()->counters() : serial::SessionCounters{};
     const auto history = window.session() ? window.session()->history() : nullptr;
     window.disconnectFromPort();
     // Every row: the device sequence in the store without a hole, and the counters agree.
@@ -235,17 +235,17 @@ int runLive(const QStringList& args, bool json) {
         }
         std::printf("]}\n");
     } else {
-        std::printf("live: %.2f simulated hours at %g Hz (speed %g) in %.0f s: rss %.1f -> %.1f MiB "
-                    "(%.2f MiB per hour after the first), worst GUI gap %.1f ms (%.1f ms after the "
-                    "first quarter hour), store %.0f MiB, csv %.0f MiB, %zu rows (recorded %llu), "
-                    "%zu holes in the sequence, %llu decoder gaps%s%s\n",
-                    table.back().hours, rate, speed, table.back().wallSeconds, rssStart,
-                    table.back().rssMiB, growthPerHour, stalls.worst(), worstAfterStart,
-                    table.back().storeMiB, table.back().csvMiB, rows,
-                    static_cast<unsigned long long>(counters.recordedRows), holes,
-                    static_cast<unsigned long long>(counters.decoder.gaps),
-                    counters.storeError.empty() ? "" : ", store error: ",
-                    counters.storeError.c_str());
+        std::printf(
+            "live: %.2f simulated hours at %g Hz (speed %g) in %.0f s: rss %.1f -> %.1f MiB "
+            "(%.2f MiB per hour after the first), worst GUI gap %.1f ms (%.1f ms after the "
+            "first quarter hour), store %.0f MiB, csv %.0f MiB, %zu rows (recorded %llu), "
+            "%zu holes in the sequence, %llu decoder gaps%s%s\n",
+            table.back().hours, rate, speed, table.back().wallSeconds, rssStart,
+            table.back().rssMiB, growthPerHour, stalls.worst(), worstAfterStart,
+            table.back().storeMiB, table.back().csvMiB, rows,
+            static_cast<unsigned long long>(counters.recordedRows), holes,
+            static_cast<unsigned long long>(counters.decoder.gaps),
+            counters.storeError.empty() ? "" : ", store error: ", counters.storeError.c_str());
     }
     return holes == 0 && counters.decoder.gaps == 0 && counters.storeError.empty() ? 0 : 1;
 }
