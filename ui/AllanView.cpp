@@ -311,19 +311,6 @@ void AllanView::setChannels(std::vector<AllanChannelInput> channels, double tau0
     recompute();
 }
 
-void AllanView::updateSamples(std::vector<AllanChannelInput> channels, double tau0) {
-    bool same = channels.size() == channels_.size();
-    for (std::size_t i = 0; same && i < channels.size(); ++i) {
-        same = channels[i].name == channels_[i].name;
-    }
-    channels_ = std::move(channels);
-    tau0_ = tau0;
-    if (!same) {
-        rebuildChannelMenu();
-    }
-    recompute();
-}
-
 void AllanView::clear() {
     channels_.clear();
     checked_.clear();
@@ -564,7 +551,6 @@ void AllanView::showCurves(AllanJobResult curves) {
     }
     shown_ = std::move(curves);
     draw();
-    emit curvesShown();
 }
 
 void AllanView::finished() {

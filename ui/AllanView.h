@@ -40,8 +40,6 @@ public:
     // Replaces the channels on offer (all checked unless checked lists a subset) and recomputes.
     void setChannels(std::vector<AllanChannelInput> channels, double tau0,
                      const QStringList& checked = {});
-    // Recomputes with new samples for the same channels (live refresh); keeps the user's choice.
-    void updateSamples(std::vector<AllanChannelInput> channels, double tau0);
     void clear();
 
     // The settings of the widgets, frozen for a worker.
@@ -87,8 +85,6 @@ public:
 signals:
     // A computed result is on screen (after every refresh).
     void resultShown();
-    // A file's curves are on screen, before their oversampling verdicts (resultShown follows).
-    void curvesShown();
     // Live mode: the user changed what to compute.
     void settingsChanged();
 

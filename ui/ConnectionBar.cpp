@@ -156,10 +156,6 @@ void ConnectionBar::setState(State state, const QString& detail) {
     }
 }
 
-QString ConnectionBar::stateText() const {
-    return indicator_->text();
-}
-
 void ConnectionBar::setCounters(const serial::SessionCounters& c) {
     const QString counts = tr("%1 Hz   %2 rows   %3 malformed   %4 gaps")
                                .arg(c.decoder.rateHz(), 0, 'f', 1)

@@ -35,7 +35,6 @@ public:
     // counters until the next disconnect.
     void setBoard(const protocol::BoardInfo& board);
     [[nodiscard]] QString countersText() const;
-    [[nodiscard]] QString stateText() const;
 
 signals:
     void connectRequested(const QString& port, int baud);

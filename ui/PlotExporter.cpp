@@ -68,11 +68,6 @@ std::string csvNumber(double v) {
 
 } // namespace
 
-QStringList PlotExporter::imageSuffixes() {
-    return {QStringLiteral("png"), QStringLiteral("jpg"), QStringLiteral("pdf"),
-            QStringLiteral("svg")};
-}
-
 QString PlotExporter::exportImage(const QList<QCustomPlot*>& plots, const QString& path, QSize size,
                                   double dpi) {
     if (plots.isEmpty() || size.width() < 16 || size.height() < 16 || !(dpi >= 10.0)) {

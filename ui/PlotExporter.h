@@ -23,7 +23,6 @@ class TimeSeriesBuffer;
 // Functions return an empty string on success, else the message to show (file and reason).
 class PlotExporter {
 public:
-    [[nodiscard]] static QStringList imageSuffixes();
     [[nodiscard]] static QString exportImage(const QList<QCustomPlot*>& plots, const QString& path,
                                              QSize size, double dpi);
     // The Allan points of every channel: CSV (one row per channel and tau) or JSON (the same

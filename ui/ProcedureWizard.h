@@ -67,7 +67,6 @@ public:
     [[nodiscard]] const procedure::ProcedureResult* result() const noexcept {
         return result_ ? &*result_ : nullptr;
     }
-    [[nodiscard]] QString runError() const { return runError_; }
     [[nodiscard]] QTableWidget* resultsTable() const noexcept { return resultsTable_; }
     [[nodiscard]] QCustomPlot* heatMap() const noexcept { return heatMap_; }
     [[nodiscard]] QString verdictText() const;

@@ -66,7 +66,6 @@ public:
     [[nodiscard]] std::size_t size() const noexcept { return rows_; }
     [[nodiscard]] const std::vector<Column>& columns() const noexcept { return columns_; }
     [[nodiscard]] int columnIndex(const std::string& name) const noexcept;
-    [[nodiscard]] double firstTime() const noexcept { return 0.0; }
     [[nodiscard]] double lastTime() const noexcept { return rows_ == 0 ? 0.0 : timeAt(rows_ - 1); }
     // Seconds since the first row, of row i < size().
     [[nodiscard]] double timeAt(std::size_t i) const;

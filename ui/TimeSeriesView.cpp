@@ -224,7 +224,6 @@ void TimeSeriesView::setPaused(bool paused) {
     if (!paused) {
         redraw(); // back to following the newest data
     }
-    emit pausedChanged(paused);
 }
 
 void TimeSeriesView::setWindowSeconds(double seconds) {

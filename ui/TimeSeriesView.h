@@ -54,9 +54,6 @@ public:
     [[nodiscard]] double lastRefreshMs() const noexcept { return lastRefreshMs_; }
     [[nodiscard]] QString readout() const;
 
-signals:
-    void pausedChanged(bool paused);
-
 private:
     struct Trace {
         int column = -1;

@@ -126,14 +126,6 @@ void ImuNoiseSimulator::fill(std::span<double> out) noexcept {
     }
 }
 
-std::vector<double> ImuNoiseSimulator::flickerCornersHz() const {
-    std::vector<double> corners;
-    for (const MarkovPole& p : poles_) {
-        corners.push_back(p.cornerHz);
-    }
-    return corners;
-}
-
 std::vector<double> simulateImuNoise(const NoiseCoefficients& coefficients, double rateHz,
                                      std::size_t samples, std::uint64_t seed,
                                      SimulatorOptions options) {

@@ -41,8 +41,6 @@ public:
     [[nodiscard]] std::uint64_t samplesProduced() const noexcept { return index_; }
     [[nodiscard]] double rateHz() const noexcept { return rateHz_; }
     [[nodiscard]] const NoiseCoefficients& coefficients() const noexcept { return c_; }
-    // Corner frequencies of the Gauss-Markov processes that make up the flicker term.
-    [[nodiscard]] std::vector<double> flickerCornersHz() const;
 
 private:
     struct MarkovPole {

@@ -66,24 +66,6 @@ std::string configurationChange(const protocol::BoardInfo& recorded,
 
 } // namespace
 
-const char* sessionStateName(SessionState state) noexcept {
-    switch (state) {
-    case SessionState::Idle:
-        return "idle";
-    case SessionState::Connecting:
-        return "connecting";
-    case SessionState::Connected:
-        return "connected";
-    case SessionState::Disconnected:
-        return "disconnected";
-    case SessionState::Stopped:
-        return "stopped";
-    case SessionState::Failed:
-        return "failed";
-    }
-    return "unknown";
-}
-
 // Receives the decoder's findings on the worker thread and records them.
 // After each connect the board is configured first: with startup commands, samples are skipped
 // until the banner that answers the final ID (they were taken at the old settings); without

@@ -38,8 +38,6 @@ enum class SessionState : std::uint8_t {
     Failed
 };
 
-[[nodiscard]] const char* sessionStateName(SessionState state) noexcept;
-
 // Why a session ended.
 enum class StopReason : std::uint8_t {
     None,           // still running
