@@ -280,7 +280,8 @@ AllanView::AllanView(QWidget* parent)
     connect(grid_, &QComboBox::currentIndexChanged, this, &AllanView::recompute);
     connect(errorBars_, &QCheckBox::toggled, this, &AllanView::draw);
     connect(slopes_, &QCheckBox::toggled, this, &AllanView::draw);
-    connect(&watcher_, &QFutureWatcher<AllanJobResult>::finished, this, &AllanView::finished);
+    connect(&watcher_, &QFutureWatcher<analysis::AllanJobResult>::finished, this,
+            &AllanView::finished);
 }
 
 AllanView::~AllanView() {
@@ -291,7 +292,7 @@ AllanView::~AllanView() {
     watcher_.waitForFinished();
 }
 
-void AllanView::setChannels(std::vector<AllanChannelInput> channels, double tau0,
+void AllanView::setChannels(std::vector<analysis::AllanChannelInput> channels, double tau0,
                             const QStringList& checked) {
     live_ = false;
     liveNames_.clear();
@@ -301,7 +302,7 @@ void AllanView::setChannels(std::vector<AllanChannelInput> channels, double tau0
     tau0_ = tau0;
     sourceChanged_ = true;
     checked_.clear();
-    for (const AllanChannelInput& c : channels_) {
+    for (const analysis::AllanChannelInput& c : channels_) {
         const QString name = QString::fromStdString(c.name);
         if (checked.isEmpty() || checked.contains(name)) {
             checked_ << name;
@@ -319,8 +320,8 @@ void AllanView::clear() {
     draw();
 }
 
-AllanSettings AllanView::settings() const {
-    AllanSettings s;
+analysis::AllanSettings AllanView::settings() const {
+    analysis::AllanSettings s;
     s.statistic = static_cast<allan::Statistic>(statistic_->currentData().toInt());
     s.grid = grid_->currentData().toString().toStdString();
     s.tau0 = tau0_;
@@ -366,7 +367,7 @@ bool AllanView::busy() const noexcept {
 void AllanView::rebuildChannelMenu() {
     QMenu* menu = channelsButton_->menu();
     menu->clear();
-    for (const AllanChannelInput& c : channels_) {
+    for (const analysis::AllanChannelInput& c : channels_) {
         const QString name = QString::fromStdString(c.name);
         QAction* action = menu->addAction(name);
         action->setCheckable(true);
@@ -395,9 +396,9 @@ void AllanView::start() {
         emit settingsChanged();
         return;
     }
-    std::vector<AllanChannelInput> inputs;
+    std::vector<analysis::AllanChannelInput> inputs;
     bool any = false;
-    for (const AllanChannelInput& c : channels_) {
+    for (const analysis::AllanChannelInput& c : channels_) {
         inputs.push_back(c); // shares the samples, copies nothing big
         inputs.back().analyse = checked_.contains(QString::fromStdString(c.name));
         any = any || inputs.back().analyse;
@@ -408,7 +409,7 @@ void AllanView::start() {
         emit resultShown();
         return;
     }
-    const AllanSettings frozen = settings();
+    const analysis::AllanSettings frozen = settings();
     cancel_ = std::make_shared<std::atomic<bool>>(false);
     const std::uint64_t generation = ++generation_;
     status_->setText(tr("Computing\u2026"));
@@ -421,14 +422,14 @@ void AllanView::start() {
     // The curves are drawn as soon as the channels are done; the oversampling verdicts follow
     // with the whole result. The view outlives the job (its destructor waits for it), and Qt
     // drops the queued call if the view is gone by then.
-    const auto curvesReady = [this](AllanJobResult curves) {
+    const auto curvesReady = [this](analysis::AllanJobResult curves) {
         QMetaObject::invokeMethod(
             this, [this, curves = std::move(curves)]() mutable { showCurves(std::move(curves)); },
             Qt::QueuedConnection);
     };
     watcher_.setFuture(QtConcurrent::run(
         [generation, frozen, inputs = std::move(inputs), cancel = cancel_, curvesReady]() {
-            return runAllanJob(generation, frozen, inputs, cancel.get(), curvesReady);
+            return analysis::runAllanJob(generation, frozen, inputs, cancel.get(), curvesReady);
         }));
 }
 
@@ -447,15 +448,15 @@ void AllanView::setChannelNames(const QStringList& names) {
     checked_ = names;
     channels_.clear();
     for (const QString& n : names) {
-        AllanChannelInput c;
+        analysis::AllanChannelInput c;
         c.name = n.toStdString();
-        c.sensor = sensorOf(c.name);
+        c.sensor = analysis::sensorOf(c.name);
         channels_.push_back(std::move(c));
     }
     rebuildChannelMenu();
 }
 
-void AllanView::showResult(AllanJobResult result) {
+void AllanView::showResult(analysis::AllanJobResult result) {
     shown_ = std::move(result);
     tau0_ = shown_.settings.tau0;
     status_->clear();
@@ -488,7 +489,7 @@ QCPGraph* AllanView::overlay(const QString& name) const {
 void AllanView::updateBanners() {
     // Rebuilt only when the words change, so the buttons keep their state between refreshes.
     QStringList wanted;
-    for (const SensorOversampling& s : shown_.sensors) {
+    for (const analysis::SensorOversampling& s : shown_.sensors) {
         if (s.oversampled) {
             wanted << QString::fromStdString(s.message());
         }
@@ -540,7 +541,7 @@ void AllanView::updateBanners() {
     bannerBox_->setVisible(!bannerWidgets_.empty());
 }
 
-void AllanView::showCurves(AllanJobResult curves) {
+void AllanView::showCurves(analysis::AllanJobResult curves) {
     if (!watcher_.isRunning() || pending_ || curves.generation != generation_) {
         return; // superseded, or the whole result is already there
     }
@@ -555,7 +556,7 @@ void AllanView::showCurves(AllanJobResult curves) {
 
 void AllanView::finished() {
     cancel_button_->hide();
-    AllanJobResult result = watcher_.result();
+    analysis::AllanJobResult result = watcher_.result();
     if (pending_) {
         start();
         return;
@@ -589,7 +590,7 @@ void AllanView::draw() {
     QStringList units;
     QStringList errors;
     int index = 0;
-    for (const AllanChannelResult& ch : shown_.channels) {
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         const QString name = QString::fromStdString(ch.name);
         if (!ch.error.empty()) {
             errors << tr("%1: %2").arg(name, QString::fromStdString(ch.error));
@@ -599,13 +600,13 @@ void AllanView::draw() {
         QCPGraph* graph = plot_->addGraph();
         graph->setName(name);
         // Colour by axis (as in the time series), marker and line by sensor.
-        const Sensor sensor = sensorFor(ch.name);
+        const noise::Sensor sensor = sensorFor(ch.name);
         graph->setPen(
-            QPen(color, 1.8, sensor == Sensor::Magnetometer ? Qt::DashLine : Qt::SolidLine));
+            QPen(color, 1.8, sensor == noise::Sensor::Magnetometer ? Qt::DashLine : Qt::SolidLine));
         const QCPScatterStyle::ScatterShape shape =
-            sensor == Sensor::Gyroscope      ? QCPScatterStyle::ssSquare
-            : sensor == Sensor::Magnetometer ? QCPScatterStyle::ssTriangle
-                                             : QCPScatterStyle::ssDisc;
+            sensor == noise::Sensor::Gyroscope      ? QCPScatterStyle::ssSquare
+            : sensor == noise::Sensor::Magnetometer ? QCPScatterStyle::ssTriangle
+                                                    : QCPScatterStyle::ssDisc;
         graph->setScatterStyle(QCPScatterStyle(shape, color, color, 6));
         QVector<double> keys;
         QVector<double> values;
@@ -662,11 +663,11 @@ void AllanView::draw() {
         drawSlopes();
     }
     // Overlays of the oversampled sensors, for the channels on the plot.
-    for (const SensorOversampling& s : shown_.sensors) {
+    for (const analysis::SensorOversampling& s : shown_.sensors) {
         if (!s.oversampled) {
             continue;
         }
-        for (const SensorOversampling::Overlay& o : s.overlays) {
+        for (const analysis::SensorOversampling::Overlay& o : s.overlays) {
             const QString name = QString::fromStdString(o.channel);
             QCPGraph* base = curves_.value(name);
             if (base == nullptr) {
@@ -710,7 +711,7 @@ void AllanView::draw() {
 void AllanView::describePlot() {
     const QString stat = upperName(shown_.settings.statistic);
     QStringList parts;
-    for (const AllanChannelResult& ch : shown_.channels) {
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         const allan::DeviationPoint* first = nullptr;
         const allan::DeviationPoint* last = nullptr;
         const allan::DeviationPoint* lowest = nullptr;
@@ -749,8 +750,8 @@ void AllanView::drawSlopes() {
     // anchor is the curve's minimum when first drawn and stays at that tau over refreshes (it
     // jumped on every live refresh before issue 15) until the curve, the statistic or the
     // channel changes or the minimum moves more than an octave away.
-    const AllanChannelResult* first = nullptr;
-    for (const AllanChannelResult& ch : shown_.channels) {
+    const analysis::AllanChannelResult* first = nullptr;
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         if (ch.error.empty() && !ch.deviation.points.empty()) {
             first = &ch;
             break;
@@ -843,13 +844,13 @@ void AllanView::drawSlopes() {
     }
 }
 
-Sensor AllanView::sensorFor(const std::string& channel) const {
-    for (const AllanChannelInput& c : channels_) {
+noise::Sensor AllanView::sensorFor(const std::string& channel) const {
+    for (const analysis::AllanChannelInput& c : channels_) {
         if (c.name == channel) {
             return c.sensor;
         }
     }
-    return sensorOf(channel);
+    return analysis::sensorOf(channel);
 }
 
 void AllanView::resetZoom() {
@@ -863,7 +864,7 @@ void AllanView::resetZoom() {
 }
 
 QString AllanView::pointToolTip(const QString& channel, int index) const {
-    for (const AllanChannelResult& ch : shown_.channels) {
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         if (QString::fromStdString(ch.name) != channel) {
             continue;
         }
@@ -944,14 +945,14 @@ void AllanView::updateTerms() {
     terms_->setRowCount(0);
     // Channels whose sensor repeats readings: their terms describe the poller, not the sensor.
     QStringList oversampled;
-    for (const SensorOversampling& s : shown_.sensors) {
-        for (const SensorOversampling::Overlay& o : s.overlays) {
+    for (const analysis::SensorOversampling& s : shown_.sensors) {
+        for (const analysis::SensorOversampling::Overlay& o : s.overlays) {
             if (s.oversampled) {
                 oversampled << QString::fromStdString(o.channel);
             }
         }
     }
-    for (const AllanChannelResult& ch : shown_.channels) {
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         const int row = terms_->rowCount();
         terms_->insertRow(row);
         const QString name = QString::fromStdString(ch.name);
@@ -1008,7 +1009,7 @@ void AllanView::updateTerms() {
 void AllanView::updateReadouts() {
     updateTerms();
     readouts_->setRowCount(0);
-    for (const AllanChannelResult& ch : shown_.channels) {
+    for (const analysis::AllanChannelResult& ch : shown_.channels) {
         const int row = readouts_->rowCount();
         readouts_->insertRow(row);
         auto set = [&](int column, const QString& text) {

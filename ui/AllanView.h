@@ -1,7 +1,7 @@
 #pragma once
 
-#include "AllanJob.h"
-#include "AllanSettings.h"
+#include "analysis/AllanJob.h"
+#include "analysis/AllanSettings.h"
 
 #include <QFutureWatcher>
 #include <QHash>
@@ -38,19 +38,19 @@ public:
     ~AllanView() override;
 
     // Replaces the channels on offer (all checked unless checked lists a subset) and recomputes.
-    void setChannels(std::vector<AllanChannelInput> channels, double tau0,
+    void setChannels(std::vector<analysis::AllanChannelInput> channels, double tau0,
                      const QStringList& checked = {});
     void clear();
 
     // The settings of the widgets, frozen for a worker.
-    [[nodiscard]] AllanSettings settings() const;
+    [[nodiscard]] analysis::AllanSettings settings() const;
     void setStatistic(allan::Statistic statistic);
     void setGrid(const QString& grid);
     [[nodiscard]] QStringList checkedChannels() const;
     void setChannelChecked(const QString& name, bool checked);
 
     // The answer on screen, and the plot drawing it.
-    [[nodiscard]] const AllanJobResult& result() const noexcept { return shown_; }
+    [[nodiscard]] const analysis::AllanJobResult& result() const noexcept { return shown_; }
     [[nodiscard]] QCustomPlot* plot() const noexcept { return plot_; }
     [[nodiscard]] QCPGraph* curve(const QString& channel) const;
     [[nodiscard]] bool busy() const noexcept;
@@ -60,7 +60,7 @@ public:
     [[nodiscard]] bool liveMode() const noexcept { return live_; }
     // Offers the channels by name (live mode), all checked unless the user unticked them.
     void setChannelNames(const QStringList& names);
-    void showResult(AllanJobResult result);
+    void showResult(analysis::AllanJobResult result);
 
     // The oversampling banners shown, by sensor name ("Magnetometer"), and their text.
     [[nodiscard]] QStringList bannerTexts() const;
@@ -93,7 +93,7 @@ public slots:
 
 private:
     void start();
-    void showCurves(AllanJobResult curves);
+    void showCurves(analysis::AllanJobResult curves);
     void finished();
     void draw();
     void drawSlopes();
@@ -102,7 +102,7 @@ private:
     void updateTerms();
     void rebuildChannelMenu();
     void updateBanners();
-    [[nodiscard]] Sensor sensorFor(const std::string& channel) const;
+    [[nodiscard]] noise::Sensor sensorFor(const std::string& channel) const;
     [[nodiscard]] QString pointToolTipAt(QPointF pixel) const;
 
     QComboBox* statistic_ = nullptr;
@@ -119,10 +119,10 @@ private:
     QTableWidget* readouts_ = nullptr;
     QTableWidget* terms_ = nullptr;
 
-    std::vector<AllanChannelInput> channels_;
+    std::vector<analysis::AllanChannelInput> channels_;
     QStringList checked_;
     double tau0_ = 1.0;
-    AllanJobResult shown_;
+    analysis::AllanJobResult shown_;
     QHash<QString, QCPGraph*> curves_;
     std::vector<QCPErrorBars*> bars_;
     std::vector<QCPGraph*> slopeGraphs_;
@@ -139,7 +139,7 @@ private:
     QCPRange autoX_{0.01, 1000};
     QCPRange autoY_{1e-4, 1};
 
-    QFutureWatcher<AllanJobResult> watcher_;
+    QFutureWatcher<analysis::AllanJobResult> watcher_;
     std::shared_ptr<std::atomic<bool>> cancel_;
     std::uint64_t generation_ = 0;
     bool pending_ = false; // a request came while a job ran: start again when it ends

@@ -16,15 +16,15 @@
 namespace imutester::ui {
 namespace {
 
-QString sensorLabel(Sensor sensor) {
+QString sensorLabel(noise::Sensor sensor) {
     switch (sensor) {
-    case Sensor::Accelerometer:
+    case noise::Sensor::Accelerometer:
         return QObject::tr("Accelerometer");
-    case Sensor::Gyroscope:
+    case noise::Sensor::Gyroscope:
         return QObject::tr("Gyroscope");
-    case Sensor::Magnetometer:
+    case noise::Sensor::Magnetometer:
         return QObject::tr("Magnetometer");
-    case Sensor::Other:
+    case noise::Sensor::Other:
         break;
     }
     return QObject::tr("Other");
@@ -32,8 +32,8 @@ QString sensorLabel(Sensor sensor) {
 
 } // namespace
 
-ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const ColumnMapping& proposal,
-                                         QWidget* parent)
+ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
+                                         const analysis::ColumnMapping& proposal, QWidget* parent)
     : QDialog(parent) {
     setWindowTitle(tr("IMUTester \u2014 Columns of %1").arg(QString::fromStdString(table.source)));
     auto* layout = new QVBoxLayout(this);
@@ -52,7 +52,7 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
     columns_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
     columns_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
     columns_->horizontalHeader()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
-    const bool recording = isImutesterRecording(table);
+    const bool recording = analysis::isImutesterRecording(table);
     for (std::size_t k = 0; k < table.fileColumns.size(); ++k) {
         const std::string& name = table.fileColumns[k];
         const int row = static_cast<int>(k);
@@ -62,17 +62,17 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
         item->setFlags((item->flags() | Qt::ItemIsUserCheckable) & ~Qt::ItemIsEditable);
         item->setCheckState(on ? Qt::Checked : Qt::Unchecked);
         columns_->setItem(row, 0, item);
-        std::string unit = columnUnit(table.header, table.fileColumns, k);
-        Sensor sensor = columnSensor(name, unit);
+        std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
+        noise::Sensor sensor = analysis::columnSensor(name, unit);
         // A recording's axes are scaled by its header's factors: not the user's to change.
-        const bool scaled = recording && sensorOf(name) != Sensor::Other;
+        const bool scaled = recording && analysis::sensorOf(name) != noise::Sensor::Other;
         if (scaled) {
-            sensor = sensorOf(name);
-            unit = physicalUnit(sensor);
+            sensor = analysis::sensorOf(name);
+            unit = analysis::physicalUnit(sensor);
         }
         auto* sensorBox = new QComboBox(columns_);
-        for (const Sensor s :
-             {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer, Sensor::Other}) {
+        for (const noise::Sensor s : {noise::Sensor::Accelerometer, noise::Sensor::Gyroscope,
+                                      noise::Sensor::Magnetometer, noise::Sensor::Other}) {
             sensorBox->addItem(sensorLabel(s), static_cast<int>(s));
         }
         sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(sensor)));
@@ -95,8 +95,9 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
                                "(accelerometer), gauss or uT (magnetometer), or any text"));
         // A unit of a sensor names the sensor.
         connect(unitBox, &QComboBox::currentTextChanged, sensorBox, [sensorBox](const QString& u) {
-            const Sensor s = columnSensor(std::string(), normaliseUnit(u.toStdString()));
-            if (s != Sensor::Other) {
+            const noise::Sensor s =
+                analysis::columnSensor(std::string(), analysis::normaliseUnit(u.toStdString()));
+            if (s != noise::Sensor::Other) {
                 sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(s)));
             }
         });
@@ -115,7 +116,7 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
     rate_->setRange(1e-4, 1e7);
     rate_->setSuffix(tr(" Hz"));
     rate_->setValue(proposal.sampleRateHz);
-    const std::optional<double> stated = headerSampleRate(table);
+    const std::optional<double> stated = analysis::headerSampleRate(table);
     form->addRow(tr("Sample rate:"), rate_);
     if (stated) {
         form->addRow(QString(),
@@ -123,7 +124,7 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
     }
     physical_ = new QCheckBox(tr("Physical units (g, deg/s, gauss) instead of raw counts"), this);
     physical_->setChecked(proposal.physicalUnits);
-    physical_->setEnabled(isImutesterRecording(table));
+    physical_->setEnabled(analysis::isImutesterRecording(table));
     form->addRow(QString(), physical_);
     layout->addLayout(form);
 
@@ -157,8 +158,8 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table, const Colum
     resize(560, 520);
 }
 
-ColumnMapping ColumnMappingDialog::mapping() const {
-    ColumnMapping m;
+analysis::ColumnMapping ColumnMappingDialog::mapping() const {
+    analysis::ColumnMapping m;
     for (int i = 0; i < columns_->rowCount(); ++i) {
         if (columns_->item(i, 0)->checkState() != Qt::Checked) {
             continue;
@@ -168,8 +169,8 @@ ColumnMapping ColumnMappingDialog::mapping() const {
         const auto* sensorBox = static_cast<const QComboBox*>(columns_->cellWidget(i, 1));
         const auto* unitBox = static_cast<const QComboBox*>(columns_->cellWidget(i, 2));
         if (sensorBox->isEnabled()) {
-            m.kinds.push_back({name, normaliseUnit(unitBox->currentText().toStdString()),
-                               static_cast<Sensor>(sensorBox->currentData().toInt())});
+            m.kinds.push_back({name, analysis::normaliseUnit(unitBox->currentText().toStdString()),
+                               static_cast<noise::Sensor>(sensorBox->currentData().toInt())});
         }
     }
     m.sampleRateHz = rate_->value();

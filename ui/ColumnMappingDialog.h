@@ -1,6 +1,6 @@
 #pragma once
 
-#include "DataSet.h"
+#include "analysis/DataSet.h"
 
 #include <QDialog>
 
@@ -16,10 +16,10 @@ namespace imutester::ui {
 class ColumnMappingDialog : public QDialog {
     Q_OBJECT
 public:
-    ColumnMappingDialog(const io::TextTable& table, const ColumnMapping& proposal,
+    ColumnMappingDialog(const io::TextTable& table, const analysis::ColumnMapping& proposal,
                         QWidget* parent = nullptr);
 
-    [[nodiscard]] ColumnMapping mapping() const;
+    [[nodiscard]] analysis::ColumnMapping mapping() const;
 
 private:
     QTableWidget* columns_ = nullptr;

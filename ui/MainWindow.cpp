@@ -6,13 +6,13 @@
 #include "ConnectionBar.h"
 #include "ElidedLabel.h"
 #include "InputErrorText.h"
-#include "LiveAnalysis.h"
 #include "PlotExporter.h"
 #include "ProcedureWizard.h"
 #include "ReproduceDialog.h"
 #include "TimeSeriesView.h"
 #include "TimingPanel.h"
 
+#include "analysis/LiveAnalysis.h"
 #include "io/InputError.h"
 #include "logs/LogReader.h"
 #include "logstore/LogStore.h"
@@ -181,7 +181,7 @@ MainWindow::MainWindow(QWidget* parent)
     displayTimer_.setInterval(kDisplayTickMs);
     connect(&analysisTimer_, &QTimer::timeout, this, &MainWindow::startLiveAnalysis);
     analysisTimer_.setInterval(3000);
-    connect(&liveWatcher_, &QFutureWatcher<AllanJobResult>::finished, this,
+    connect(&liveWatcher_, &QFutureWatcher<analysis::AllanJobResult>::finished, this,
             &MainWindow::liveAnalysisFinished);
     connect(allan_, &AllanView::settingsChanged, this, [this] {
         analysisWanted_ = true;
@@ -391,12 +391,13 @@ namespace {
 void precomputeTimeSeries(const store::ImportedTable& imported) {
     std::vector<std::array<int, 3>> sets;
     try {
-        const DataSet proposal = makeDataSet(imported, defaultMapping(imported.table));
-        for (const Channel& c : proposal.channels) {
+        const analysis::DataSet proposal =
+            analysis::makeDataSet(imported, analysis::defaultMapping(imported.table));
+        for (const analysis::Channel& c : proposal.channels) {
             sets.push_back({c.column, -1, -1});
         }
-        const Channel* m[3] = {proposal.channel("mx"), proposal.channel("my"),
-                               proposal.channel("mz")};
+        const analysis::Channel* m[3] = {proposal.channel("mx"), proposal.channel("my"),
+                                         proposal.channel("mz")};
         if (m[0] != nullptr && m[1] != nullptr && m[2] != nullptr) {
             sets.push_back({m[0]->column, m[1]->column, m[2]->column});
         }
@@ -430,7 +431,7 @@ bool MainWindow::refuseWhileOpening(const QString& path) {
     return true;
 }
 
-void MainWindow::openFile(const QString& path, std::optional<ColumnMapping> mapping) {
+void MainWindow::openFile(const QString& path, std::optional<analysis::ColumnMapping> mapping) {
     if (refuseWhileOpening(path)) {
         return;
     }
@@ -567,10 +568,10 @@ void MainWindow::loadFinished() {
         return;
     }
     const io::TextTable& table = r.imported->table;
-    ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     if (loadingMapping_) {
         // Blanks in a given mapping mean "as the file proposes".
-        const ColumnMapping proposal = defaultMapping(table);
+        const analysis::ColumnMapping proposal = analysis::defaultMapping(table);
         mapping = *loadingMapping_;
         if (mapping.columns.empty()) {
             mapping.columns = proposal.columns;
@@ -586,7 +587,7 @@ void MainWindow::loadFinished() {
         for (std::size_t k = 0; k < table.names.size(); ++k) {
             r.imported->store->read(k, 0, std::span<double>(preview.columns[k]));
         }
-        ColumnMappingDialog dialog(preview, defaultMapping(table), this);
+        ColumnMappingDialog dialog(preview, analysis::defaultMapping(table), this);
         if (dialog.exec() != QDialog::Accepted) {
             return;
         }
@@ -597,7 +598,8 @@ void MainWindow::loadFinished() {
         return;
     }
     try {
-        showDataSet(std::make_shared<const DataSet>(makeDataSet(*r.imported, mapping)));
+        showDataSet(
+            std::make_shared<const analysis::DataSet>(analysis::makeDataSet(*r.imported, mapping)));
     } catch (const std::exception& e) {
         showError(QString::fromStdString(e.what()));
         return;
@@ -632,15 +634,16 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
     }
     const io::TextTable& table = r.imported->table;
     const std::string topic = std::string(table.headerValue("topic"));
-    ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = table.names;
     mapping.sampleRateHz = r.logTiming ? r.logTiming->rateHz : 0.0;
     for (std::size_t k = 0; k < table.names.size(); ++k) {
         const std::string& name = table.names[k];
-        const std::string unit = columnUnit(table.header, table.fileColumns, k);
-        const Sensor byName = sensorOf(name);
+        const std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
+        const noise::Sensor byName = analysis::sensorOf(name);
         mapping.kinds.push_back(
-            {name, unit, byName != Sensor::Other ? byName : columnSensor(name, unit)});
+            {name, unit,
+             byName != noise::Sensor::Other ? byName : analysis::columnSensor(name, unit)});
     }
     if (!(mapping.sampleRateHz > 0.0)) {
         showError(tr("%1: topic %2 has fewer than two samples with distinct timestamps; there is "
@@ -651,10 +654,10 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
     const bool degrees = loadingLog_ ? loadingLog_->angularRateInDegrees
                                      : QSettings().value(kDegreesSetting, true).toBool();
     try {
-        DataSet set = makeDataSet(*r.imported, mapping);
+        analysis::DataSet set = analysis::makeDataSet(*r.imported, mapping);
         // Units follow the file; rad/s shown as deg/s when preferred, tesla (ROS) as uT, which
         // the noise units know. The store keeps the file's values; the scale converts.
-        for (Channel& c : set.channels) {
+        for (analysis::Channel& c : set.channels) {
             if (c.unit == "rad/s" && degrees) {
                 c.scale *= 180.0 / std::numbers::pi;
                 c.unit = "deg/s";
@@ -663,7 +666,7 @@ void MainWindow::logLoaded(LoadResult& r, const QString& path) {
                 c.unit = "uT";
             }
         }
-        showDataSet(std::make_shared<const DataSet>(std::move(set)));
+        showDataSet(std::make_shared<const analysis::DataSet>(std::move(set)));
     } catch (const std::exception& e) {
         showError(QString::fromStdString(e.what()));
         return;
@@ -739,7 +742,7 @@ bool MainWindow::showTimingPanel() {
     return true;
 }
 
-void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
+void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
     if (export_) {
         // The rows being written are about to be replaced.
         export_->cancel();
@@ -759,8 +762,8 @@ void MainWindow::showDataSet(std::shared_ptr<const DataSet> data) {
         timingSource_ = tr("Device clock t_us of %1")
                             .arg(QFileInfo(QString::fromStdString(data_->source)).fileName());
     }
-    std::vector<AllanChannelInput> inputs;
-    for (const Channel& c : data_->channels) {
+    std::vector<analysis::AllanChannelInput> inputs;
+    for (const analysis::Channel& c : data_->channels) {
         inputs.push_back({c.name, c.unit, c.values, c.sensor, true, c.store, c.column, c.scale});
     }
     allan_->setChannels(std::move(inputs), data_->tau0());
@@ -999,7 +1002,7 @@ void MainWindow::connectToPort(const QString& port, int baud) {
     series_->setWindowSeconds(series_->windowSeconds() > 0.0 ? series_->windowSeconds() : 30.0);
     series_->setPaused(false);
     series_->setBuffer(&buffer_);
-    live_ = std::make_shared<LiveAnalysis>();
+    live_ = std::make_shared<analysis::LiveAnalysis>();
     allan_->setLiveMode(true);
     QStringList names;
     for (const std::string_view n : protocol::kAxisNames) {
@@ -1129,7 +1132,7 @@ void MainWindow::startLiveAnalysis() {
         return;
     }
     analysisWanted_ = false;
-    LiveAnalysisRequest request;
+    analysis::LiveAnalysisRequest request;
     request.generation = ++liveGeneration_;
     request.settings = allan_->settings();
     // The device's polling rate: the banner's, else measured from its timestamps.
@@ -1163,7 +1166,7 @@ void MainWindow::startLiveAnalysis() {
 }
 
 void MainWindow::liveAnalysisFinished() {
-    AllanJobResult result = liveWatcher_.result();
+    analysis::AllanJobResult result = liveWatcher_.result();
     if (result.generation == liveGeneration_ && allan_->liveMode()) {
         allan_->showResult(std::move(result));
     }

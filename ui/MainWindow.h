@@ -1,12 +1,12 @@
 #pragma once
 
-#include "AllanJob.h"
-#include "DataSet.h"
 #include "ImageExportDialog.h"
 #include "LogOpenDialog.h"
 #include "PlotExporter.h"
 #include "TimeSeriesBuffer.h"
 
+#include "analysis/AllanJob.h"
+#include "analysis/DataSet.h"
 #include "logs/LogTable.h"
 #include "logs/TimingQuality.h"
 
@@ -30,13 +30,16 @@ class QLabel;
 class QProgressBar;
 class QSplitter;
 
+namespace imutester::analysis {
+class LiveAnalysis;
+}
+
 namespace imutester::ui {
 
 class AllanView;
 class Banner;
 class ElidedLabel;
 class ConnectionBar;
-class LiveAnalysis;
 class TimeSeriesView;
 class TimingPanel;
 
@@ -52,7 +55,8 @@ public:
     // Opens a file in the background (imported into a cached store, progress and Cancel in the
     // status bar); asks for the column mapping unless one is given. A log (ULog, ROS 1 bag,
     // MCAP, rosbag2, timestamped CSV: logs::isLogFile) goes to openLog.
-    void openFile(const QString& path, std::optional<ColumnMapping> mapping = std::nullopt);
+    void openFile(const QString& path,
+                  std::optional<analysis::ColumnMapping> mapping = std::nullopt);
     // Opens a log's topic: lists its topics in the background and asks which topic and fields
     // (LogOpenDialog) unless a selection is given, then reads them in the background. Units
     // follow the file (rad/s as deg/s when the selection says so, tesla as uT); the timing of
@@ -66,7 +70,7 @@ public:
     // Where opened files' stores are cached, and how many threads parse (benchmarks, tests).
     void setImportOptions(const store::ImportOptions& options) { importOptions_ = options; }
     [[nodiscard]] bool isOpening() const { return loader_.isRunning(); }
-    [[nodiscard]] const DataSet* dataSet() const noexcept { return data_.get(); }
+    [[nodiscard]] const analysis::DataSet* dataSet() const noexcept { return data_.get(); }
 
     // Connects to a port (or serial::kSimulatedPortName) and records to the recording folder.
     void connectToPort(const QString& port, int baud);
@@ -138,7 +142,7 @@ private:
     // Whether a file is being opened (then says so, naming path, which waits).
     bool refuseWhileOpening(const QString& path);
     void cancelLoading();
-    void showDataSet(std::shared_ptr<const DataSet> data);
+    void showDataSet(std::shared_ptr<const analysis::DataSet> data);
     void showError(const QString& message);
     void setRecordingIndicator(bool recording);
     void updateTitle();
@@ -162,7 +166,7 @@ private:
     TimeSeriesView* series_ = nullptr;
     AllanView* allan_ = nullptr;
     QMenu* recentMenu_ = nullptr;
-    std::shared_ptr<const DataSet> data_;
+    std::shared_ptr<const analysis::DataSet> data_;
     TimeSeriesBuffer buffer_;
 
     QFutureWatcher<LoadResult> loader_;
@@ -178,7 +182,7 @@ private:
     // Shows quality in the panel, raised, and says so (timingShown).
     void presentTiming(TimingPanel& panel, const QString& source,
                        const logs::TimingQuality& quality);
-    std::optional<ColumnMapping> loadingMapping_;
+    std::optional<analysis::ColumnMapping> loadingMapping_;
     std::shared_ptr<std::atomic<double>> loadProgress_;
     std::shared_ptr<std::atomic<bool>> loadCancel_;
     store::ImportOptions importOptions_;
@@ -215,9 +219,9 @@ private:
     QTimer displayTimer_;
 
     // Live Allan: one background job at a time; samples queue up between jobs.
-    std::shared_ptr<LiveAnalysis> live_;
+    std::shared_ptr<analysis::LiveAnalysis> live_;
     QThreadPool livePool_; // one low-priority thread for the live analysis
-    QFutureWatcher<AllanJobResult> liveWatcher_;
+    QFutureWatcher<analysis::AllanJobResult> liveWatcher_;
     QTimer analysisTimer_;
     std::uint64_t liveGeneration_ = 0;
     bool analysisWanted_ = false;

@@ -128,7 +128,8 @@ QString PlotExporter::exportImage(const QList<QCustomPlot*>& plots, const QStrin
     return QObject::tr("Cannot export %1: use .png, .jpg, .pdf or .svg").arg(path);
 }
 
-QString PlotExporter::exportAllanTable(const AllanJobResult& result, const QString& path) {
+QString PlotExporter::exportAllanTable(const analysis::AllanJobResult& result,
+                                       const QString& path) {
     const QString suffix = QFileInfo(path).suffix().toLower();
     const std::string stat(allan::statisticName(result.settings.statistic));
     if (suffix == QLatin1String("json")) {
@@ -140,7 +141,7 @@ QString PlotExporter::exportAllanTable(const AllanJobResult& result, const QStri
             .field("confidence", result.settings.confidence)
             .key("channels")
             .beginArray();
-        for (const AllanChannelResult& ch : result.channels) {
+        for (const analysis::AllanChannelResult& ch : result.channels) {
             json.beginObject().field("name", ch.name).field("unit", ch.unit);
             json.field("samples", ch.deviation.samples);
             if (!ch.error.empty()) {
@@ -170,7 +171,7 @@ QString PlotExporter::exportAllanTable(const AllanJobResult& result, const QStri
     std::string text = "# IMUTester Allan table: " + stat;
     text += ", taus " + result.settings.grid + "\n";
     text += "channel,unit,tau,m,n,dev,dev_low,dev_high,edf,alpha\n";
-    for (const AllanChannelResult& ch : result.channels) {
+    for (const analysis::AllanChannelResult& ch : result.channels) {
         for (const allan::DeviationPoint& p : ch.deviation.points) {
             text += ch.name;
             text += ',' + ch.unit + ',' + csvNumber(p.tau) + ',' + std::to_string(p.m) + ',' +

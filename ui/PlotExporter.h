@@ -1,6 +1,6 @@
 #pragma once
 
-#include "AllanJob.h"
+#include "analysis/AllanJob.h"
 
 #include <QList>
 #include <QSize>
@@ -27,7 +27,7 @@ public:
                                              QSize size, double dpi);
     // The Allan points of every channel: CSV (one row per channel and tau) or JSON (the same
     // fields as `imutester-cli adev --format json`, one object per channel), from the suffix.
-    [[nodiscard]] static QString exportAllanTable(const AllanJobResult& result,
+    [[nodiscard]] static QString exportAllanTable(const analysis::AllanJobResult& result,
                                                   const QString& path);
     // Time and every column of buffer over [tBegin, tEnd] (all when not given) as CSV,
     // physical units unless raw. At once (TimeSeriesExport in one slice).

@@ -16,7 +16,7 @@
 namespace imutester::ui {
 namespace {
 
-constexpr std::size_t kBlock = BlockPyramid::kBlock;
+constexpr std::size_t kBlock = display::BlockPyramid::kBlock;
 constexpr std::size_t kUpdateRows = 65536; // rows read from the store at once in update()
 using Extremes = std::pair<double, double>;
 // In large pages, not zeroed: a 30-million-row column's blocks are 7.5 MB, read straight in.
@@ -61,7 +61,7 @@ ExtremesVector storeExtremes(const store::SampleStore& store, const std::array<i
                 a[i] = std::sqrt(a[i] * a[i] + b[i] * b[i] + c[i] * c[i]);
             }
         }
-        BlockPyramid::blockExtremes(a.data(), n, out);
+        display::BlockPyramid::blockExtremes(a.data(), n, out);
     }
     (void)store::writeDerived(
         store, key,
@@ -83,7 +83,8 @@ void TimeSeriesBuffer::precomputeExtremes(const store::SampleStore& store,
     });
 }
 
-void TimeSeriesBuffer::addColumn(std::string name, std::string unit, Sensor sensor, double scale) {
+void TimeSeriesBuffer::addColumn(std::string name, std::string unit, noise::Sensor sensor,
+                                 double scale) {
     Column c;
     c.name = std::move(name);
     c.unit = std::move(unit);
@@ -110,11 +111,12 @@ void TimeSeriesBuffer::resetForBoard(std::shared_ptr<const store::SampleStore> s
     store_ = std::move(store);
     for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
         const std::string name(protocol::kAxisNames[k]);
-        const Sensor sensor = sensorOf(name);
-        addColumn(name, physicalUnit(sensor), sensor, countScale(sensor, scale));
+        const noise::Sensor sensor = analysis::sensorOf(name);
+        addColumn(name, analysis::physicalUnit(sensor), sensor,
+                  analysis::countScale(sensor, scale));
         columns_.back().storeColumn = store_ ? store_->columnIndex(name) : -1;
     }
-    addColumn("|B|", "gauss", Sensor::Magnetometer, scale.magGaussPerLsb);
+    addColumn("|B|", "gauss", noise::Sensor::Magnetometer, scale.magGaussPerLsb);
     if (store_) {
         columns_.back().magnitudeOf = {store_->columnIndex("mx"), store_->columnIndex("my"),
                                        store_->columnIndex("mz")};
@@ -127,15 +129,15 @@ void TimeSeriesBuffer::resetForBoard(std::shared_ptr<const store::SampleStore> s
 
 void TimeSeriesBuffer::setBoardScale(const protocol::ScaleFactors& scale) {
     for (Column& c : columns_) {
-        c.scale = countScale(c.sensor, scale);
+        c.scale = analysis::countScale(c.sensor, scale);
     }
 }
 
-void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
+void TimeSeriesBuffer::resetFromDataSet(const analysis::DataSet& data) {
     clear();
     rateHz_ = data.sampleRateHz;
     bool anyMag = false;
-    for (const Channel& c : data.channels) {
+    for (const analysis::Channel& c : data.channels) {
         if (c.store && !store_) {
             store_ = c.store;
         }
@@ -145,7 +147,7 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
             views_.emplace_back(store_, k);
         }
     }
-    for (const Channel& c : data.channels) {
+    for (const analysis::Channel& c : data.channels) {
         const bool inStore = c.store && c.store == store_ && c.column >= 0;
         addColumn(c.name, c.unit, c.sensor, inStore ? c.scale : 1.0);
         Column& col = columns_.back();
@@ -154,16 +156,16 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
         } else {
             col.values = c.values;
         }
-        anyMag = anyMag || c.sensor == Sensor::Magnetometer;
+        anyMag = anyMag || c.sensor == noise::Sensor::Magnetometer;
     }
     // |B| when the three magnetometer axes are there, of one kind (all in the store, same scale).
-    const Channel* m[3] = {data.channel("mx"), data.channel("my"), data.channel("mz")};
+    const analysis::Channel* m[3] = {data.channel("mx"), data.channel("my"), data.channel("mz")};
     if (anyMag && m[0] != nullptr && m[1] != nullptr && m[2] != nullptr) {
         const bool inStore = m[0]->store && m[0]->store == store_ && m[1]->store == store_ &&
                              m[2]->store == store_ && m[0]->scale == m[1]->scale &&
                              m[0]->scale == m[2]->scale;
         if (inStore) {
-            addColumn("|B|", m[0]->unit, Sensor::Magnetometer, m[0]->scale);
+            addColumn("|B|", m[0]->unit, noise::Sensor::Magnetometer, m[0]->scale);
             columns_.back().magnitudeOf = {m[0]->column, m[1]->column, m[2]->column};
         } else if (m[0]->values && m[1]->values && m[2]->values) {
             auto values = std::make_shared<std::vector<double>>(data.rows);
@@ -173,7 +175,7 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
                 const double z = (*m[2]->values)[i];
                 (*values)[i] = std::sqrt(x * x + y * y + z * z);
             }
-            addColumn("|B|", m[0]->unit, Sensor::Magnetometer, 1.0);
+            addColumn("|B|", m[0]->unit, noise::Sensor::Magnetometer, 1.0);
             columns_.back().values = std::move(values);
         }
     }
@@ -184,7 +186,7 @@ void TimeSeriesBuffer::resetFromDataSet(const DataSet& data) {
     for (Column& c : columns_) {
         extremes.clear();
         if (c.values) {
-            BlockPyramid::blockExtremes(c.values->data(), blocks * kBlock, extremes);
+            display::BlockPyramid::blockExtremes(c.values->data(), blocks * kBlock, extremes);
         } else if (c.storeColumn >= 0) {
             extremes = storeExtremes(*store_, {c.storeColumn, -1, -1});
         } else if (c.magnitudeOf[0] >= 0) {

@@ -1,9 +1,8 @@
 #pragma once
 
-#include "BlockPyramid.h"
-#include "ChunkedVector.h"
-#include "DataSet.h"
-
+#include "analysis/DataSet.h"
+#include "display/BlockPyramid.h"
+#include "display/ChunkedVector.h"
 #include "protocol/Sample.h"
 #include "protocol/ScaleFactors.h"
 #include "store/SampleStore.h"
@@ -33,13 +32,13 @@ public:
     struct Column {
         std::string name;
         std::string unit; // physical unit
-        Sensor sensor = Sensor::Other;
+        noise::Sensor sensor = noise::Sensor::Other;
         double scale = 1.0; // physical value per stored value
         // Where the values are: a store column, |B| of three store columns, or a vector.
         int storeColumn = -1;
         std::array<int, 3> magnitudeOf{-1, -1, -1};
         std::shared_ptr<const std::vector<double>> values;
-        BlockPyramid pyramid;
+        display::BlockPyramid pyramid;
     };
 
     // Columns ax..mz and |B| over the session's store (columns seq, t_us, ax..mz), with the
@@ -49,7 +48,7 @@ public:
     // The channels of a loaded file (time from the sample rate): in its store when it has one,
     // else in the data set's vectors. A store column's pyramid comes from the store's derived
     // cache when precomputeExtremes (or an earlier opening) left it there.
-    void resetFromDataSet(const DataSet& data);
+    void resetFromDataSet(const analysis::DataSet& data);
     // Computes and keeps in the store's derived cache the block extremes of the given columns
     // (sets of three: |B| of those columns; {k, -1, -1}: column k), on up to `threads` threads:
     // the slow part of showing a big file, done by the loading worker, not the GUI thread.
@@ -95,7 +94,7 @@ public:
                                                      std::size_t end) const;
 
 private:
-    void addColumn(std::string name, std::string unit, Sensor sensor, double scale);
+    void addColumn(std::string name, std::string unit, noise::Sensor sensor, double scale);
     [[nodiscard]] std::size_t rowAtOrAfter(double t, std::size_t from, std::size_t to) const;
     [[nodiscard]] std::size_t availableRows() const;
 
@@ -106,7 +105,7 @@ private:
     int timeColumn_ = -1;
     double rateHz_ = 0.0;
     double t0Us_ = 0.0;
-    ChunkedVector<double> blockTime_;              // time of rows 0, 64, 128, ... taken so far
+    display::ChunkedVector<double> blockTime_;     // time of rows 0, 64, 128, ... taken so far
     mutable std::vector<store::ColumnView> views_; // per store column, for random access
     std::vector<double> scratch_;                  // one column of new rows in update()
     std::vector<double> scratch2_;

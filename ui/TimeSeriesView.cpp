@@ -21,15 +21,15 @@
 namespace imutester::ui {
 namespace {
 
-QString sensorTitle(Sensor sensor) {
+QString plotTitle(noise::Sensor sensor) {
     switch (sensor) {
-    case Sensor::Accelerometer:
+    case noise::Sensor::Accelerometer:
         return QObject::tr("Accelerometer");
-    case Sensor::Gyroscope:
+    case noise::Sensor::Gyroscope:
         return QObject::tr("Gyroscope");
-    case Sensor::Magnetometer:
+    case noise::Sensor::Magnetometer:
         return QObject::tr("Magnetometer");
-    case Sensor::Other:
+    case noise::Sensor::Other:
         break;
     }
     return QObject::tr("Channels");
@@ -117,7 +117,7 @@ void TimeSeriesView::rebuild() {
     cursors_.clear();
     traces_.clear();
 
-    std::vector<Sensor> sensors;
+    std::vector<noise::Sensor> sensors;
     if (buffer_ != nullptr) {
         for (const TimeSeriesBuffer::Column& c : buffer_->columns()) {
             if (std::find(sensors.begin(), sensors.end(), c.sensor) == sensors.end()) {
@@ -127,12 +127,13 @@ void TimeSeriesView::rebuild() {
         std::sort(sensors.begin(), sensors.end());
     }
     if (sensors.empty()) {
-        sensors = {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer};
+        sensors = {noise::Sensor::Accelerometer, noise::Sensor::Gyroscope,
+                   noise::Sensor::Magnetometer};
     }
     auto* group = new QCPMarginGroup(plot_);
     QStringList description; // for a screen reader: which plot holds which channels
     int row = 0;
-    for (const Sensor sensor : sensors) {
+    for (const noise::Sensor sensor : sensors) {
         auto* rect = new QCPAxisRect(plot_);
         plot_->plotLayout()->addElement(row++, 0, rect);
         rect->setMarginGroup(QCP::msLeft | QCP::msRight, group);
@@ -173,7 +174,7 @@ void TimeSeriesView::rebuild() {
             }
         }
         const QString title =
-            unit.isEmpty() ? sensorTitle(sensor) : tr("%1 (%2)").arg(sensorTitle(sensor), unit);
+            unit.isEmpty() ? plotTitle(sensor) : tr("%1 (%2)").arg(plotTitle(sensor), unit);
         rect->axis(QCPAxis::atLeft)->setLabel(title);
         QStringList names;
         for (const Trace& t : traces_) {

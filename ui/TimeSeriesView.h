@@ -1,6 +1,6 @@
 #pragma once
 
-#include "DataSet.h"
+#include "analysis/DataSet.h"
 
 #include <QVector>
 

@@ -38,7 +38,7 @@ int main(int argc, char* argv[]) {
     if (!files.isEmpty()) {
         // A file on the command line opens without the mapping dialog, so scripts can drive it;
         // what is not given comes from the file (its sensor columns, its header's rate).
-        imutester::ui::ColumnMapping mapping;
+        imutester::analysis::ColumnMapping mapping;
         for (const QString& c : parser.values(column)) {
             mapping.columns.push_back(c.toStdString());
         }

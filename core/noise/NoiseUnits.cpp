@@ -75,9 +75,11 @@ TermUnits termUnits(Sensor sensor, RateUnit unit, NoiseTerm term) {
     case Sensor::Accelerometer:
         return accelerometer(unit, term);
     case Sensor::Magnetometer:
+        return magnetometer(unit, term);
+    case Sensor::Other:
         break;
     }
-    return magnetometer(unit, term);
+    return termUnits(sensorOf(unit), unit, term);
 }
 
 double toSi(RateUnit unit) noexcept {
@@ -129,7 +131,12 @@ std::optional<RateUnit> parseRateUnit(std::string_view name) noexcept {
 }
 
 std::string_view sensorName(Sensor sensor) noexcept {
-    constexpr std::string_view names[] = {"gyro", "accel", "mag"};
+    constexpr std::string_view names[] = {"accel", "gyro", "mag", "other"};
+    return names[static_cast<int>(sensor)];
+}
+
+std::string_view sensorTitle(Sensor sensor) noexcept {
+    constexpr std::string_view names[] = {"Accelerometer", "Gyroscope", "Magnetometer", "Sensor"};
     return names[static_cast<int>(sensor)];
 }
 
@@ -144,14 +151,15 @@ std::optional<Sensor> parseSensor(std::string_view name) noexcept {
 
 RateUnit defaultUnit(Sensor sensor) noexcept {
     switch (sensor) {
-    case Sensor::Gyroscope:
-        return RateUnit::DegPerSecond;
     case Sensor::Accelerometer:
         return RateUnit::G;
     case Sensor::Magnetometer:
+        return RateUnit::Gauss;
+    case Sensor::Gyroscope:
+    case Sensor::Other:
         break;
     }
-    return RateUnit::Gauss;
+    return RateUnit::DegPerSecond;
 }
 
 double perSampleSigma(double density, double rateHz) noexcept {

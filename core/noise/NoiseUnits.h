@@ -8,7 +8,9 @@
 
 namespace imutester::noise {
 
-enum class Sensor { Gyroscope, Accelerometer, Magnetometer };
+// Which sensor a channel belongs to: the one sensor type of the whole code base (the analysis,
+// the views and the noise terms' units). Other: a channel of no known sensor.
+enum class Sensor { Accelerometer, Gyroscope, Magnetometer, Other };
 
 // The unit of the rate samples that were fitted.
 enum class RateUnit { DegPerSecond, RadPerSecond, G, MetrePerSecond2, Gauss, MicroTesla };
@@ -41,8 +43,10 @@ inline constexpr double kStandardGravity = 9.80665;
 [[nodiscard]] std::string_view rateUnitName(RateUnit unit) noexcept; // "deg/s", "rad/s", ...
 [[nodiscard]] std::optional<RateUnit> parseRateUnit(std::string_view name) noexcept;
 [[nodiscard]] std::string_view sensorName(Sensor sensor) noexcept; // "gyro", "accel", "mag"
+// The sensor as a sentence names it: "Accelerometer", "Gyroscope", "Magnetometer", "Sensor".
+[[nodiscard]] std::string_view sensorTitle(Sensor sensor) noexcept;
 [[nodiscard]] std::optional<Sensor> parseSensor(std::string_view name) noexcept;
-// The unit the board's recordings give after scaling: deg/s, g, gauss.
+// The unit the board's recordings give after scaling: deg/s, g, gauss (deg/s for Other).
 [[nodiscard]] RateUnit defaultUnit(Sensor sensor) noexcept;
 
 // Per-sample standard deviation of white noise of density n (u/sqrt(Hz)) sampled at rateHz:

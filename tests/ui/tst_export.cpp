@@ -41,7 +41,7 @@ void TestExport::initTestCase() {
     window_ = std::make_unique<ui::MainWindow>();
     window_->show();
     QSignalSpy opened(window_.get(), &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = {"gx", "gy", "gz", "mx", "my", "mz"};
     mapping.sampleRateHz = 100.0;
     mapping.physicalUnits = false;
@@ -121,7 +121,7 @@ void TestExport::images() {
 }
 
 void TestExport::allanTable() {
-    const ui::AllanJobResult& result = window_->allanView()->result();
+    const analysis::AllanJobResult& result = window_->allanView()->result();
     const QString json = dir_.filePath(QStringLiteral("allan.json"));
     const QString csv = dir_.filePath(QStringLiteral("allan.csv"));
     QCOMPARE(ui::PlotExporter::exportAllanTable(result, json), QString());
@@ -195,7 +195,7 @@ void TestExport::longTimeSeriesInSlices() {
     ui::MainWindow window;
     window.show();
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = {"gx"};
     mapping.sampleRateHz = 0.0; // the header's
     window.openFile(source, mapping);

@@ -132,8 +132,8 @@ void TestLiveWindow::livePointsCarryIntervals() {
     window.show();
     window.connectToPort(kSim, 115200);
     ui::AllanView* allan = window.allanView();
-    const auto gx = [&]() -> const ui::AllanChannelResult* {
-        for (const ui::AllanChannelResult& c : allan->result().channels) {
+    const auto gx = [&]() -> const analysis::AllanChannelResult* {
+        for (const analysis::AllanChannelResult& c : allan->result().channels) {
             if (c.name == "gx" && c.deviation.points.size() >= 6) {
                 return &c;
             }
@@ -141,7 +141,7 @@ void TestLiveWindow::livePointsCarryIntervals() {
         return nullptr;
     };
     QVERIFY(QTest::qWaitFor([&] { return gx() != nullptr && gx()->fit.has_value(); }, 20000));
-    const ui::AllanChannelResult& c = *gx();
+    const analysis::AllanChannelResult& c = *gx();
     QCOMPARE(c.deviation.confidence, 0.683);
     for (const allan::DeviationPoint& p : c.deviation.points) {
         QVERIFY2(p.edf > 0.0, qPrintable(QString("m=%1").arg(p.m)));
@@ -216,7 +216,7 @@ void TestLiveWindow::oversamplingBanner() {
         30000));
     const auto& sensors = allan->result().sensors;
     const auto mag = std::find_if(sensors.begin(), sensors.end(), [](const auto& s) {
-        return s.sensor == ui::Sensor::Magnetometer;
+        return s.sensor == noise::Sensor::Magnetometer;
     });
     QVERIFY(mag != sensors.end());
     QVERIFY(mag->determined);

@@ -99,7 +99,7 @@ void TestMainWindow::sameAllanPointsAsTheCli() {
     ui::MainWindow window;
     window.show();
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = {column.toStdString()};
     mapping.sampleRateHz = 100.0;
     mapping.physicalUnits = false;
@@ -138,7 +138,7 @@ void TestMainWindow::noiseTermsTable() {
     ui::MainWindow window;
     window.show();
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = {"gx"};
     mapping.sampleRateHz = 100.0; // physical units: deg/s
     window.openFile(kRecording, mapping);
@@ -146,7 +146,7 @@ void TestMainWindow::noiseTermsTable() {
     ui::AllanView* view = window.allanView();
     QVERIFY(
         QTest::qWaitFor([&] { return !view->busy() && !view->result().channels.empty(); }, 20000));
-    const ui::AllanChannelResult& ch = view->result().channels.at(0);
+    const analysis::AllanChannelResult& ch = view->result().channels.at(0);
     QCOMPARE(ch.unit, std::string("deg/s"));
     QVERIFY2(ch.fit.has_value(), ch.fitError.c_str());
     // The reference: the fit engine on the same samples (counts times the header's scale).
@@ -229,7 +229,7 @@ void TestMainWindow::plottedPointsAreTheEngines() {
     ui::MainWindow window;
     window.show();
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     mapping.columns = {column.toStdString()};
     mapping.sampleRateHz = 100.0;
     mapping.physicalUnits = false; // raw counts, as `imutester-cli adev` reads the file
@@ -277,7 +277,7 @@ void TestMainWindow::missingFileShowsOneError() {
     ui::MainWindow window;
     window.show();
     QSignalSpy failed(&window, &ui::MainWindow::openFailed);
-    window.openFile(QStringLiteral("/nonexistent/recording.csv"), ui::ColumnMapping{});
+    window.openFile(QStringLiteral("/nonexistent/recording.csv"), analysis::ColumnMapping{});
     QVERIFY(failed.wait(5000));
     QCOMPARE(failed.count(), 1);
     QVERIFY(window.errorText().contains(QStringLiteral("/nonexistent/recording.csv")));
@@ -318,7 +318,7 @@ void TestMainWindow::openMapAnalyseHasOneModal() {
     QVERIFY(!window.isOpening());
     QVERIFY(window.dataSet() != nullptr);
     QVERIFY(!window.dataSet()->channels.empty());
-    for (const ui::Channel& c : window.dataSet()->channels) {
+    for (const analysis::Channel& c : window.dataSet()->channels) {
         QVERIFY(c.store != nullptr && c.column >= 0 && c.values == nullptr);
     }
     QVERIFY(QTest::qWaitFor([&] { return shown.count() > 0; }, 20000));
@@ -344,7 +344,7 @@ void TestMainWindow::longFileIsDecimatedForTheLaidOutWidth() {
     ui::MainWindow window;
     window.resize(1400, 900);
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    window.openFile(path, ui::ColumnMapping{{}, 0.0, true}); // blanks: as the file proposes
+    window.openFile(path, analysis::ColumnMapping{{}, 0.0, true}); // blanks: as the file proposes
     window.show();
     QVERIFY(opened.wait(10000));
     ui::AllanView* view = window.allanView();
@@ -369,7 +369,7 @@ void TestMainWindow::longFileIsDecimatedForTheLaidOutWidth() {
 namespace {
 
 // A channel's sample k in its physical units, from memory or from its store.
-double valueAt(const ui::Channel& c, std::size_t k) {
+double valueAt(const analysis::Channel& c, std::size_t k) {
     if (c.values) {
         return (*c.values)[k];
     }
@@ -419,21 +419,21 @@ void TestMainWindow::logOpensItsImuTopicInDegrees() {
     QCOMPARE(proposed.columns, (std::vector<std::string>{"gx", "gy", "gz", "ax", "ay", "az"}));
     QVERIFY(proposed.angularRateInDegrees);
 
-    const ui::DataSet* data = window.dataSet();
+    const analysis::DataSet* data = window.dataSet();
     QVERIFY(data != nullptr);
     QCOMPARE(data->rows, samples.size());
     QCOMPARE(data->sampleRateHz, 250.0); // 4000 us between the timestamps
     QCOMPARE(data->channels.size(), std::size_t{6});
     constexpr double kDeg = 180.0 / 3.14159265358979323846;
     for (int i = 0; i < 3; ++i) {
-        const ui::Channel* g = data->channel(std::string("g") + "xyz"[i]);
-        const ui::Channel* a = data->channel(std::string("a") + "xyz"[i]);
+        const analysis::Channel* g = data->channel(std::string("g") + "xyz"[i]);
+        const analysis::Channel* a = data->channel(std::string("a") + "xyz"[i]);
         // In the log's store (one streaming pass), not in memory.
         QVERIFY(g != nullptr && a != nullptr && g->store && a->store && !g->values);
         QCOMPARE(g->unit, std::string("deg/s"));
         QCOMPARE(a->unit, std::string("m/s2"));
-        QCOMPARE(g->sensor, ui::Sensor::Gyroscope);
-        QCOMPARE(a->sensor, ui::Sensor::Accelerometer);
+        QCOMPARE(g->sensor, noise::Sensor::Gyroscope);
+        QCOMPARE(a->sensor, noise::Sensor::Accelerometer);
         for (const std::size_t k : {std::size_t{0}, std::size_t{999}, std::size_t{1999}}) {
             // sensor_combined holds float32 values.
             QCOMPARE(valueAt(*g, k),
@@ -476,14 +476,14 @@ void TestMainWindow::logInRadiansAndItsTimingPanel() {
     selection.angularRateInDegrees = false;
     window.openLog(path, selection);
     QVERIFY(opened.wait(10000));
-    const ui::DataSet* data = window.dataSet();
+    const analysis::DataSet* data = window.dataSet();
     QCOMPARE(data->channels.size(), std::size_t{2});
     QCOMPARE(data->rows, std::size_t{990}); // the duplicate dropped
     QCOMPARE(data->sampleRateHz, 200.0);
-    const ui::Channel* gx = data->channel("gx");
+    const analysis::Channel* gx = data->channel("gx");
     QVERIFY(gx != nullptr);
     QCOMPARE(gx->unit, std::string("rad/s"));
-    QCOMPARE(gx->sensor, ui::Sensor::Gyroscope);
+    QCOMPARE(gx->sensor, noise::Sensor::Gyroscope);
     // EuRoC writes %.17g: the values come back exactly.
     QCOMPARE(valueAt(*gx, 0), samples[0].g[0]);
     QCOMPARE(valueAt(*gx, 989), samples.back().g[0]);
@@ -536,7 +536,7 @@ void TestMainWindow::recordingTimingFromItsDeviceClock() {
     ui::MainWindow window;
     window.show();
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    ui::ColumnMapping mapping;
+    analysis::ColumnMapping mapping;
     window.openFile(kRecording, mapping);
     QVERIFY(opened.wait(10000));
     QVERIFY(window.timingBannerText().isEmpty());

@@ -1,8 +1,8 @@
 // The time-series decimation over the store (issue 12): the block pyramid's extremes equal a
 // plain scan, and the buffer reading the rows from a store keeps every extreme.
-#include "BlockPyramid.h"
 #include "TimeSeriesBuffer.h"
 
+#include "display/BlockPyramid.h"
 #include "store/Derived.h"
 #include "store/SampleStore.h"
 
@@ -45,7 +45,7 @@ void TestTimeSeriesBuffer::pyramidEqualsScan() {
     for (double& v : values) {
         v = u(rng);
     }
-    ui::BlockPyramid pyramid;
+    display::BlockPyramid pyramid;
     // Appended in uneven chunks, as display ticks deliver them.
     std::size_t at = 0;
     while (at < values.size()) {
@@ -54,7 +54,7 @@ void TestTimeSeriesBuffer::pyramidEqualsScan() {
         at += n;
     }
     QCOMPARE(pyramid.size(), values.size());
-    QCOMPARE(pyramid.blocks(), values.size() / ui::BlockPyramid::kBlock);
+    QCOMPARE(pyramid.blocks(), values.size() / display::BlockPyramid::kBlock);
     const auto rowAt = [&](std::size_t i) { return values[i]; };
     const auto check = [&](std::size_t a, std::size_t b) {
         const auto [lo, hi] = pyramid.range(a, b, rowAt);
@@ -244,13 +244,13 @@ void TestTimeSeriesBuffer::fileExtremesFromDerivedCache() {
     const std::shared_ptr<const store::SampleStore> store = writeSession(
         folder, rows, [&](std::size_t i, std::size_t k) { return axes[i][k]; },
         store::StoreSource{"/nowhere/file.csv", 1234, 5678, {}});
-    ui::DataSet data;
+    analysis::DataSet data;
     data.sampleRateHz = 1000.0;
     data.rows = rows;
     for (const char* name : {"gx", "mx", "my", "mz"}) {
-        ui::Channel c;
+        analysis::Channel c;
         c.name = name;
-        c.sensor = ui::sensorOf(name);
+        c.sensor = analysis::sensorOf(name);
         c.store = store;
         c.column = store->columnIndex(name);
         data.channels.push_back(c);

@@ -141,7 +141,7 @@ QString writeTable(const QTemporaryDir& dir, const QString& name, const QByteArr
 // Opens path with the file's own proposal and waits for the Allan result.
 bool openAndAnalyse(ui::MainWindow& window, const QString& path) {
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    window.openFile(path, ui::ColumnMapping{{}, 0.0, true});
+    window.openFile(path, analysis::ColumnMapping{{}, 0.0, true});
     if (!opened.wait(10000)) {
         return false;
     }
@@ -172,7 +172,7 @@ void TestUsability::readoutsNeverWidenTheWindow() {
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
-    window.openFile(writeNineAxes(dir_), ui::ColumnMapping{{}, 0.0, true});
+    window.openFile(writeNineAxes(dir_), analysis::ColumnMapping{{}, 0.0, true});
     QVERIFY(opened.wait(10000));
     QTest::qWait(50);
     const int width = window.width();
@@ -195,7 +195,7 @@ void TestUsability::readoutsNeverWidenTheWindow() {
                              QStringLiteral("/") + QString(200, QLatin1Char('f')) +
                              QStringLiteral(".csv");
     QSignalSpy failed(&window, &ui::MainWindow::openFailed);
-    window.openFile(longPath, ui::ColumnMapping{});
+    window.openFile(longPath, analysis::ColumnMapping{});
     QVERIFY(failed.wait(5000));
     QTest::qWait(50);
     QVERIFY(window.errorText().contains(longPath));
@@ -238,7 +238,7 @@ void TestUsability::repeatedReadingsOfAnyColumnRaiseTheBanner() {
     QVERIFY(banners[0].endsWith(QStringLiteral("Its Allan plot is not applicable.")));
     // Both columns had a verdict; only x is oversampled.
     int determined = 0;
-    for (const ui::SensorOversampling& s : view->result().sensors) {
+    for (const analysis::SensorOversampling& s : view->result().sensors) {
         determined += s.determined ? 1 : 0;
         QCOMPARE(s.oversampled, s.label == "x");
     }
@@ -261,7 +261,7 @@ void TestUsability::mappingDialogSaysSensorAndUnit() {
         {QStringLiteral("a"), QStringLiteral("w_RS_S_x [rad s^-1]"), QStringLiteral("p")}, {}, 1,
         20);
     const io::TextTable table = io::loadTextTable(path.toStdString());
-    ui::ColumnMappingDialog dialog(table, ui::defaultMapping(table));
+    ui::ColumnMappingDialog dialog(table, analysis::defaultMapping(table));
     auto* columns = dialog.findChild<QTableWidget*>(QStringLiteral("mappingColumns"));
     QVERIFY(columns != nullptr);
     QCOMPARE(columns->rowCount(), 3);
@@ -280,13 +280,13 @@ void TestUsability::mappingDialogSaysSensorAndUnit() {
     // The user says p is a magnetometer in microtesla.
     unitBox(2)->setCurrentText(QStringLiteral("\u00b5T"));
     QCOMPARE(sensorBox(2)->currentText(), QStringLiteral("Magnetometer"));
-    const ui::ColumnMapping mapping = dialog.mapping();
+    const analysis::ColumnMapping mapping = dialog.mapping();
     QCOMPARE(mapping.kinds.size(), std::size_t{3});
     QCOMPARE(mapping.kinds[2].unit, std::string("uT"));
-    QVERIFY(mapping.kinds[2].sensor == ui::Sensor::Magnetometer);
-    const ui::DataSet set = ui::makeDataSet(table, mapping);
+    QVERIFY(mapping.kinds[2].sensor == noise::Sensor::Magnetometer);
+    const analysis::DataSet set = analysis::makeDataSet(table, mapping);
     QCOMPARE(set.channels[2].unit, std::string("uT"));
-    QVERIFY(set.channels[1].sensor == ui::Sensor::Gyroscope);
+    QVERIFY(set.channels[1].sensor == noise::Sensor::Gyroscope);
     // Its rows are readable through the accessibility tree (cells and the combo boxes' names).
     const QStringList texts = accessibleTexts(&dialog);
     QVERIFY(texts.contains(QStringLiteral("w_RS_S_x [rad s^-1]")));
@@ -323,15 +323,15 @@ void TestUsability::unitsFromTheFileReachAxesTablesAndTerms() {
     ui::MainWindow window;
     window.show();
     QVERIFY(openAndAnalyse(window, path));
-    const ui::Channel& channel = window.dataSet()->channels.at(0);
+    const analysis::Channel& channel = window.dataSet()->channels.at(0);
     QCOMPARE(QString::fromStdString(channel.unit), unit);
     const noise::RateUnit rate = static_cast<noise::RateUnit>(rateUnit);
-    const ui::Sensor sensor = noise::sensorOf(rate) == noise::Sensor::Gyroscope
-                                  ? ui::Sensor::Gyroscope
-                                  : ui::Sensor::Accelerometer;
+    const noise::Sensor sensor = noise::sensorOf(rate) == noise::Sensor::Gyroscope
+                                     ? noise::Sensor::Gyroscope
+                                     : noise::Sensor::Accelerometer;
     QVERIFY(channel.sensor == sensor);
-    const QString title = sensor == ui::Sensor::Gyroscope ? QStringLiteral("Gyroscope")
-                                                          : QStringLiteral("Accelerometer");
+    const QString title = sensor == noise::Sensor::Gyroscope ? QStringLiteral("Gyroscope")
+                                                             : QStringLiteral("Accelerometer");
     QCOMPARE(window.timeSeriesView()->plot()->axisRect(0)->axis(QCPAxis::atLeft)->label(),
              QStringLiteral("%1 (%2)").arg(title, unit));
     ui::AllanView* view = window.allanView();
@@ -340,7 +340,7 @@ void TestUsability::unitsFromTheFileReachAxesTablesAndTerms() {
     QVERIFY(readouts != nullptr);
     QCOMPARE(readouts->item(0, 6)->text(), unit);
     // N in the datasheet unit, the number the fit engine gives times the unit's factor.
-    const ui::AllanChannelResult& ch = view->result().channels.at(0);
+    const analysis::AllanChannelResult& ch = view->result().channels.at(0);
     QVERIFY2(ch.fit.has_value(), ch.fitError.c_str());
     const noise::TermUnits units =
         noise::termUnits(noise::sensorOf(rate), rate, noise::NoiseTerm::N);
@@ -422,7 +422,7 @@ void TestUsability::legendAndSlopeLabelsKeepOffTheData() {
     QVERIFY(found);
 
     // A refresh whose minimum is one octave off keeps the anchor; one far off moves it.
-    ui::AllanJobResult result = view->result();
+    analysis::AllanJobResult result = view->result();
     auto& points = result.channels.at(0).deviation.points;
     QVERIFY(points.size() >= 6);
     const double anchor = view->slopeAnchorTau();
@@ -487,7 +487,7 @@ void TestUsability::liveZoomSurvivesARefresh() {
     }
     // The tooltip of the first point names what a reader needs.
     const QString tip = view->pointToolTip(QStringLiteral("gx"), 0);
-    const ui::AllanChannelResult* ch = nullptr;
+    const analysis::AllanChannelResult* ch = nullptr;
     for (const auto& c : view->result().channels) {
         if (c.name == "gx") {
             ch = &c;
@@ -584,8 +584,8 @@ void TestUsability::recordingStateErrorsAndExports() {
     QCOMPARE(exported.headerValue("units").substr(0, 12), std::string("s, g, g, g, "));
     const auto gx = std::find(exported.fileColumns.begin(), exported.fileColumns.end(), "gx");
     QVERIFY(gx != exported.fileColumns.end());
-    QCOMPARE(ui::columnUnit(exported.header, exported.fileColumns,
-                            static_cast<std::size_t>(gx - exported.fileColumns.begin())),
+    QCOMPARE(analysis::columnUnit(exported.header, exported.fileColumns,
+                                  static_cast<std::size_t>(gx - exported.fileColumns.begin())),
              std::string("deg/s"));
 
     // A text file that is not a table.
@@ -596,7 +596,7 @@ void TestUsability::recordingStateErrorsAndExports() {
         f.write("1 2\n3 4 5 6\n");
     }
     QSignalSpy failed(&window, &ui::MainWindow::openFailed);
-    window.openFile(garbage, ui::ColumnMapping{});
+    window.openFile(garbage, analysis::ColumnMapping{});
     QVERIFY(failed.wait(5000));
     const QString error = window.errorText();
     QVERIFY2(error.startsWith(QStringLiteral("garbage.txt is not a table this window can read: "
@@ -636,7 +636,7 @@ void TestUsability::plotsDescribeTheirCurves() {
     const ui::AllanView* view = window.allanView();
     const QString allan = view->plot()->accessibleDescription();
     QCOMPARE(view->plot()->accessibleName(), QStringLiteral("Allan deviation plot"));
-    for (const ui::AllanChannelResult& ch : view->result().channels) {
+    for (const analysis::AllanChannelResult& ch : view->result().channels) {
         const auto lowest =
             std::min_element(ch.deviation.points.begin(), ch.deviation.points.end(),
                              [](const auto& a, const auto& b) { return a.dev < b.dev; });

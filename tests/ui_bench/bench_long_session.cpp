@@ -254,9 +254,9 @@ int runLive(const QStringList& args, bool json) {
 double waitForCurves(ui::MainWindow& window, std::size_t n, const QElapsedTimer& clock,
                      double limitSeconds) {
     while (static_cast<double>(clock.elapsed()) / 1000.0 < limitSeconds) {
-        const ui::AllanJobResult& r = window.allanView()->result();
+        const analysis::AllanJobResult& r = window.allanView()->result();
         std::size_t withPoints = 0;
-        for (const ui::AllanChannelResult& c : r.channels) {
+        for (const analysis::AllanChannelResult& c : r.channels) {
             withPoints += c.deviation.points.empty() ? 0 : 1;
         }
         if (withPoints >= n) {
@@ -268,8 +268,8 @@ double waitForCurves(ui::MainWindow& window, std::size_t n, const QElapsedTimer&
 }
 
 // The board's nine axes at the rate the file's header says.
-ui::ColumnMapping nineAxes() {
-    ui::ColumnMapping mapping;
+analysis::ColumnMapping nineAxes() {
+    analysis::ColumnMapping mapping;
     for (const std::string_view axis : protocol::kAxisNames) {
         mapping.columns.emplace_back(axis);
     }

@@ -5,7 +5,7 @@
 
 #include <string>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
 // Everything an Allan computation needs besides the samples, frozen on the GUI thread into a
 // plain value before it crosses to a worker (the worker never reads a widget).
@@ -19,4 +19,4 @@ struct AllanSettings {
     unsigned threads = 0;      // engine worker threads, 0 = all cores
 };
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

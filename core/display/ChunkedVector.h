@@ -4,7 +4,7 @@
 #include <memory>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::display {
 
 // A growing array in fixed chunks of 2^Shift elements: appending never moves what is there.
 // std::vector doubles and copies, and on the GUI thread of a long session that copy (with the
@@ -43,4 +43,4 @@ private:
     std::size_t size_ = 0;
 };
 
-} // namespace imutester::ui
+} // namespace imutester::display

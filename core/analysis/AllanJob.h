@@ -1,8 +1,8 @@
 #pragma once
 
-#include "AllanSettings.h"
-#include "DataSet.h"
-#include "SensorOversampling.h"
+#include "analysis/AllanSettings.h"
+#include "analysis/DataSet.h"
+#include "analysis/SensorOversampling.h"
 
 #include "allan/Deviation.h"
 #include "noise/NoiseModelFit.h"
@@ -17,7 +17,7 @@
 #include <string>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
 // One channel handed to a background Allan computation. The samples are shared, immutable: the
 // GUI thread may drop its reference while the worker still reads them.
@@ -84,4 +84,4 @@ runAllanJob(std::uint64_t generation, const AllanSettings& settings,
             const std::vector<AllanChannelInput>& channels, const std::atomic<bool>* cancel,
             const std::function<void(AllanJobResult)>& curvesReady = {});
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

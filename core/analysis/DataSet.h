@@ -1,6 +1,7 @@
 #pragma once
 
 #include "io/TextTable.h"
+#include "noise/NoiseUnits.h"
 #include "protocol/ScaleFactors.h"
 #include "store/SampleStore.h"
 #include "store/TableImport.h"
@@ -11,10 +12,9 @@
 #include <string_view>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
-// Which sensor a channel belongs to, for the stacked time-series plots.
-enum class Sensor { Accelerometer, Gyroscope, Magnetometer, Other };
+using noise::Sensor;
 
 // One named column of samples as the views show it.
 struct Channel {
@@ -91,4 +91,4 @@ struct DataSet {
 // The physical value of one raw count of a sensor's axes on the board (1 for Other).
 [[nodiscard]] double countScale(Sensor sensor, const protocol::ScaleFactors& scale) noexcept;
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

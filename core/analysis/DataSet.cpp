@@ -6,7 +6,7 @@
 #include <charconv>
 #include <cmath>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 namespace {
 
 std::optional<double> parseNumber(const std::string& text) {
@@ -380,4 +380,4 @@ DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& m
     return set;
 }
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

@@ -1,7 +1,7 @@
 #pragma once
 
-#include "AllanJob.h"
-#include "AllanSettings.h"
+#include "analysis/AllanJob.h"
+#include "analysis/AllanSettings.h"
 
 #include "protocol/Sample.h"
 #include "protocol/ScaleFactors.h"
@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
 // One refresh of the live analysis, frozen on the GUI thread.
 struct LiveAnalysisRequest {
@@ -62,4 +62,4 @@ private:
     std::size_t rows_ = 0;
 };
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

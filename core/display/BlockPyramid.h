@@ -1,6 +1,6 @@
 #pragma once
 
-#include "ChunkedVector.h"
+#include "display/ChunkedVector.h"
 
 #include <cstddef>
 #include <span>
@@ -8,7 +8,7 @@
 #include <utility>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::display {
 
 // Minimum and maximum of every block of 64, 1024, 16384, ... rows of a growing series, kept in
 // memory while the rows themselves stay in the store: 0.13 bytes a row (an 8-hour session at
@@ -99,4 +99,4 @@ private:
     std::size_t rows_ = 0;
 };
 
-} // namespace imutester::ui
+} // namespace imutester::display

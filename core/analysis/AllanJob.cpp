@@ -12,7 +12,7 @@
 #include <optional>
 #include <thread>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
 void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, double tau0) {
     try {
@@ -527,4 +527,4 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     return out;
 }
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

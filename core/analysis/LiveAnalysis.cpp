@@ -1,7 +1,7 @@
 #include "LiveAnalysis.h"
 
-#include "DataSet.h"
-#include "SensorOversampling.h"
+#include "analysis/DataSet.h"
+#include "analysis/SensorOversampling.h"
 
 #include "noise/NoiseModelFit.h"
 #include "streaming/LiveConfidence.h"
@@ -9,7 +9,7 @@
 #include <algorithm>
 #include <cmath>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 namespace {
 
 const char* unitOf(Sensor sensor, bool physical) noexcept {
@@ -171,4 +171,4 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
     return out;
 }
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

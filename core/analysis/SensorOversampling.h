@@ -1,7 +1,7 @@
 #pragma once
 
-#include "AllanSettings.h"
-#include "DataSet.h"
+#include "analysis/AllanSettings.h"
+#include "analysis/DataSet.h"
 
 #include "allan/Deviation.h"
 
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 
 // What the repeat statistics say about one sensor, ready to be shown: the verdict, the words of
 // the banner, and the two overlays (the repaired curve and the held-white-noise model) for each
@@ -38,8 +38,6 @@ struct SensorOversampling {
     [[nodiscard]] std::string message() const;
 };
 
-[[nodiscard]] std::string sensorName(Sensor sensor);
-
 // Analyses the three axes of one sensor (names and units given per axis). tau0 is the polling
 // period; times (may be empty) the device time of each sample in seconds.
 [[nodiscard]] SensorOversampling
@@ -47,4 +45,4 @@ analyseSensor(Sensor sensor, std::span<const std::span<const double>> axes,
               std::span<const std::string> names, std::span<const std::string> units, double tau0,
               std::span<const double> times, const AllanSettings& settings);
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

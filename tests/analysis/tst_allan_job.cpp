@@ -2,10 +2,10 @@
 // noise fit from the deviation's own sweep, and the results kept in the store's derived cache.
 // Every way, the points are computeDeviation's and the fit is fitNoiseModel's of the same
 // samples, to the last bit.
-#include "AllanJob.h"
 
 #include "allan/AveragingGrid.h"
 #include "allan/Deviation.h"
+#include "analysis/AllanJob.h"
 #include "noise/NoiseModelFit.h"
 #include "store/SampleStore.h"
 
@@ -110,16 +110,16 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
     const std::string folder = dir.filePath("s").toStdString();
     std::vector<std::vector<double>> physical;
     const auto store = writeStore(folder, 300001, physical);
-    std::vector<ui::AllanChannelInput> inputs;
+    std::vector<analysis::AllanChannelInput> inputs;
     for (const char* name : {"a", "b", "c"}) {
-        ui::AllanChannelInput c;
+        analysis::AllanChannelInput c;
         c.name = name;
         c.store = store;
         c.column = store->columnIndex(name);
         c.scale = kScale;
         inputs.push_back(c);
     }
-    ui::AllanSettings settings;
+    analysis::AllanSettings settings;
     settings.statistic = static_cast<allan::Statistic>(statistic);
     settings.grid = grid.toStdString();
     settings.tau0 = kTau0;
@@ -135,10 +135,10 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
                                                  settings.range));
         fits.push_back(noise::fitNoiseModel(samples, kTau0));
     }
-    const auto check = [&](const ui::AllanJobResult& result) {
+    const auto check = [&](const analysis::AllanJobResult& result) {
         QCOMPARE(result.channels.size(), std::size_t{3});
         for (std::size_t k = 0; k < 3; ++k) {
-            const ui::AllanChannelResult& r = result.channels[k];
+            const analysis::AllanChannelResult& r = result.channels[k];
             QCOMPARE(r.name, std::string(1, static_cast<char>('a' + k)));
             QVERIFY2(r.error.empty(), r.error.c_str());
             QVERIFY2(samePoints(r.deviation, engine[k]), r.name.c_str());
@@ -148,9 +148,10 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
     };
     // Computed (both cores), then kept: one derived file per column. The curves are handed
     // over once, as soon as the last channel is done, before the oversampling verdicts.
-    std::vector<ui::AllanJobResult> early;
-    const ui::AllanJobResult whole = ui::runAllanJob(
-        1, settings, inputs, nullptr, [&](ui::AllanJobResult r) { early.push_back(std::move(r)); });
+    std::vector<analysis::AllanJobResult> early;
+    const analysis::AllanJobResult whole =
+        analysis::runAllanJob(1, settings, inputs, nullptr,
+                              [&](analysis::AllanJobResult r) { early.push_back(std::move(r)); });
     check(whole);
     QCOMPARE(early.size(), std::size_t{1});
     check(early[0]);
@@ -160,12 +161,12 @@ void TestAllanJob::storeColumnsAreTheEnginesAndCached() {
     const QDir derived(QString::fromStdString(folder) + "/derived");
     QCOMPARE(derived.entryList({"*.bin"}, QDir::Files).size(), 3);
     // From the cache, and on one thread.
-    check(ui::runAllanJob(2, settings, inputs, nullptr));
+    check(analysis::runAllanJob(2, settings, inputs, nullptr));
     settings.threads = 1;
-    check(ui::runAllanJob(3, settings, inputs, nullptr));
+    check(analysis::runAllanJob(3, settings, inputs, nullptr));
     // Other settings are other results: another confidence computes three more files.
     settings.confidence = 0.95;
-    const ui::AllanJobResult wider = ui::runAllanJob(4, settings, inputs, nullptr);
+    const analysis::AllanJobResult wider = analysis::runAllanJob(4, settings, inputs, nullptr);
     QCOMPARE(derived.entryList({"*.bin"}, QDir::Files).size(), 6);
     QCOMPARE(wider.channels.size(), std::size_t{3});
     QVERIFY(wider.channels[0].deviation.points[0].devHigh > engine[0].points[0].devHigh);

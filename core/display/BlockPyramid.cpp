@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <stdexcept>
 
-namespace imutester::ui {
+namespace imutester::display {
 
 void BlockPyramid::clear() {
     levels_.clear();
@@ -125,4 +125,4 @@ std::pair<double, double> BlockPyramid::blockRange(std::size_t a, std::size_t b)
     return {lo, hi};
 }
 
-} // namespace imutester::ui
+} // namespace imutester::display

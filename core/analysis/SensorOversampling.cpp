@@ -8,7 +8,7 @@
 #include <exception>
 #include <numeric>
 
-namespace imutester::ui {
+namespace imutester::analysis {
 namespace {
 
 std::string roundedHz(double hz) {
@@ -31,22 +31,8 @@ double standardDeviation(std::span<const double> v) {
 
 } // namespace
 
-std::string sensorName(Sensor sensor) {
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        return "Accelerometer";
-    case Sensor::Gyroscope:
-        return "Gyroscope";
-    case Sensor::Magnetometer:
-        return "Magnetometer";
-    case Sensor::Other:
-        break;
-    }
-    return "Sensor";
-}
-
 std::string SensorOversampling::message() const {
-    std::string text = label.empty() ? sensorName(sensor) : label;
+    std::string text = label.empty() ? std::string(noise::sensorTitle(sensor)) : label;
     text += ": ";
     if (!determined) {
         text += "no verdict on repeated readings yet";
@@ -133,4 +119,4 @@ SensorOversampling analyseSensor(Sensor sensor, std::span<const std::span<const 
     return out;
 }
 
-} // namespace imutester::ui
+} // namespace imutester::analysis

@@ -1,0 +1,1 @@
+imutester_core_module(display)

@@ -1,0 +1,2 @@
+# The analysis every front end runs (core/analysis): the file job against the engine, the cache.
+imutester_add_test(tst_allan_job LABEL unit LIBS imutester_analysis)
