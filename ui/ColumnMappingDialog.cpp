@@ -52,7 +52,6 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     columns_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
     columns_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
     columns_->horizontalHeader()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
-    const bool recording = analysis::isImutesterRecording(table);
     for (std::size_t k = 0; k < table.fileColumns.size(); ++k) {
         const std::string& name = table.fileColumns[k];
         const int row = static_cast<int>(k);
@@ -64,8 +63,8 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
         columns_->setItem(row, 0, item);
         std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
         noise::Sensor sensor = analysis::columnSensor(name, unit);
-        // A recording's axes are scaled by its header's factors: not the user's to change.
-        const bool scaled = recording && analysis::sensorOf(name) != noise::Sensor::Other;
+        // Axes the header scales (a recording's) are in its units: not the user's to change.
+        const bool scaled = analysis::headerScale(table, name) > 0.0;
         if (scaled) {
             sensor = analysis::sensorOf(name);
             unit = analysis::physicalUnit(sensor);
@@ -116,11 +115,16 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     rate_->setRange(1e-4, 1e7);
     rate_->setSuffix(tr(" Hz"));
     rate_->setValue(proposal.sampleRateHz);
-    const std::optional<double> stated = analysis::headerSampleRate(table);
     form->addRow(tr("Sample rate:"), rate_);
-    if (stated) {
+    // Where the proposed rate comes from; none known: the user must say (OK waits for it).
+    if (proposal.sampleRateHz > 0.0) {
+        form->addRow(QString(), new QLabel(tr("(from the file: %1, %2 Hz)")
+                                               .arg(QString::fromStdString(proposal.rateOrigin))
+                                               .arg(proposal.sampleRateHz),
+                                           this));
+    } else {
         form->addRow(QString(),
-                     new QLabel(tr("(the file's header states %1 Hz)").arg(*stated), this));
+                     new QLabel(tr("The file states no rate: enter its sample rate."), this));
     }
     physical_ = new QCheckBox(tr("Physical units (g, deg/s, gauss) instead of raw counts"), this);
     physical_->setChecked(proposal.physicalUnits);
@@ -154,6 +158,11 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     buttons->button(QDialogButtonBox::Ok)->setText(tr("Analyse"));
     connect(buttons, &QDialogButtonBox::accepted, this, &QDialog::accept);
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
+    if (!(proposal.sampleRateHz > 0.0)) {
+        QPushButton* ok = buttons->button(QDialogButtonBox::Ok);
+        ok->setEnabled(false);
+        connect(rate_, &QDoubleSpinBox::valueChanged, ok, [ok] { ok->setEnabled(true); });
+    }
     layout->addWidget(buttons);
     resize(560, 520);
 }

@@ -388,11 +388,11 @@ namespace {
 // (and |B| of its magnetometer axes), computed on the loading worker and kept in the store's
 // derived cache: showing the file, and reopening it, then costs the GUI thread no pass over the
 // rows. A mapping that differs computes what it lacks when it is shown.
-void precomputeTimeSeries(const store::ImportedTable& imported) {
+void precomputeTimeSeries(const store::ImportedTable& imported,
+                          const analysis::ColumnMapping& mapping) {
     std::vector<std::array<int, 3>> sets;
     try {
-        const analysis::DataSet proposal =
-            analysis::makeDataSet(imported, analysis::defaultMapping(imported.table));
+        const analysis::DataSet proposal = analysis::makeDataSet(imported, mapping);
         for (const analysis::Channel& c : proposal.channels) {
             sets.push_back({c.column, -1, -1});
         }
@@ -466,8 +466,9 @@ void MainWindow::openFile(const QString& path, std::optional<analysis::ColumnMap
         report.cancel = cancel.get();
         try {
             r.imported = store::importTable(file, options, report);
+            r.proposal = analysis::defaultMapping(*r.imported);
             if (options.useCache) {
-                precomputeTimeSeries(*r.imported);
+                precomputeTimeSeries(*r.imported, *r.proposal);
             }
         } catch (const store::ImportCancelled&) {
             r.cancelled = true;
@@ -530,7 +531,7 @@ void MainWindow::openLog(const QString& path, std::optional<LogSelection> select
             r.imported = logstore::importLog(file, read, options);
             r.logTiming = logstore::storedTiming(*r.imported->store);
             if (options.useCache) {
-                precomputeTimeSeries(*r.imported);
+                precomputeTimeSeries(*r.imported, analysis::defaultMapping(r.imported->table));
             }
         } catch (const logs::ReadCancelled&) {
             r.imported.reset();
@@ -568,16 +569,19 @@ void MainWindow::loadFinished() {
         return;
     }
     const io::TextTable& table = r.imported->table;
+    const analysis::ColumnMapping proposal =
+        r.proposal ? *r.proposal : analysis::defaultMapping(table);
     analysis::ColumnMapping mapping;
     if (loadingMapping_) {
         // Blanks in a given mapping mean "as the file proposes".
-        const analysis::ColumnMapping proposal = analysis::defaultMapping(table);
         mapping = *loadingMapping_;
         if (mapping.columns.empty()) {
             mapping.columns = proposal.columns;
         }
         if (!(mapping.sampleRateHz > 0.0)) {
             mapping.sampleRateHz = proposal.sampleRateHz;
+            mapping.rateOrigin = proposal.rateOrigin;
+            mapping.timeGaps = proposal.timeGaps;
         }
     } else {
         // The dialog previews the first rows: only those are read from the store.
@@ -587,11 +591,21 @@ void MainWindow::loadFinished() {
         for (std::size_t k = 0; k < table.names.size(); ++k) {
             r.imported->store->read(k, 0, std::span<double>(preview.columns[k]));
         }
-        ColumnMappingDialog dialog(preview, analysis::defaultMapping(table), this);
+        ColumnMappingDialog dialog(preview, proposal, this);
         if (dialog.exec() != QDialog::Accepted) {
             return;
         }
         mapping = dialog.mapping();
+        // The rate box shows four decimals: the file's rate untouched is the file's exactly
+        // (the command line analyses at the same rate, to the bit).
+        if (proposal.sampleRateHz > 0.0 &&
+            std::fabs(mapping.sampleRateHz - proposal.sampleRateHz) <= 0.5e-4) {
+            mapping.sampleRateHz = proposal.sampleRateHz;
+            mapping.rateOrigin = proposal.rateOrigin;
+            mapping.timeGaps = proposal.timeGaps;
+        } else {
+            mapping.rateOrigin = "the mapping dialog";
+        }
     }
     if (mapping.columns.empty()) {
         showError(tr("%1: no column chosen; open it again and tick at least one.").arg(path));

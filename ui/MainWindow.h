@@ -126,6 +126,8 @@ protected:
 private:
     struct LoadResult {
         std::optional<store::ImportedTable> imported;
+        // What the file proposes (analysis::defaultMapping), measured on the loading worker.
+        std::optional<analysis::ColumnMapping> proposal;
         // A log: its topics (listing, before the topic picker), or the selected topic in
         // imported and the timing of its timestamps.
         std::shared_ptr<const logs::LogContents> contents;

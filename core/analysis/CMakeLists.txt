@@ -1,1 +1,1 @@
-imutester_core_module(analysis DEPS imutester_allan imutester_noise imutester_oversampling imutester_store imutester_streaming imutester_protocol imutester_io)
+imutester_core_module(analysis DEPS imutester_allan imutester_noise imutester_oversampling imutester_store imutester_streaming imutester_protocol imutester_logs imutester_io)

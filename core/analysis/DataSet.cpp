@@ -3,242 +3,9 @@
 #include "io/InputError.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 
 namespace imutester::analysis {
-namespace {
-
-std::optional<double> parseNumber(const std::string& text) {
-    double value = 0.0;
-    const char* begin = text.data();
-    const char* end = text.data() + text.size();
-    while (begin < end && *begin == ' ') {
-        ++begin;
-    }
-    const auto [ptr, ec] = std::from_chars(begin, end, value);
-    if (ec != std::errc() || ptr == begin || !std::isfinite(value)) {
-        return std::nullopt;
-    }
-    return value;
-}
-
-// Physical value of one raw count of column, from a recording's header (0 when not a sensor).
-double recordingScale(const io::TextTable& table, Sensor sensor) {
-    const char* key = nullptr;
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        key = "accel_scale_g_per_lsb";
-        break;
-    case Sensor::Gyroscope:
-        key = "gyro_scale_dps_per_lsb";
-        break;
-    case Sensor::Magnetometer:
-        key = "mag_scale_gauss_per_lsb";
-        break;
-    case Sensor::Other:
-        return 0.0;
-    }
-    const std::optional<double> scale = parseNumber(table.headerValue(key));
-    return scale && *scale > 0.0 ? *scale : 0.0;
-}
-
-std::string_view trimmed(std::string_view text) {
-    while (!text.empty() && (text.front() == ' ' || text.front() == '\t')) {
-        text.remove_prefix(1);
-    }
-    while (!text.empty() && (text.back() == ' ' || text.back() == '\t' || text.back() == '\r')) {
-        text.remove_suffix(1);
-    }
-    return text;
-}
-
-std::string lowered(std::string_view text) {
-    std::string out(text);
-    for (char& c : out) {
-        if (c >= 'A' && c <= 'Z') {
-            c = static_cast<char>(c - 'A' + 'a');
-        }
-    }
-    return out;
-}
-
-// The value of "key: value" (or "key = value") among a file's header lines, or "".
-std::string_view headerLineValue(const std::vector<std::string>& header, std::string_view key) {
-    for (const std::string& line : header) {
-        const std::size_t sep = line.find_first_of(":=");
-        if (sep != std::string::npos && trimmed(std::string_view(line).substr(0, sep)) == key) {
-            return trimmed(std::string_view(line).substr(sep + 1));
-        }
-    }
-    return {};
-}
-
-// The unit a column's name carries in brackets at its end: "w_RS_S_x [rad s^-1]", "gx (deg/s)".
-std::string_view unitInName(std::string_view name) {
-    name = trimmed(name);
-    if (name.size() < 3 || (name.back() != ']' && name.back() != ')')) {
-        return {};
-    }
-    const char open = name.back() == ']' ? '[' : '(';
-    const std::size_t at = name.rfind(open);
-    if (at == std::string_view::npos || at == 0) {
-        return {};
-    }
-    return trimmed(name.substr(at + 1, name.size() - at - 2));
-}
-
-// The name without the unit it carries: "w_RS_S_x [rad s^-1]" -> "w_RS_S_x".
-std::string_view baseName(std::string_view name) {
-    const std::string_view unit = unitInName(name);
-    if (unit.empty()) {
-        return trimmed(name);
-    }
-    return trimmed(name.substr(0, name.find_last_of("[(")));
-}
-
-} // namespace
-
-std::string normaliseUnit(std::string_view text) {
-    const std::string_view t = trimmed(text);
-    // Spaces, '*' and a few spellings of the degree sign and micro prefix removed or replaced.
-    std::string key;
-    for (std::size_t i = 0; i < t.size(); ++i) {
-        const char c = t[i];
-        if (c == ' ' || c == '*' || c == '.') {
-            continue;
-        }
-        key += c;
-    }
-    for (const auto& [from, to] : {std::pair<std::string_view, std::string_view>{"\u00b0", "deg"},
-                                   {"\u00b5", "u"},
-                                   {"\u03bc", "u"},
-                                   {"\u00b2", "^2"}}) {
-        for (std::size_t at = key.find(from); at != std::string::npos; at = key.find(from, at)) {
-            key.replace(at, from.size(), to);
-        }
-    }
-    const std::string lower = lowered(key);
-    struct Spelling {
-        std::string_view spelling;
-        std::string_view unit;
-    };
-    static constexpr Spelling kSpellings[] = {
-        {"deg/s", "deg/s"},     {"dps", "deg/s"},     {"degs^-1", "deg/s"}, {"deg/sec", "deg/s"},
-        {"degrees/s", "deg/s"}, {"rad/s", "rad/s"},   {"rads^-1", "rad/s"}, {"rad/sec", "rad/s"},
-        {"m/s2", "m/s2"},       {"m/s^2", "m/s2"},    {"ms^-2", "m/s2"},    {"m/s/s", "m/s2"},
-        {"m/sec^2", "m/s2"},    {"gauss", "gauss"},   {"gs", "gauss"},      {"ut", "uT"},
-        {"microtesla", "uT"},   {"counts", "counts"}, {"lsb", "counts"},    {"count", "counts"},
-    };
-    for (const Spelling& s : kSpellings) {
-        if (lower == s.spelling) {
-            return std::string(s.unit);
-        }
-    }
-    // "g" is standard gravity; a capital G (gauss to some, g to others) is kept as written.
-    if (key == "g") {
-        return "g";
-    }
-    return std::string(t);
-}
-
-std::string columnUnit(const std::vector<std::string>& header,
-                       const std::vector<std::string>& columns, std::size_t index) {
-    if (index >= columns.size()) {
-        return {};
-    }
-    const std::string& name = columns[index];
-    if (const std::string_view inName = unitInName(name); !inName.empty()) {
-        return normaliseUnit(inName);
-    }
-    const std::string base(baseName(name));
-    for (const std::string& key : {base + "_unit", base + "_units", "unit_" + base}) {
-        if (const std::string_view v = headerLineValue(header, key); !v.empty()) {
-            return normaliseUnit(v);
-        }
-    }
-    for (const std::string_view key : {"units", "unit"}) {
-        const std::string_view v = headerLineValue(header, key);
-        if (v.empty()) {
-            continue;
-        }
-        if (v.find(',') == std::string_view::npos) {
-            return normaliseUnit(v); // one unit for every column
-        }
-        // One per column, in the order of the header row.
-        std::size_t k = 0;
-        std::size_t begin = 0;
-        for (;;) {
-            const std::size_t end = v.find(',', begin);
-            if (k == index) {
-                return normaliseUnit(v.substr(
-                    begin, end == std::string_view::npos ? std::string_view::npos : end - begin));
-            }
-            if (end == std::string_view::npos) {
-                break;
-            }
-            begin = end + 1;
-            ++k;
-        }
-    }
-    return {};
-}
-
-Sensor columnSensor(const std::string& column, const std::string& unit) noexcept {
-    if (unit == "deg/s" || unit == "rad/s") {
-        return Sensor::Gyroscope;
-    }
-    if (unit == "g" || unit == "m/s2") {
-        return Sensor::Accelerometer;
-    }
-    if (unit == "gauss" || unit == "uT") {
-        return Sensor::Magnetometer;
-    }
-    const std::string base(baseName(column));
-    if (const Sensor s = sensorOf(base); s != Sensor::Other) {
-        return s;
-    }
-    const std::string lower = lowered(base);
-    const auto starts = [&](std::string_view prefix) { return lower.starts_with(prefix); };
-    if (starts("gyr") || starts("w_") || starts("omega")) {
-        return Sensor::Gyroscope;
-    }
-    if (starts("acc") || starts("a_")) {
-        return Sensor::Accelerometer;
-    }
-    if (starts("mag")) {
-        return Sensor::Magnetometer;
-    }
-    return Sensor::Other;
-}
-
-const char* physicalUnit(Sensor sensor) noexcept {
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        return "g";
-    case Sensor::Gyroscope:
-        return "deg/s";
-    case Sensor::Magnetometer:
-        return "gauss";
-    case Sensor::Other:
-        break;
-    }
-    return "";
-}
-
-double countScale(Sensor sensor, const protocol::ScaleFactors& scale) noexcept {
-    switch (sensor) {
-    case Sensor::Accelerometer:
-        return scale.accelGPerLsb;
-    case Sensor::Gyroscope:
-        return scale.gyroDpsPerLsb;
-    case Sensor::Magnetometer:
-        return scale.magGaussPerLsb;
-    case Sensor::Other:
-        break;
-    }
-    return 1.0;
-}
 
 const Channel* DataSet::channel(const std::string& name) const noexcept {
     for (const Channel& c : channels) {
@@ -249,48 +16,50 @@ const Channel* DataSet::channel(const std::string& name) const noexcept {
     return nullptr;
 }
 
-bool isImutesterRecording(const io::TextTable& table) {
-    return !table.header.empty() &&
-           table.header.front().find("IMUTester recording") != std::string::npos;
-}
+namespace {
 
-std::optional<double> headerSampleRate(const io::TextTable& table) {
-    for (const char* key : {"poll_hz", "rate_hz", "poll_rate_hz", "sample_rate_hz"}) {
-        const std::optional<double> rate = parseNumber(table.headerValue(key));
-        if (rate && *rate > 0.0) {
-            return rate;
+// The measurement columns of a table: not the device's counter or clock, nor the time column
+// (every column when nothing else is left).
+std::vector<std::string> measurementColumns(const io::TextTable& table,
+                                            const std::optional<TimeColumn>& time) {
+    std::vector<std::string> columns;
+    for (const std::string& name : table.fileColumns) {
+        const bool isTime = time && table.names.at(time->column) == name;
+        if (!io::isCounterOrClock(name) && !isTime) {
+            columns.push_back(name);
         }
     }
-    return std::nullopt;
+    if (columns.empty()) {
+        columns = table.fileColumns;
+    }
+    return columns;
 }
 
-Sensor sensorOf(const std::string& column) noexcept {
-    if (column.size() != 2 || (column[1] != 'x' && column[1] != 'y' && column[1] != 'z')) {
-        return Sensor::Other;
-    }
-    switch (column[0]) {
-    case 'a':
-        return Sensor::Accelerometer;
-    case 'g':
-        return Sensor::Gyroscope;
-    case 'm':
-        return Sensor::Magnetometer;
-    default:
-        return Sensor::Other;
-    }
-}
+} // namespace
 
 ColumnMapping defaultMapping(const io::TextTable& table) {
     ColumnMapping mapping;
-    mapping.sampleRateHz = headerSampleRate(table).value_or(1.0);
-    // The device's counter and clock are not measurements (kept when there is nothing else).
-    for (const std::string& name : table.fileColumns) {
-        if (!io::isCounterOrClock(name)) {
-            mapping.columns.push_back(name);
-        }
+    if (const std::optional<SourceRate> rate = headerRate(table)) {
+        mapping.sampleRateHz = rate->hz;
+        mapping.rateOrigin = rate->origin;
     }
-    if (mapping.columns.empty()) {
-        mapping.columns = table.fileColumns;
+    mapping.columns = measurementColumns(table, std::nullopt);
+    return mapping;
+}
+
+ColumnMapping defaultMapping(const store::ImportedTable& imported) {
+    const io::TextTable& table = imported.table;
+    ColumnMapping mapping = defaultMapping(table);
+    const std::optional<TimeColumn> time = timeColumn(table, *imported.store);
+    mapping.columns = measurementColumns(table, time);
+    if (mapping.sampleRateHz > 0.0 || !time) {
+        return mapping;
+    }
+    if (const std::optional<TimeColumnTiming> timing =
+            timeColumnTiming(table, *imported.store, *time)) {
+        mapping.sampleRateHz = timing->rate.hz;
+        mapping.rateOrigin = timing->rate.origin;
+        mapping.timeGaps = timing->gaps;
     }
     return mapping;
 }
@@ -299,31 +68,57 @@ namespace {
 
 // Names and describes the channel of the table's loaded column k under mapping; returns the
 // factor from stored values to the channel's unit (1 when the values are that unit already).
-double describeChannel(const io::TextTable& table, const ColumnMapping& mapping, bool isRecording,
-                       std::size_t k, Channel& c) {
+// The user's word (mapping.kinds) wins over the header's, which wins over the column's name.
+double describeChannel(const io::TextTable& table, const ColumnMapping& mapping, std::size_t k,
+                       Channel& c) {
     c.name = table.names[k];
     c.sensor = sensorOf(c.name);
-    const double scale = isRecording ? recordingScale(table, c.sensor) : 0.0;
-    if (scale <= 0.0) {
-        // Not a board's raw counts: what the user said, else what the name and header say.
-        const auto given = std::find_if(mapping.kinds.begin(), mapping.kinds.end(),
-                                        [&](const auto& kind) { return kind.column == c.name; });
-        if (given != mapping.kinds.end()) {
-            c.unit = given->unit;
-            c.sensor = given->sensor;
-        } else {
-            const auto file = std::find(table.fileColumns.begin(), table.fileColumns.end(), c.name);
-            c.unit = columnUnit(table.header, table.fileColumns,
-                                static_cast<std::size_t>(file - table.fileColumns.begin()));
-            c.sensor = columnSensor(c.name, c.unit);
-        }
+    const auto given = std::find_if(mapping.kinds.begin(), mapping.kinds.end(),
+                                    [&](const auto& kind) { return kind.column == c.name; });
+    const double headerFactor = headerScale(table, c.name);
+    const std::string headerKey =
+        table.headerValue("scale_" + c.name).empty()
+            ? std::string(c.sensor == Sensor::Accelerometer ? "accel_scale_g_per_lsb"
+                          : c.sensor == Sensor::Gyroscope   ? "gyro_scale_dps_per_lsb"
+                                                            : "mag_scale_gauss_per_lsb")
+            : "scale_" + c.name;
+    if (given != mapping.kinds.end() && (given->scale > 0.0 || headerFactor <= 0.0)) {
+        c.unit = given->unit;
+        c.sensor = given->sensor;
+        c.unitOrigin = given->origin;
+        c.scaleOrigin = given->scale > 0.0 ? given->origin : "none";
+        return given->scale > 0.0 ? given->scale : 1.0;
+    }
+    if (headerFactor <= 0.0) {
+        // Not a board's raw counts: what the name and header say.
+        const auto file = std::find(table.fileColumns.begin(), table.fileColumns.end(), c.name);
+        c.unit = columnUnit(table.header, table.fileColumns,
+                            static_cast<std::size_t>(file - table.fileColumns.begin()));
+        c.sensor = columnSensor(c.name, c.unit);
+        c.unitOrigin = c.unit.empty() ? "none" : "file";
+        c.scaleOrigin = "none";
         return 1.0;
+    }
+    if (given != mapping.kinds.end()) {
+        // The header scales counts to the sensor's physical unit: another unit needs a scale.
+        const noise::Sensor sensor = given->sensor != Sensor::Other ? given->sensor : c.sensor;
+        if (!given->unit.empty() && given->unit != physicalUnit(sensor)) {
+            throw io::InputError(
+                table.source, 0, 0,
+                "header " + headerKey + " scales counts to " + physicalUnit(sensor) + ": drop " +
+                    (given->origin.empty() ? "the unit" : given->origin) + " or give a scale");
+        }
+        c.sensor = sensor;
     }
     if (mapping.physicalUnits) {
         c.unit = physicalUnit(c.sensor);
-        return scale;
+        c.unitOrigin = "header " + headerKey;
+        c.scaleOrigin = "header " + headerKey;
+        return headerFactor;
     }
     c.unit = "counts";
+    c.unitOrigin = "raw counts";
+    c.scaleOrigin = "none";
     return 1.0;
 }
 
@@ -334,9 +129,11 @@ DataSet dataSetFrame(const io::TextTable& table, const ColumnMapping& mapping) {
     DataSet set;
     set.source = table.source;
     set.sampleRateHz = mapping.sampleRateHz;
+    set.rateOrigin = mapping.rateOrigin;
     set.header = table.header;
     set.isRecording = isImutesterRecording(table);
     set.rows = table.rows;
+    set.gaps = annotatedGaps(table);
     return set;
 }
 
@@ -347,7 +144,7 @@ DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
     for (const std::string& selector : mapping.columns) {
         const std::size_t k = table.indexOf(selector); // throws InputError for unknown names
         Channel c;
-        const double scale = describeChannel(table, mapping, set.isRecording, k, c);
+        const double scale = describeChannel(table, mapping, k, c);
         if (scale != 1.0) {
             auto values = std::make_shared<std::vector<double>>(table.columns[k]);
             for (double& v : *values) {
@@ -365,10 +162,13 @@ DataSet makeDataSet(const io::TextTable& table, const ColumnMapping& mapping) {
 DataSet makeDataSet(const store::ImportedTable& imported, const ColumnMapping& mapping) {
     const io::TextTable& table = imported.table;
     DataSet set = dataSetFrame(table, mapping);
+    if (set.gaps.gaps == 0) {
+        set.gaps = mapping.timeGaps; // no gap lines: the time column's, if the rate is its
+    }
     for (const std::string& selector : mapping.columns) {
         const std::size_t k = table.indexOf(selector); // throws InputError for unknown names
         Channel c;
-        c.scale = describeChannel(table, mapping, set.isRecording, k, c);
+        c.scale = describeChannel(table, mapping, k, c);
         c.store = imported.store;
         c.column = imported.store->columnIndex(table.names[k]);
         if (c.column < 0) {
