@@ -1,8 +1,9 @@
 // IMUTester firmware: an ATmega328P at 16 MHz (Arduino Uno or Nano) with a GY-80 on I2C, speaking
 // IMUTester line protocol v1 (docs/protocol.md). Polls on Timer1, never on delay(): poll k
 // happens at exactly k / rate, and the counter advances by one per poll slot, so a poll that
-// could not be made (the previous one still running) or a line that did not fit the serial
-// buffer leaves a visible hole in the sequence.
+// could not be made (the previous one still on the bus) or a line that did not fit the serial
+// buffer leaves a visible hole in the sequence. The I2C reads run in the TWI interrupt, the
+// serial output in the UDRE interrupt: the main loop starts a poll, sleeps, builds its line.
 #include "config.h"
 #include "poll_timer.h"
 #include "protocol.h"
@@ -51,6 +52,7 @@ static void send_data(uint32_t seq, uint32_t t_us) {
 
 int main(void) {
     board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ};
+    set_sleep_mode(SLEEP_MODE_IDLE); // the TWI, the timers and the USART keep running
     uart_init(settings.baud);
     twi_init();
     sei();
@@ -70,22 +72,32 @@ int main(void) {
     bool command_overflow = false;
     bool reply_waiting = false; // a reply that did not fit the transmit ring yet
     line_buffer reply;
-    set_sleep_mode(SLEEP_MODE_IDLE);
+    bool reading = false; // a poll's read is on the bus, or ended and not yet sent
+    uint32_t read_seq = 0, read_t_us = 0;
     for (;;) {
-        uint32_t slots = done, t_us = 0;
-        if (poll_timer_fired) {
-            poll_timer_latest(&slots, &t_us);
-        }
-        if (slots != done) {
-            // Only the newest slot is polled: slots missed while busy are holes in seq.
-            done = slots;
-            if (sensors_read() != 0) {
+        if (reading && sensors_read_ended()) {
+            reading = false;
+            if (sensors_finish_read() != 0) {
                 line_buffer b;
                 line_begin(&b, data_storage, sizeof data_storage);
                 protocol_status(&b);
                 (void)uart_try_write(b.text, b.length);
             }
-            send_data(slots - 1, t_us);
+            send_data(read_seq, read_t_us);
+        }
+        uint32_t slots = done, t_us = 0;
+        if (poll_timer_fired) {
+            poll_timer_latest(&slots, &t_us);
+        }
+        if (slots != done) {
+            // Only the newest slot is polled: slots that come while a read is still on the bus
+            // are holes in seq.
+            done = slots;
+            if (!reading && sensors_start_read()) {
+                reading = true;
+                read_seq = slots - 1;
+                read_t_us = t_us;
+            }
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
@@ -117,7 +129,8 @@ int main(void) {
         }
         // Sleep until the next interrupt (timer, serial, I2C) unless work is already waiting.
         cli();
-        if (!poll_timer_fired && !uart_rx_pending() && !reply_waiting) {
+        if (!poll_timer_fired && !uart_rx_pending() && !reply_waiting &&
+            !(reading && sensors_read_ended())) {
             sleep_enable();
             sei();
             sleep_cpu();

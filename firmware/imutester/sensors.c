@@ -108,6 +108,16 @@ sensor_state sensors[SENSOR_COUNT] = {
 
 // The HMC5883L's pointer stands at its first data register (no pointer write needed).
 static bool mag_pointer_at_data;
+// program() wrote the HMC5883L since the running read began: its pointer moved.
+static bool mag_written_during_read;
+
+// One poll's transfer list (sensors_start_read): for each present chip a register pointer write
+// (START, address+W, register) unless the HMC5883L's pointer is already at its data, then a
+// repeated START, address+R, six bytes (ACK on five, NACK on the last) and STOP.
+static twi_step poll_steps[SENSOR_COUNT * 5 + 1];
+static uint8_t poll_data[SENSOR_COUNT * 6];
+static twi_result poll_results[SENSOR_COUNT];
+static const twi_list poll_list = {poll_steps, poll_data, poll_results};
 
 // A table in flash and its length.
 typedef struct {
@@ -183,6 +193,7 @@ static twi_result program(uint8_t which) {
         return r;
     default:
         mag_pointer_at_data = false;
+        mag_written_during_read = true;
         r = twi_write_register(s->address, HMC5883L_CRA, (uint8_t)(odr << 2));
         if (r == TWI_OK) {
             r = twi_write_register(s->address, HMC5883L_CRB, (uint8_t)(range << 5));
@@ -239,26 +250,51 @@ static int16_t be16(const uint8_t* b) {
     return (int16_t)((uint16_t)b[0] << 8 | (uint16_t)b[1]);
 }
 
-uint8_t sensors_read(void) {
+// The first data register of each chip, with the L3G4200D's auto-increment bit.
+static const uint8_t data_registers[SENSOR_COUNT] = {
+    ADXL345_DATAX0, L3G4200D_OUT_X_L | L3G4200D_AUTO_INCREMENT, HMC5883L_DATA};
+
+bool sensors_start_read(void) {
+    if (twi_busy()) {
+        return false;
+    }
+    twi_step* p = poll_steps;
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        const sensor_state* s = &sensors[k];
+        if (!s->present) {
+            continue;
+        }
+        const uint8_t sla = (uint8_t)(s->address << 1);
+        if (k != SENSOR_MAG || !mag_pointer_at_data) { // the HMC5883L's saves 2 bytes
+            *p++ = (twi_step){TWI_STEP_START, sla};
+            *p++ = (twi_step){TWI_STEP_SEND, data_registers[k]};
+        }
+        *p++ = (twi_step){TWI_STEP_START, (uint8_t)(sla | 1)};
+        *p++ = (twi_step){TWI_STEP_RECEIVE, 6};
+        *p++ = (twi_step){TWI_STEP_STOP, 0};
+    }
+    *p = (twi_step){TWI_STEP_END, 0};
+    mag_written_during_read = false;
+    return twi_start(&poll_list);
+}
+
+bool sensors_read_ended(void) {
+    return !twi_busy();
+}
+
+uint8_t sensors_finish_read(void) {
     uint8_t changed = 0;
-    uint8_t raw[6];
+    uint8_t transfer = 0; // the present chips' transfers, in order
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         sensor_state* s = &sensors[k];
         if (!s->present) {
             continue;
         }
-        twi_result r;
-        if (k == SENSOR_ACCEL) {
-            r = twi_read_registers(s->address, ADXL345_DATAX0, raw, 6);
-        } else if (k == SENSOR_GYRO) {
-            r = twi_read_registers(s->address, L3G4200D_OUT_X_L | L3G4200D_AUTO_INCREMENT, raw, 6);
-        } else if (mag_pointer_at_data) {
-            r = twi_read_current(s->address, raw, 6); // saves the pointer write: 2 bytes
-        } else {
-            r = twi_read_registers(s->address, HMC5883L_DATA, raw, 6);
-        }
+        const twi_result r = poll_results[transfer];
+        const uint8_t* raw = poll_data + 6 * transfer;
+        ++transfer;
         if (k == SENSOR_MAG) {
-            mag_pointer_at_data = r == TWI_OK;
+            mag_pointer_at_data = r == TWI_OK && !mag_written_during_read;
         }
         const bool ok = r == TWI_OK;
         if (ok != s->answering) {

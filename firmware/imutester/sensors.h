@@ -34,9 +34,14 @@ extern sensor_state sensors[SENSOR_COUNT];
 
 // Checks each chip's identity register and configures the present ones with the defaults.
 void sensors_init(void);
-// Reads all present chips into sensors[k].counts; a chip that fails reads 0 and is marked.
+// Starts reading all present chips: one transfer list that the TWI interrupt runs while the CPU
+// does other work. False (nothing started) while a list is still on the bus.
+bool sensors_start_read(void);
+// True once the read that sensors_start_read started has ended (each step is bounded).
+bool sensors_read_ended(void);
+// Takes the ended read into sensors[k].counts; a chip that failed reads 0 and is marked.
 // Returns a bit mask of the chips whose answering state changed.
-uint8_t sensors_read(void);
+uint8_t sensors_finish_read(void);
 
 // Settings (the tables live in flash): a copy of one choice, the current ones, and setters that
 // pick the choice nearest value on a logarithmic scale and program the chip; they return it.

@@ -2,154 +2,264 @@
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <avr/sleep.h>
+#include <stddef.h>
+#include <util/atomic.h>
+#include <util/delay.h>
 #include <util/twi.h>
 
-// One byte at 400 kHz is 22.5 us (360 cycles); a loop turn is about 8 cycles, so this allows
-// about 1 ms per step before giving up.
-#define TWI_SPIN_LIMIT 2000U
+// The step watchdog: Timer2 in CTC, clk/1024 (64 us a tick), OCR2A 15: a step that has not
+// ended 1.02 ms after it began is a timeout (a byte at 400 kHz is 22.5 us).
+#define WATCHDOG_CLOCK (_BV(CS22) | _BV(CS21) | _BV(CS20))
+#define WATCHDOG_TICKS 15
+// A STOP takes about 2.5 us on the bus; a loop turn is about 5 cycles, so this allows 60 us.
+#define STOP_SPIN_LIMIT 200U
 
-// Each step ends in the TWI interrupt, which only records it: waiting on this flag rather than
-// on TWCR's TWINT bit also works on simavr 1.6, whose TWINT reads 1 right after being cleared
-// (the emulated board of the tests); the interrupt comes at the right time on both.
-static volatile uint8_t step_done;
-
-ISR(TWI_vect) {
-    step_done = 1;
-    TWCR = _BV(TWEN); // no further interrupt; TWINT written 0 leaves the bus as it is
-}
-
-// Starts the next bus step: TWINT cleared, the interrupt on, and the given bits.
-static void go(uint8_t bits) {
-    step_done = 0;
-    TWCR = (uint8_t)(_BV(TWINT) | _BV(TWEN) | _BV(TWIE) | bits);
-}
+// The running list's state. Hazard: written by the TWI and Timer2 interrupts while running is
+// true, by twi_start (interrupts off) otherwise.
+static const twi_step* step; // the step on the bus
+static uint8_t* rx;          // where the next received byte goes
+static twi_result* result;   // the current transfer's result
+static uint8_t left;         // RECEIVE: bytes still to come
+static bool address_sent;    // START: the START is done, the address byte is on the bus
+static volatile bool running;
 
 void twi_init(void) {
     PORTC |= _BV(PC4) | _BV(PC5);
     TWSR = 0;                                          // prescaler 1
     TWBR = (uint8_t)((F_CPU / 400000UL - 16UL) / 2UL); // 12
     TWCR = _BV(TWEN);
+    TCCR2A = _BV(WGM21);
+    OCR2A = WATCHDOG_TICKS;
+    TIMSK2 = _BV(OCIE2A);
 }
 
-static twi_result wait_int(void) {
-    for (uint16_t n = TWI_SPIN_LIMIT; n > 0; --n) {
-        if (step_done) {
-            return TWI_OK;
-        }
-    }
-    return TWI_TIMEOUT;
+// Starts the next bus step: TWINT cleared, the interrupt on, the given bits; the watchdog restarts.
+static void go(uint8_t bits) {
+    TCNT2 = 0;
+    TWCR = (uint8_t)(_BV(TWINT) | _BV(TWEN) | _BV(TWIE) | bits);
 }
 
 static void stop(void) {
     TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
-    for (uint16_t n = TWI_SPIN_LIMIT; n > 0 && (TWCR & _BV(TWSTO)); --n) {
+    for (uint8_t n = STOP_SPIN_LIMIT; n > 0 && (TWCR & _BV(TWSTO)); --n) {
     }
 }
 
-// After a timeout the peripheral may be mid-transfer: switching it off and on frees it.
-static twi_result fail(twi_result r) {
+// Issues steps from the current one on until one waits for the bus, or the list ends.
+static void issue(void) {
+    for (;;) {
+        switch (step->kind) {
+        case TWI_STEP_START:
+            address_sent = false;
+            go(_BV(TWSTA));
+            return;
+        case TWI_STEP_SEND:
+            TWDR = step->value;
+            go(0);
+            return;
+        case TWI_STEP_RECEIVE:
+            left = step->value;
+            go(left > 1 ? _BV(TWEA) : 0);
+            return;
+        case TWI_STEP_STOP:
+            *result++ = TWI_OK;
+            stop();
+            ++step;
+            break;
+        default:
+            TCCR2B = 0; // watchdog off
+            TWCR = _BV(TWEN);
+            running = false;
+            return;
+        }
+    }
+}
+
+// I2C-bus specification (UM10204) 3.1.16, bus clear: with the TWI off, up to nine clock pulses
+// on SCL until the chip holding SDA low lets it go, then a STOP. The pins are driven open drain:
+// low as outputs at 0, high as inputs with the pull-ups.
+static void clear_bus(void) {
+    for (uint8_t n = 0; n < 9 && !(PINC & _BV(PC4)); ++n) {
+        PORTC &= (uint8_t)~_BV(PC5);
+        DDRC |= _BV(PC5);
+        _delay_us(5);
+        DDRC &= (uint8_t)~_BV(PC5);
+        PORTC |= _BV(PC5);
+        _delay_us(5);
+    }
+    PORTC &= (uint8_t) ~(_BV(PC4) | _BV(PC5));
+    DDRC |= _BV(PC5); // SCL low
+    _delay_us(5);
+    DDRC |= _BV(PC4); // SDA low
+    _delay_us(5);
+    DDRC &= (uint8_t)~_BV(PC5); // SCL high, then SDA high: STOP
+    PORTC |= _BV(PC5);
+    _delay_us(5);
+    DDRC &= (uint8_t)~_BV(PC4);
+    PORTC |= _BV(PC4);
+    _delay_us(5);
+}
+
+// Ends the current transfer with r, skips the rest of its steps and goes on with the next.
+static void fail(twi_result r) {
+    *result++ = r;
     if (r == TWI_TIMEOUT) {
+        // The peripheral may be mid-transfer: switched off, the bus cleared, switched on.
         TWCR = 0;
+        TCCR2B = 0;
+        // Hazard: the bus clear takes up to 150 us; the serial port and the poll timer are served
+        // meanwhile. No TWI or Timer2 interrupt can come: both are off.
+        sei();
+        clear_bus();
+        cli();
         TWCR = _BV(TWEN);
+        TIFR2 = _BV(OCF2A);
+        TCCR2B = WATCHDOG_CLOCK;
     } else {
         stop();
     }
-    return r;
+    if (step->kind == TWI_STEP_RECEIVE) {
+        rx += left; // the bytes not received keep their place
+    }
+    for (++step; step->kind != TWI_STEP_STOP && step->kind != TWI_STEP_END; ++step) {
+        if (step->kind == TWI_STEP_RECEIVE) {
+            rx += step->value;
+        }
+    }
+    if (step->kind == TWI_STEP_STOP) {
+        ++step;
+    }
+    issue();
 }
 
-static twi_result start(uint8_t sla) {
-    go(_BV(TWSTA));
-    if (wait_int() != TWI_OK) {
-        return TWI_TIMEOUT;
+ISR(TWI_vect) {
+    if (!running) {
+        TWCR = _BV(TWEN); // no further interrupt
+        return;
     }
     const uint8_t s = TW_STATUS;
-    if (s != TW_START && s != TW_REP_START) {
-        return TWI_BUS_ERROR;
+    switch (step->kind) {
+    case TWI_STEP_START:
+        if (!address_sent) {
+            if (s != TW_START && s != TW_REP_START) {
+                fail(TWI_BUS_ERROR);
+                return;
+            }
+            address_sent = true;
+            TWDR = step->value;
+            go(0);
+            return;
+        }
+        // TW_MT_DATA_ACK / _NACK after an address byte is not what the datasheet says, but
+        // simavr 1.6 (the emulated board of the tests) reports them, and Arduino's Wire library
+        // accepts them too.
+        if (s == TW_MT_SLA_NACK || s == TW_MR_SLA_NACK || s == TW_MT_DATA_NACK) {
+            fail(TWI_NACK_ADDRESS);
+            return;
+        }
+        if (s != TW_MT_SLA_ACK && s != TW_MR_SLA_ACK && s != TW_MT_DATA_ACK) {
+            fail(TWI_BUS_ERROR);
+            return;
+        }
+        break;
+    case TWI_STEP_SEND:
+        if (s != TW_MT_DATA_ACK) {
+            fail(TWI_NACK_DATA);
+            return;
+        }
+        break;
+    default: // TWI_STEP_RECEIVE
+        if (s != (left > 1 ? TW_MR_DATA_ACK : TW_MR_DATA_NACK)) {
+            fail(TWI_BUS_ERROR);
+            return;
+        }
+        *rx++ = TWDR;
+        if (--left > 0) {
+            go(left > 1 ? _BV(TWEA) : 0);
+            return;
+        }
+        break;
     }
-    TWDR = sla;
-    go(0);
-    if (wait_int() != TWI_OK) {
-        return TWI_TIMEOUT;
-    }
-    const uint8_t a = TW_STATUS;
-    // TW_MT_DATA_ACK after SLA+W is not what the datasheet says, but simavr 1.6 (the emulated
-    // board of the tests) reports it, and Arduino's Wire library accepts it too.
-    if (a == TW_MT_SLA_ACK || a == TW_MR_SLA_ACK || a == TW_MT_DATA_ACK) {
-        return TWI_OK;
-    }
-    if (a == TW_MT_SLA_NACK || a == TW_MR_SLA_NACK || a == TW_MT_DATA_NACK) { // as above
-        return TWI_NACK_ADDRESS;
-    }
-    return TWI_BUS_ERROR;
+    ++step;
+    issue();
 }
 
-static twi_result send(uint8_t byte) {
-    TWDR = byte;
-    go(0);
-    if (wait_int() != TWI_OK) {
-        return TWI_TIMEOUT;
+ISR(TIMER2_COMPA_vect) {
+    if (!running) {
+        TCCR2B = 0;
+        return;
     }
-    return TW_STATUS == TW_MT_DATA_ACK ? TWI_OK : TWI_NACK_DATA;
+    fail(TWI_TIMEOUT);
 }
 
-static twi_result receive(uint8_t* out, uint8_t n) {
-    for (uint8_t i = 0; i < n; ++i) {
-        const uint8_t last = i + 1 == n;
-        go(last ? 0 : _BV(TWEA));
-        if (wait_int() != TWI_OK) {
-            return TWI_TIMEOUT;
+bool twi_start(const twi_list* list) {
+    bool started = false;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        if (!running) {
+            step = list->steps;
+            rx = list->data;
+            result = list->results;
+            running = true;
+            TCNT2 = 0;
+            TIFR2 = _BV(OCF2A);
+            TCCR2B = WATCHDOG_CLOCK;
+            issue();
+            started = true;
         }
-        if (TW_STATUS != (last ? TW_MR_DATA_NACK : TW_MR_DATA_ACK)) {
-            return TWI_BUS_ERROR;
-        }
-        out[i] = TWDR;
     }
-    return TWI_OK;
+    return started;
+}
+
+bool twi_busy(void) {
+    return running;
+}
+
+// Sleeps until no list runs; every list ends within its steps' watchdog time.
+static void wait_idle(void) {
+    for (;;) {
+        cli();
+        if (!running) {
+            sei();
+            return;
+        }
+        sleep_enable();
+        sei();
+        sleep_cpu();
+        sleep_disable();
+    }
+}
+
+void twi_run(const twi_list* list) {
+    while (!twi_start(list)) {
+        wait_idle();
+    }
+    wait_idle();
 }
 
 twi_result twi_write_register(uint8_t address, uint8_t reg, uint8_t value) {
-    twi_result r = start((uint8_t)(address << 1));
-    if (r == TWI_OK) {
-        r = send(reg);
-    }
-    if (r == TWI_OK) {
-        r = send(value);
-    }
-    if (r != TWI_OK) {
-        return fail(r);
-    }
-    stop();
-    return TWI_OK;
+    const twi_step steps[] = {{TWI_STEP_START, (uint8_t)(address << 1)},
+                              {TWI_STEP_SEND, reg},
+                              {TWI_STEP_SEND, value},
+                              {TWI_STEP_STOP, 0},
+                              {TWI_STEP_END, 0}};
+    twi_result r = TWI_OK;
+    const twi_list list = {steps, NULL, &r};
+    twi_run(&list);
+    return r;
 }
 
 twi_result twi_read_registers(uint8_t address, uint8_t reg, uint8_t* out, uint8_t n) {
-    twi_result r = start((uint8_t)(address << 1));
-    if (r == TWI_OK) {
-        r = send(reg);
-    }
-    if (r == TWI_OK) { // repeated start, then read
-        r = start((uint8_t)((address << 1) | 1));
-    }
-    if (r == TWI_OK) {
-        r = receive(out, n);
-    }
-    if (r != TWI_OK) {
-        return fail(r);
-    }
-    stop();
-    return TWI_OK;
-}
-
-twi_result twi_read_current(uint8_t address, uint8_t* out, uint8_t n) {
-    twi_result r = start((uint8_t)((address << 1) | 1));
-    if (r == TWI_OK) {
-        r = receive(out, n);
-    }
-    if (r != TWI_OK) {
-        return fail(r);
-    }
-    stop();
-    return TWI_OK;
+    const twi_step steps[] = {{TWI_STEP_START, (uint8_t)(address << 1)},
+                              {TWI_STEP_SEND, reg},
+                              {TWI_STEP_START, (uint8_t)(address << 1 | 1)}, // repeated start
+                              {TWI_STEP_RECEIVE, n},
+                              {TWI_STEP_STOP, 0},
+                              {TWI_STEP_END, 0}};
+    twi_result r = TWI_OK;
+    const twi_list list = {steps, out, &r};
+    twi_run(&list);
+    return r;
 }
 
 const char* twi_result_text(twi_result r) {
