@@ -82,6 +82,82 @@ void line_millihertz(line_buffer* b, uint32_t mhz) {
 
 static const char hex[] = "0123456789ABCDEF";
 
+static const uint16_t small_powers_of_ten[] PROGMEM = {10000U, 1000U, 100U, 10U};
+
+// Writes v in decimal at p (no bounds check: at most 5 digits); returns the end. 16-bit
+// arithmetic: a count costs a quarter of what line_unsigned takes.
+static char* put_u16(char* p, uint16_t v) {
+    bool leading = true;
+    for (uint8_t i = 0; i < sizeof small_powers_of_ten / sizeof small_powers_of_ten[0]; ++i) {
+        const uint16_t power = pgm_read_word(&small_powers_of_ten[i]);
+        if (leading && v < power) {
+            continue;
+        }
+        leading = false;
+        char digit = '0';
+        while (v >= power) {
+            v -= power;
+            ++digit;
+        }
+        *p++ = digit;
+    }
+    *p++ = (char)('0' + v);
+    return p;
+}
+
+// As put_u16, at most 10 digits.
+static char* put_u32(char* p, uint32_t v) {
+    if (v <= 0xFFFFU) {
+        return put_u16(p, (uint16_t)v);
+    }
+    uint8_t i = 0;
+    while (v < pgm_read_dword(&powers_of_ten[i])) {
+        ++i;
+    }
+    for (; i < sizeof powers_of_ten / sizeof powers_of_ten[0]; ++i) {
+        const uint32_t power = pgm_read_dword(&powers_of_ten[i]);
+        char digit = '0';
+        while (v >= power) {
+            v -= power;
+            ++digit;
+        }
+        *p++ = digit;
+    }
+    *p++ = (char)('0' + (uint8_t)v);
+    return p;
+}
+
+void protocol_data(line_buffer* b, uint32_t seq, uint32_t t_us) {
+    char* const begin = b->text;
+    char* p = begin;
+    *p++ = 'D';
+    *p++ = ',';
+    p = put_u32(p, seq);
+    *p++ = ',';
+    p = put_u32(p, t_us);
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        for (uint8_t a = 0; a < 3; ++a) {
+            const int16_t v = sensors[k].counts[a];
+            *p++ = ',';
+            if (v < 0) {
+                *p++ = '-';
+                p = put_u16(p, (uint16_t)(-(v + 1)) + 1U); // -32768 too
+            } else {
+                p = put_u16(p, (uint16_t)v);
+            }
+        }
+    }
+    uint8_t sum = 0;
+    for (const char* q = begin; q < p; ++q) {
+        sum ^= (uint8_t)*q;
+    }
+    *p++ = '*';
+    *p++ = hex[sum >> 4];
+    *p++ = hex[sum & 0x0F];
+    *p++ = '\n';
+    b->length = (uint16_t)(p - begin);
+}
+
 void line_finish(line_buffer* b) {
     uint8_t sum = 0;
     for (uint16_t i = 0; i < b->length; ++i) {

@@ -25,6 +25,11 @@ void line_millihertz(line_buffer* b, uint32_t mhz);
 void line_finish(line_buffer* b);
 void line_end(line_buffer* b);
 
+// Builds the data line of a poll ("D,seq,t_us,ax,ay,az,gx,gy,gz,mx,my,mz*HH\n") from
+// sensors[k].counts; b needs room for 90 bytes. Written straight into the buffer: it is the
+// firmware's busiest code (a line at every poll).
+void protocol_data(line_buffer* b, uint32_t seq, uint32_t t_us);
+
 // The settings the banner announces and the commands change.
 typedef struct {
     uint32_t baud;

@@ -5,6 +5,7 @@
 #include <avr/eeprom.h>
 #include <avr/interrupt.h>
 #include <avr/io.h>
+#include <string.h>
 #include <util/atomic.h>
 
 static volatile char tx_ring[UART_TX_SIZE];
@@ -54,13 +55,16 @@ bool uart_try_write(const char* data, uint16_t n) {
     if (uart_tx_free() < n) {
         return false;
     }
-    uint16_t head = tx_head;
-    for (uint16_t i = 0; i < n; ++i) {
-        tx_ring[head] = data[i];
-        head = head + 1 == UART_TX_SIZE ? 0 : head + 1;
-    }
+    // Copied in at most two pieces (to the ring's end, then from its start). Hazard: the UDRE
+    // interrupt reads only between tail and head, so the bytes beyond head are ours until head
+    // moves; volatile is cast away for memcpy, and the atomic block below orders the stores.
+    const uint16_t head = tx_head;
+    const uint16_t first = n < UART_TX_SIZE - head ? n : UART_TX_SIZE - head;
+    memcpy((char*)tx_ring + head, data, first);
+    memcpy((char*)tx_ring, data + first, n - first);
+    const uint16_t end = head + n;
     ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-        tx_head = head;
+        tx_head = end >= UART_TX_SIZE ? end - UART_TX_SIZE : end;
     }
     UCSR0B |= _BV(UDRIE0);
     return true;
