@@ -18,7 +18,7 @@
 
 // Room for the banner (about 370 bytes with every chip missing) and for any reply.
 static char reply_storage[400];
-static char data_storage[160]; // a data line (at most 82 bytes) or a status line
+static char data_storage[160]; // a data line (at most 88 bytes) or a status line
 static char command[64];
 
 static void send_banner_and_status(const board_settings* s) {
@@ -34,18 +34,7 @@ static void send_banner_and_status(const board_settings* s) {
 static void send_data(uint32_t seq, uint32_t t_us) {
     line_buffer b;
     line_begin(&b, data_storage, sizeof data_storage);
-    line_char(&b, 'D');
-    line_char(&b, ',');
-    line_unsigned(&b, seq);
-    line_char(&b, ',');
-    line_unsigned(&b, t_us);
-    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
-        for (uint8_t a = 0; a < 3; ++a) {
-            line_char(&b, ',');
-            line_signed(&b, sensors[k].counts[a]);
-        }
-    }
-    line_finish(&b);
+    protocol_data(&b, seq, t_us);
     // A full buffer drops the whole line, never part of it: the host sees one missing seq.
     (void)uart_try_write(b.text, b.length);
 }
@@ -72,18 +61,18 @@ int main(void) {
     bool command_overflow = false;
     bool reply_waiting = false; // a reply that did not fit the transmit ring yet
     line_buffer reply;
-    bool reading = false; // a poll's read is on the bus, or ended and not yet sent
-    uint32_t read_seq = 0, read_t_us = 0;
+    bool reading = false;      // a poll's read is on the bus
+    bool line_waiting = false; // a read has ended, its counts taken, its line not yet built
+    uint8_t changed = 0;       // chips whose answering changed in that read
+    uint32_t read_seq = 0, read_t_us = 0, line_seq = 0, line_t_us = 0;
     for (;;) {
         if (reading && sensors_read_ended()) {
+            // Only the counts are taken here: the bus is free for the next poll at once.
             reading = false;
-            if (sensors_finish_read() != 0) {
-                line_buffer b;
-                line_begin(&b, data_storage, sizeof data_storage);
-                protocol_status(&b);
-                (void)uart_try_write(b.text, b.length);
-            }
-            send_data(read_seq, read_t_us);
+            changed = sensors_finish_read();
+            line_waiting = true;
+            line_seq = read_seq;
+            line_t_us = read_t_us;
         }
         uint32_t slots = done, t_us = 0;
         if (poll_timer_fired) {
@@ -98,6 +87,18 @@ int main(void) {
                 read_seq = slots - 1;
                 read_t_us = t_us;
             }
+        }
+        if (line_waiting) {
+            // Built while the next poll's bytes move on the bus: reading and building overlap,
+            // so a poll costs the longer of the two, not their sum.
+            line_waiting = false;
+            if (changed != 0) {
+                line_buffer b;
+                line_begin(&b, data_storage, sizeof data_storage);
+                protocol_status(&b);
+                (void)uart_try_write(b.text, b.length);
+            }
+            send_data(line_seq, line_t_us);
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
@@ -127,14 +128,16 @@ int main(void) {
                 reply_waiting = true;
             }
         }
-        // Sleep until the next interrupt (timer, serial, I2C) unless work is already waiting.
+        // Sleep until work is waiting. Every interrupt wakes the CPU (each serial byte, each I2C
+        // step): this loop only tests the flags and sleeps again.
         cli();
-        if (!poll_timer_fired && !uart_rx_pending() && !reply_waiting &&
-            !(reading && sensors_read_ended())) {
+        while (!poll_timer_fired && !uart_rx_pending() && !reply_waiting &&
+               !(reading && sensors_read_ended())) {
             sleep_enable();
             sei();
             sleep_cpu();
             sleep_disable();
+            cli();
         }
         sei();
     }
