@@ -15,9 +15,11 @@ UPLOAD_BAUD ?= 115200
 CC = avr-gcc
 OBJCOPY = avr-objcopy
 SIZE = avr-size
+# -flto: the small accessors (twi_busy, uart_rx_pending, ...) that the main loop tests at every
+# wake-up, some 75 a poll, are inlined across files.
 CFLAGS = -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DDEFAULT_BAUD=$(BAUD)UL -Os -std=gnu11 -Wall -Wextra \
-         -Werror -ffunction-sections -fdata-sections -g
-LDFLAGS = -mmcu=$(MCU) -Wl,--gc-sections
+         -Werror -ffunction-sections -fdata-sections -flto -g
+LDFLAGS = -mmcu=$(MCU) -Os -flto -Wall -Wextra -Werror -Wl,--gc-sections
 
 SOURCES = $(wildcard imutester/*.c)
 HEADERS = $(wildcard imutester/*.h)

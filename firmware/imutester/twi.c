@@ -34,20 +34,24 @@ void twi_init(void) {
     TIMSK2 = _BV(OCIE2A);
 }
 
+// The steps below are inlined into the interrupts: a call in an interrupt makes it save every
+// call-clobbered register, which doubled the TWI interrupt's 25 runs per poll.
+#define INLINE static inline __attribute__((always_inline))
+
 // Starts the next bus step: TWINT cleared, the interrupt on, the given bits; the watchdog restarts.
-static void go(uint8_t bits) {
+INLINE void go(uint8_t bits) {
     TCNT2 = 0;
     TWCR = (uint8_t)(_BV(TWINT) | _BV(TWEN) | _BV(TWIE) | bits);
 }
 
-static void stop(void) {
+INLINE void stop(void) {
     TWCR = _BV(TWINT) | _BV(TWEN) | _BV(TWSTO);
     for (uint8_t n = STOP_SPIN_LIMIT; n > 0 && (TWCR & _BV(TWSTO)); --n) {
     }
 }
 
 // Issues steps from the current one on until one waits for the bus, or the list ends.
-static void issue(void) {
+INLINE void issue(void) {
     for (;;) {
         switch (step->kind) {
         case TWI_STEP_START:
@@ -76,6 +80,23 @@ static void issue(void) {
     }
 }
 
+// Ends the current transfer with r (the bus already stopped or reset) and moves to the first
+// step of the next: the bytes it did not receive keep their place.
+INLINE void skip_transfer(twi_result r) {
+    *result++ = r;
+    if (step->kind == TWI_STEP_RECEIVE) {
+        rx += left;
+    }
+    for (++step; step->kind != TWI_STEP_STOP && step->kind != TWI_STEP_END; ++step) {
+        if (step->kind == TWI_STEP_RECEIVE) {
+            rx += step->value;
+        }
+    }
+    if (step->kind == TWI_STEP_STOP) {
+        ++step;
+    }
+}
+
 // I2C-bus specification (UM10204) 3.1.16, bus clear: with the TWI off, up to nine clock pulses
 // on SCL until the chip holding SDA low lets it go, then a STOP. The pins are driven open drain:
 // low as outputs at 0, high as inputs with the pull-ups.
@@ -101,50 +122,19 @@ static void clear_bus(void) {
     _delay_us(5);
 }
 
-// Ends the current transfer with r, skips the rest of its steps and goes on with the next.
-static void fail(twi_result r) {
-    *result++ = r;
-    if (r == TWI_TIMEOUT) {
-        // The peripheral may be mid-transfer: switched off, the bus cleared, switched on.
-        TWCR = 0;
-        TCCR2B = 0;
-        // Hazard: the bus clear takes up to 150 us; the serial port and the poll timer are served
-        // meanwhile. No TWI or Timer2 interrupt can come: both are off.
-        sei();
-        clear_bus();
-        cli();
-        TWCR = _BV(TWEN);
-        TIFR2 = _BV(OCF2A);
-        TCCR2B = WATCHDOG_CLOCK;
-    } else {
-        stop();
-    }
-    if (step->kind == TWI_STEP_RECEIVE) {
-        rx += left; // the bytes not received keep their place
-    }
-    for (++step; step->kind != TWI_STEP_STOP && step->kind != TWI_STEP_END; ++step) {
-        if (step->kind == TWI_STEP_RECEIVE) {
-            rx += step->value;
-        }
-    }
-    if (step->kind == TWI_STEP_STOP) {
-        ++step;
-    }
-    issue();
-}
-
 ISR(TWI_vect) {
     if (!running) {
         TWCR = _BV(TWEN); // no further interrupt
         return;
     }
     const uint8_t s = TW_STATUS;
+    twi_result r = TWI_OK;
     switch (step->kind) {
     case TWI_STEP_START:
         if (!address_sent) {
             if (s != TW_START && s != TW_REP_START) {
-                fail(TWI_BUS_ERROR);
-                return;
+                r = TWI_BUS_ERROR;
+                break;
             }
             address_sent = true;
             TWDR = step->value;
@@ -155,24 +145,20 @@ ISR(TWI_vect) {
         // simavr 1.6 (the emulated board of the tests) reports them, and Arduino's Wire library
         // accepts them too.
         if (s == TW_MT_SLA_NACK || s == TW_MR_SLA_NACK || s == TW_MT_DATA_NACK) {
-            fail(TWI_NACK_ADDRESS);
-            return;
-        }
-        if (s != TW_MT_SLA_ACK && s != TW_MR_SLA_ACK && s != TW_MT_DATA_ACK) {
-            fail(TWI_BUS_ERROR);
-            return;
+            r = TWI_NACK_ADDRESS;
+        } else if (s != TW_MT_SLA_ACK && s != TW_MR_SLA_ACK && s != TW_MT_DATA_ACK) {
+            r = TWI_BUS_ERROR;
         }
         break;
     case TWI_STEP_SEND:
         if (s != TW_MT_DATA_ACK) {
-            fail(TWI_NACK_DATA);
-            return;
+            r = TWI_NACK_DATA;
         }
         break;
     default: // TWI_STEP_RECEIVE
         if (s != (left > 1 ? TW_MR_DATA_ACK : TW_MR_DATA_NACK)) {
-            fail(TWI_BUS_ERROR);
-            return;
+            r = TWI_BUS_ERROR;
+            break;
         }
         *rx++ = TWDR;
         if (--left > 0) {
@@ -181,16 +167,34 @@ ISR(TWI_vect) {
         }
         break;
     }
-    ++step;
+    if (r == TWI_OK) {
+        ++step;
+    } else {
+        stop();
+        skip_transfer(r);
+    }
     issue();
 }
 
+// The step watchdog: the step on the bus did not end in time.
 ISR(TIMER2_COMPA_vect) {
     if (!running) {
         TCCR2B = 0;
         return;
     }
-    fail(TWI_TIMEOUT);
+    // The peripheral may be mid-transfer: switched off, the bus cleared, switched on.
+    TWCR = 0;
+    TCCR2B = 0;
+    // Hazard: the bus clear takes up to 150 us; the serial port and the poll timer are served
+    // meanwhile. No TWI or Timer2 interrupt can come: both are off.
+    sei();
+    clear_bus();
+    cli();
+    TWCR = _BV(TWEN);
+    TIFR2 = _BV(OCF2A);
+    TCCR2B = WATCHDOG_CLOCK;
+    skip_transfer(TWI_TIMEOUT);
+    issue();
 }
 
 bool twi_start(const twi_list* list) {
