@@ -2,8 +2,9 @@
 // IMUTester line protocol v1 (docs/protocol.md). Polls on Timer1, never on delay(): poll k
 // happens at exactly k / rate, and the counter advances by one per poll slot, so a poll that
 // could not be made (the previous one still on the bus) or a line that did not fit the serial
-// buffer leaves a visible hole in the sequence. The I2C reads run in the TWI interrupt, the
-// serial output in the UDRE interrupt: the main loop starts a poll, sleeps, builds its line.
+// buffer leaves a visible hole in the sequence. The poll timer's interrupt starts each read, the
+// TWI interrupt runs it, the UDRE interrupt sends the lines: the main loop sleeps, builds each
+// poll's line when its read has ended, and answers the commands.
 #include "config.h"
 #include "poll_timer.h"
 #include "protocol.h"
@@ -56,49 +57,23 @@ int main(void) {
     send_banner_and_status(&settings);
     poll_timer_init(settings.poll_mhz);
 
-    uint32_t done = 0; // poll slots handled
     uint8_t command_length = 0;
     bool command_overflow = false;
     bool reply_waiting = false; // a reply that did not fit the transmit ring yet
     line_buffer reply;
-    bool reading = false;      // a poll's read is on the bus
-    bool line_waiting = false; // a read has ended, its counts taken, its line not yet built
-    uint8_t changed = 0;       // chips whose answering changed in that read
-    uint32_t read_seq = 0, read_t_us = 0, line_seq = 0, line_t_us = 0;
     for (;;) {
-        if (reading && sensors_read_ended()) {
-            // Only the counts are taken here: the bus is free for the next poll at once.
-            reading = false;
-            changed = sensors_finish_read();
-            line_waiting = true;
-            line_seq = read_seq;
-            line_t_us = read_t_us;
-        }
-        uint32_t slots = done, t_us = 0;
-        if (poll_timer_fired) {
-            poll_timer_latest(&slots, &t_us);
-        }
-        if (slots != done) {
-            // Only the newest slot is polled: slots that come while a read is still on the bus
-            // are holes in seq.
-            done = slots;
-            if (!reading && sensors_start_read()) {
-                reading = true;
-                read_seq = slots - 1;
-                read_t_us = t_us;
-            }
-        }
-        if (line_waiting) {
-            // Built while the next poll's bytes move on the bus: reading and building overlap,
-            // so a poll costs the longer of the two, not their sum.
-            line_waiting = false;
-            if (changed != 0) {
+        if (sensors_read_ended()) {
+            // Taking the counts lets the next poll's read start, from the timer's interrupt,
+            // while this line is built: reading and building overlap, so a poll costs the
+            // longer of the two, not their sum.
+            uint32_t poll, t_us;
+            if (sensors_finish_read(&poll, &t_us) != 0) {
                 line_buffer b;
                 line_begin(&b, data_storage, sizeof data_storage);
                 protocol_status(&b);
                 (void)uart_try_write(b.text, b.length);
             }
-            send_data(line_seq, line_t_us);
+            send_data(poll - 1, t_us);
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
@@ -131,8 +106,7 @@ int main(void) {
         // Sleep until work is waiting. Every interrupt wakes the CPU (each serial byte, each I2C
         // step): this loop only tests the flags and sleeps again.
         cli();
-        while (!poll_timer_fired && !uart_rx_pending() && !reply_waiting &&
-               !(reading && sensors_read_ended())) {
+        while (!sensors_read_ended() && !uart_rx_pending() && !reply_waiting) {
             sleep_enable();
             sei();
             sleep_cpu();

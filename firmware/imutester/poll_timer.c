@@ -1,5 +1,7 @@
 #include "poll_timer.h"
 
+#include "sensors.h"
+
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <util/atomic.h>
@@ -13,8 +15,6 @@ static volatile uint8_t elapsed_half;
 static volatile uint32_t chunk;     // ticks of the current chunk (OCR1A + 1)
 static volatile uint32_t remaining; // ticks to the next poll, this chunk included
 static volatile uint32_t polls;
-static volatile uint32_t poll_us; // time of the latest poll
-volatile uint8_t poll_timer_fired;
 // The period (ticks) as whole part and fraction (numerator over rate_mhz).
 static volatile uint32_t period_whole;
 static volatile uint32_t period_fraction;
@@ -55,7 +55,6 @@ void poll_timer_init(uint32_t rate_mhz) {
         elapsed_us = 0;
         elapsed_half = 0;
         polls = 0;
-        poll_us = 0;
         remaining = next_period();
         chunk = next_chunk(remaining);
         TCCR1A = 0;
@@ -72,14 +71,6 @@ void poll_timer_set_rate(uint32_t rate_mhz) {
     }
 }
 
-void poll_timer_latest(uint32_t* count, uint32_t* t_us) {
-    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
-        *count = polls;
-        *t_us = poll_us;
-        poll_timer_fired = 0;
-    }
-}
-
 ISR(TIMER1_COMPA_vect) {
     // The counter restarted at 0 on this match: the next chunk is already running, and OCR1A is
     // rewritten long before it can reach the new value (the shortest chunk is 100 us).
@@ -92,12 +83,15 @@ ISR(TIMER1_COMPA_vect) {
         }
     }
     remaining -= ticks;
-    if (remaining == 0) {
+    const bool due = remaining == 0;
+    if (due) {
         ++polls;
-        poll_us = elapsed_us;
-        poll_timer_fired = 1;
         remaining = next_period();
     }
     chunk = next_chunk(remaining);
     OCR1A = (uint16_t)(chunk - 1);
+    if (due) {
+        // The read starts here, not in the main loop: a line being built never delays it.
+        sensors_poll_due(polls, elapsed_us);
+    }
 }

@@ -4,6 +4,7 @@
 
 #include <avr/pgmspace.h>
 #include <string.h>
+#include <util/atomic.h>
 
 // ADXL345 (datasheet Rev. E): DEVID 0x00 = 0xE5; BW_RATE 0x2C (rate code 0x0F = 3200 Hz, each
 // code below halves it); POWER_CTL 0x2D (bit 3 Measure); DATA_FORMAT 0x31 (bit 3 FULL_RES,
@@ -108,10 +109,16 @@ sensor_state sensors[SENSOR_COUNT] = {
 
 // The HMC5883L's pointer stands at its first data register (no pointer write needed).
 static bool mag_pointer_at_data;
-// program() wrote the HMC5883L since the running read began: its pointer moved.
+// program() wrote the HMC5883L since the poll's list was built: its pointer moved.
 static bool mag_written_during_read;
 
-// One poll's transfer list (sensors_start_read): for each present chip a register pointer write
+// The poll's read, between the main loop and the poll timer's interrupt. Hazard: the list and
+// its data belong to the interrupts from when it starts until sensors_finish_read has taken them.
+static volatile bool armed;                  // the list is built: the next poll may start it
+static volatile bool read_pending;           // started at a poll, not yet taken
+static volatile uint32_t read_poll, read_us; // that poll and its time
+
+// One poll's transfer list (arm): for each present chip a register pointer write
 // (START, address+W, register) unless the HMC5883L's pointer is already at its data, then a
 // repeated START, address+R, six bytes (ACK on five, NACK on the last) and STOP.
 static twi_step poll_steps[SENSOR_COUNT * 5 + 1];
@@ -170,7 +177,24 @@ sensor_choice sensor_lsb(uint8_t which) {
                                 : entry(&(choice_table)TABLE(mag_lsbs), r);
 }
 
+static void arm(void);
+static twi_result program_registers(uint8_t which);
+
 static twi_result program(uint8_t which) {
+    // No poll starts between the writes; one already started ends first (twi_run waits).
+    bool was_armed;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        was_armed = armed;
+        armed = false;
+    }
+    const twi_result r = program_registers(which);
+    if (was_armed) {
+        arm(); // rebuilt: the HMC5883L's pointer may have moved
+    }
+    return r;
+}
+
+static twi_result program_registers(uint8_t which) {
     sensor_state* s = &sensors[which];
     const uint8_t odr = sensor_odr(which, s->odr_index).code;
     const uint8_t range = sensor_range(which, s->range_index).code;
@@ -240,6 +264,7 @@ void sensors_init(void) {
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         probe(k);
     }
+    arm();
 }
 
 static int16_t le16(const uint8_t* b) {
@@ -254,10 +279,8 @@ static int16_t be16(const uint8_t* b) {
 static const uint8_t data_registers[SENSOR_COUNT] = {
     ADXL345_DATAX0, L3G4200D_OUT_X_L | L3G4200D_AUTO_INCREMENT, HMC5883L_DATA};
 
-bool sensors_start_read(void) {
-    if (twi_busy()) {
-        return false;
-    }
+// Builds the poll's list and lets the next poll start it (main loop; no read pending).
+static void arm(void) {
     twi_step* p = poll_steps;
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         const sensor_state* s = &sensors[k];
@@ -275,14 +298,23 @@ bool sensors_start_read(void) {
     }
     *p = (twi_step){TWI_STEP_END, 0};
     mag_written_during_read = false;
-    return twi_start(&poll_list);
+    armed = true;
+}
+
+void sensors_poll_due(uint32_t poll, uint32_t t_us) {
+    if (armed && twi_start(&poll_list)) {
+        armed = false;
+        read_pending = true;
+        read_poll = poll;
+        read_us = t_us;
+    }
 }
 
 bool sensors_read_ended(void) {
-    return !twi_busy();
+    return read_pending && !twi_busy();
 }
 
-uint8_t sensors_finish_read(void) {
+uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us) {
     uint8_t changed = 0;
     uint8_t transfer = 0; // the present chips' transfers, in order
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
@@ -314,6 +346,10 @@ uint8_t sensors_finish_read(void) {
             s->counts[2] = le16(raw + 4);
         }
     }
+    *poll = read_poll;
+    *t_us = read_us;
+    read_pending = false;
+    arm();
     return changed;
 }
 

@@ -32,16 +32,19 @@ typedef struct {
 
 extern sensor_state sensors[SENSOR_COUNT];
 
-// Checks each chip's identity register and configures the present ones with the defaults.
+// Checks each chip's identity register and configures the present ones with the defaults; the
+// polls read them from then on.
 void sensors_init(void);
-// Starts reading all present chips: one transfer list that the TWI interrupt runs while the CPU
-// does other work. False (nothing started) while a list is still on the bus.
-bool sensors_start_read(void);
-// True once the read that sensors_start_read started has ended (each step is bounded).
+// Called by the poll timer's interrupt at each poll: starts reading all present chips, one
+// transfer list that the TWI interrupt runs while the CPU does other work, unless the previous
+// read is still on the bus or not yet taken (that poll is then a hole in seq).
+void sensors_poll_due(uint32_t poll, uint32_t t_us);
+// True once a read has ended and waits to be taken (each of its steps is bounded).
 bool sensors_read_ended(void);
-// Takes the ended read into sensors[k].counts; a chip that failed reads 0 and is marked.
-// Returns a bit mask of the chips whose answering state changed.
-uint8_t sensors_finish_read(void);
+// Takes the ended read into sensors[k].counts (a chip that failed reads 0 and is marked), with
+// the poll it belongs to and that poll's time, and lets the next poll start a read. Returns a
+// bit mask of the chips whose answering state changed.
+uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us);
 
 // Settings (the tables live in flash): a copy of one choice, the current ones, and setters that
 // pick the choice nearest value on a logarithmic scale and program the chip; they return it.
