@@ -1,8 +1,10 @@
 // IMUTester firmware: an ATmega328P at 16 MHz (Arduino Uno or Nano) with a GY-80 on I2C, speaking
 // IMUTester line protocol v1 (docs/protocol.md). Polls on Timer1, never on delay(): poll k
 // happens at exactly k / rate, and the counter advances by one per poll slot, so a poll that
-// could not be made (the previous one still running) or a line that did not fit the serial
-// buffer leaves a visible hole in the sequence.
+// could not be made (the previous one still on the bus) or a line that did not fit the serial
+// buffer leaves a visible hole in the sequence. The poll timer's interrupt starts each read, the
+// TWI interrupt runs it, the UDRE interrupt sends the lines: the main loop sleeps, builds each
+// poll's line when its read has ended, and answers the commands.
 #include "config.h"
 #include "poll_timer.h"
 #include "protocol.h"
@@ -17,7 +19,7 @@
 
 // Room for the banner (about 370 bytes with every chip missing) and for any reply.
 static char reply_storage[400];
-static char data_storage[160]; // a data line (at most 82 bytes) or a status line
+static char data_storage[160]; // a data line (at most 88 bytes) or a status line
 static char command[64];
 
 static void send_banner_and_status(const board_settings* s) {
@@ -33,24 +35,14 @@ static void send_banner_and_status(const board_settings* s) {
 static void send_data(uint32_t seq, uint32_t t_us) {
     line_buffer b;
     line_begin(&b, data_storage, sizeof data_storage);
-    line_char(&b, 'D');
-    line_char(&b, ',');
-    line_unsigned(&b, seq);
-    line_char(&b, ',');
-    line_unsigned(&b, t_us);
-    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
-        for (uint8_t a = 0; a < 3; ++a) {
-            line_char(&b, ',');
-            line_signed(&b, sensors[k].counts[a]);
-        }
-    }
-    line_finish(&b);
+    protocol_data(&b, seq, t_us);
     // A full buffer drops the whole line, never part of it: the host sees one missing seq.
     (void)uart_try_write(b.text, b.length);
 }
 
 int main(void) {
     board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ};
+    set_sleep_mode(SLEEP_MODE_IDLE); // the TWI, the timers and the USART keep running
     uart_init(settings.baud);
     twi_init();
     sei();
@@ -65,27 +57,23 @@ int main(void) {
     send_banner_and_status(&settings);
     poll_timer_init(settings.poll_mhz);
 
-    uint32_t done = 0; // poll slots handled
     uint8_t command_length = 0;
     bool command_overflow = false;
     bool reply_waiting = false; // a reply that did not fit the transmit ring yet
     line_buffer reply;
-    set_sleep_mode(SLEEP_MODE_IDLE);
     for (;;) {
-        uint32_t slots = done, t_us = 0;
-        if (poll_timer_fired) {
-            poll_timer_latest(&slots, &t_us);
-        }
-        if (slots != done) {
-            // Only the newest slot is polled: slots missed while busy are holes in seq.
-            done = slots;
-            if (sensors_read() != 0) {
+        if (sensors_read_ended()) {
+            // Taking the counts lets the next poll's read start, from the timer's interrupt,
+            // while this line is built: reading and building overlap, so a poll costs the
+            // longer of the two, not their sum.
+            uint32_t poll, t_us;
+            if (sensors_finish_read(&poll, &t_us) != 0) {
                 line_buffer b;
                 line_begin(&b, data_storage, sizeof data_storage);
                 protocol_status(&b);
                 (void)uart_try_write(b.text, b.length);
             }
-            send_data(slots - 1, t_us);
+            send_data(poll - 1, t_us);
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
@@ -115,13 +103,15 @@ int main(void) {
                 reply_waiting = true;
             }
         }
-        // Sleep until the next interrupt (timer, serial, I2C) unless work is already waiting.
+        // Sleep until work is waiting. Every interrupt wakes the CPU (each serial byte, each I2C
+        // step): this loop only tests the flags and sleeps again.
         cli();
-        if (!poll_timer_fired && !uart_rx_pending() && !reply_waiting) {
+        while (!sensors_read_ended() && !uart_rx_pending() && !reply_waiting) {
             sleep_enable();
             sei();
             sleep_cpu();
             sleep_disable();
+            cli();
         }
         sei();
     }
