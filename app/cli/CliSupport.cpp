@@ -4,6 +4,7 @@
 #include "logs/LogReader.h"
 
 #include "io/InputError.h"
+#include "io/JsonWriter.h"
 
 #include <cerrno>
 #include <cstring>
@@ -26,18 +27,54 @@ double samplePeriod(const ArgParser& args, const io::TextTable* table, double fa
         return args.positiveNumberOr("tau0", 1.0);
     }
     if (table != nullptr) {
-        // Recordings state their polling rate in the metadata header.
-        for (const char* key : {"rate_hz", "poll_hz", "poll_rate_hz", "sample_rate_hz"}) {
-            const std::string value = table->headerValue(key);
-            if (!value.empty()) {
-                const double rate = parseFiniteNumber(value, table->source + ": header " + key);
-                if (rate > 0.0) {
-                    return 1.0 / rate;
-                }
-            }
+        if (const std::optional<analysis::SourceRate> rate = analysis::headerRate(*table)) {
+            return 1.0 / rate->hz;
         }
     }
     return fallback;
+}
+
+bool applyRateOptions(const ArgParser& args, analysis::ColumnMapping& mapping) {
+    if (args.has("rate") || args.has("tau0")) {
+        mapping.sampleRateHz = 1.0 / samplePeriod(args, nullptr);
+        mapping.rateOrigin = args.has("rate") ? "--rate" : "--tau0";
+        mapping.timeGaps = {};
+        return true;
+    }
+    return mapping.sampleRateHz > 0.0;
+}
+
+std::string rateSource(const std::string& origin) {
+    return origin.starts_with("header") ? std::string("header") : origin;
+}
+
+analysis::AllanJobResult analyseChannels(const analysis::DataSet& data,
+                                         const analysis::AllanSettings& settings) {
+    analysis::AllanJobResult result =
+        analysis::runAllanJob(0, settings, analysis::channelInputs(data), nullptr);
+    for (const analysis::AllanChannelResult& r : result.channels) {
+        if (r.error.empty()) {
+            continue;
+        }
+        const std::string what =
+            data.channels.size() == 1 ? r.error : "column " + r.name + ": " + r.error;
+        if (r.inputError) {
+            throw io::InputError(data.source, 0, 0, what);
+        }
+        throw std::runtime_error(data.source + ": " + what);
+    }
+    return result;
+}
+
+void reportGaps(const analysis::DataSet& data, const std::string& command, std::ostream& err) {
+    if (data.gaps.gaps == 0) {
+        return;
+    }
+    err << command << ": " << data.source << ": " << data.gaps.gaps
+        << (data.gaps.gaps == 1 ? " gap" : " gaps") << ", "
+        << io::JsonWriter::number(data.gaps.missingSamples)
+        << " samples missing: the samples either side are analysed as consecutive at "
+        << io::JsonWriter::number(data.sampleRateHz) << " Hz (" << data.rateOrigin << ")\n";
 }
 
 void emit(const ArgParser& args, std::ostream& out, const std::string& text) {

@@ -1,6 +1,8 @@
 #pragma once
 
 #include "allan/LargePageAllocator.h"
+#include "analysis/AllanJob.h"
+#include "analysis/DataSet.h"
 
 #include "cli/ArgParser.h"
 #include "io/TextTable.h"
@@ -13,10 +15,27 @@
 
 namespace imutester::cli {
 
-// Sample period from --rate HZ or --tau0 S (exclusive), else from a recording's header, else
-// fallback. Throws io::InputError for a bad or conflicting value.
+// Sample period from --rate HZ or --tau0 S (exclusive), else from the file's header
+// (analysis::headerRate), else fallback. Throws io::InputError for a bad or conflicting value.
 [[nodiscard]] double samplePeriod(const ArgParser& args, const io::TextTable* table,
                                   double fallback = 1.0);
+
+// The rate of mapping from --rate HZ or --tau0 S when given (rateOrigin "--rate", "--tau0"),
+// else the one the source states (analysis::defaultMapping: its header, else its time column).
+// Returns false when there is none. Throws io::InputError for a bad or conflicting option.
+bool applyRateOptions(const ArgParser& args, analysis::ColumnMapping& mapping);
+
+// "header" for a rate from the file's header (any key), else the origin as it is: the
+// commands' "rate_source".
+[[nodiscard]] std::string rateSource(const std::string& origin);
+
+// Runs the one analysis (analysis::runAllanJob) of a data set's channels; a channel whose
+// deviation failed throws its error, naming the file (and the column when several).
+[[nodiscard]] analysis::AllanJobResult analyseChannels(const analysis::DataSet& data,
+                                                       const analysis::AllanSettings& settings);
+
+// Prints the gaps the analysis treats as consecutive samples (one line), when there are any.
+void reportGaps(const analysis::DataSet& data, const std::string& command, std::ostream& err);
 
 // Writes text to --output PATH when given, else to out. Throws std::runtime_error when the file
 // cannot be written.

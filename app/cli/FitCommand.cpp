@@ -5,7 +5,8 @@
 #include "Command.h"
 #include "LogImport.h"
 
-#include "allan/PhaseSeries.h"
+#include "analysis/AllanJob.h"
+#include "analysis/DataSet.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
 #include "noise/KalibrWriter.h"
@@ -30,90 +31,88 @@ constexpr const char* kSynopsis =
     "[--kalibr imu.yaml --accel-column NAME [--accel-file FILE] [--accel-units g|m/s2] "
     "[--accel-scale X]]";
 
-// One column made ready for the fit: physical units, sample period, where each came from.
+// One column analysed for the fit: its source (units, scale, rate, gaps as the window reads
+// them) and its result from the one analysis (analysis::runAllanJob: the fit, the slope
+// readings, the derived cache).
 struct Channel {
     std::string file;
     std::string column;
-    allan::LargeVector samples;
     noise::Sensor sensor = noise::Sensor::Gyroscope;
     noise::RateUnit unit = noise::RateUnit::DegPerSecond;
     double scale = 1.0;
     std::string scaleSource = "none";
     std::string unitSource = "default";
-    double tau0 = 0.0;
-    std::string periodSource;
+    analysis::DataSet data;
+    noise::NoiseModelFit fit;
+    noise::SlopeReadings slopes;
 };
 
-std::optional<noise::Sensor> sensorFromColumn(const std::string& name) {
-    // The board's recordings: ax ay az, gx gy gz, mx my mz.
-    if (name.size() == 2 && (name[1] == 'x' || name[1] == 'y' || name[1] == 'z')) {
-        if (name[0] == 'g') {
-            return noise::Sensor::Gyroscope;
+// What --sensor, --units and --scale (or the accelerometer's options) say of a column, as the
+// mapping dialog's word: nullopt when none is given.
+std::optional<analysis::ColumnMapping::ColumnKind>
+kindFromOptions(const ArgParser& args, const io::TextTable& table, std::size_t index,
+                const std::string& sensorOption, const std::string& unitOption,
+                const std::string& scaleOption) {
+    if (!args.has(sensorOption) && !args.has(unitOption) && !args.has(scaleOption)) {
+        return std::nullopt;
+    }
+    const std::string& name = table.fileColumns[index];
+    analysis::ColumnMapping::ColumnKind kind;
+    kind.column = name;
+    kind.unit = analysis::columnUnit(table.header, table.fileColumns, index);
+    kind.origin = "--" + (args.has(unitOption)     ? unitOption
+                          : args.has(sensorOption) ? sensorOption
+                                                   : scaleOption);
+    std::optional<noise::Sensor> sensor;
+    if (args.has(sensorOption)) {
+        sensor = noise::parseSensor(args.choiceOr(sensorOption, {"gyro", "accel", "mag"}, "gyro"));
+    }
+    if (args.has(unitOption)) {
+        const noise::RateUnit unit = *noise::parseRateUnit(
+            args.choiceOr(unitOption, {"deg/s", "rad/s", "g", "m/s2", "gauss", "uT"}, "deg/s"));
+        if (sensor && noise::sensorOf(unit) != *sensor) {
+            throw io::InputError("--" + unitOption + " " + std::string(noise::rateUnitName(unit)) +
+                                 " is not a unit of a " + std::string(noise::sensorName(*sensor)));
         }
-        if (name[0] == 'a') {
-            return noise::Sensor::Accelerometer;
-        }
-        if (name[0] == 'm') {
-            return noise::Sensor::Magnetometer;
+        kind.unit = noise::rateUnitName(unit);
+    }
+    kind.sensor = sensor.value_or(analysis::columnSensor(name, kind.unit));
+    if (args.has(scaleOption)) {
+        kind.scale = args.numberOr(scaleOption, 1.0);
+        if (!(kind.scale > 0.0) || !std::isfinite(kind.scale)) {
+            throw io::InputError("--" + scaleOption + " must be a positive number");
         }
     }
-    return std::nullopt;
+    return kind;
 }
 
-double headerNumber(const io::TextTable& table, const std::string& key) {
-    const std::string text = table.headerValue(key);
-    if (text.empty()) {
-        return 0.0;
+// The sensor and rate unit of the analysed channel: its unit's where it is one the noise
+// terms know; none known, the sensor's own (deg/s, g, gauss; a gyroscope when nothing says).
+void chooseUnits(const analysis::Channel& c, const std::string& unitOption,
+                 const std::string& scaleOption, Channel& ch) {
+    ch.scale = c.scale;
+    ch.scaleSource = c.scaleOrigin;
+    const std::string unit = c.unit == "m/s^2" ? "m/s2" : c.unit;
+    if (const std::optional<noise::RateUnit> u = noise::parseRateUnit(unit)) {
+        ch.unit = *u;
+        ch.sensor = c.sensor != noise::Sensor::Other ? c.sensor : noise::sensorOf(*u);
+        ch.unitSource = c.unitOrigin;
+        return;
     }
-    const double v = parseFiniteNumber(text, table.source + ": header " + key);
-    if (!(v > 0.0)) {
-        throw io::InputError(table.source, 0, 0, "header " + key + " must be positive");
+    if (!c.unit.empty() && c.unit != "counts") {
+        // A log's column in a unit the noise terms do not know (tesla).
+        throw io::InputError(ch.file, 0, 0,
+                             "column " + ch.column + " is in " + c.unit + ": give --" + unitOption +
+                                 " and --" + scaleOption + " (tesla: --" + unitOption + " uT --" +
+                                 scaleOption + " 1e6)");
     }
-    return v;
+    ch.sensor = c.sensor != noise::Sensor::Other ? c.sensor : noise::Sensor::Gyroscope;
+    ch.unit = noise::defaultUnit(ch.sensor);
+    ch.unitSource = "default";
 }
 
-// The sample period: --rate/--tau0, else the device timestamps (t_us), else the header.
-void choosePeriod(const ArgParser& args, const store::ImportedTable& imported, Channel& ch) {
-    const io::TextTable& table = imported.table;
-    if (args.has("rate") || args.has("tau0")) {
-        ch.tau0 = samplePeriod(args, &table);
-        ch.periodSource = args.has("rate") ? "--rate" : "--tau0";
-        return;
-    }
-    const auto t = std::find(table.names.begin(), table.names.end(), "t_us");
-    if (t != table.names.end() && table.rows >= 2) {
-        // Only the first and the last time stamp: the column is not read whole.
-        const auto column = static_cast<std::size_t>(t - table.names.begin());
-        double first = 0.0;
-        double last = 0.0;
-        imported.store->read<double>(column, 0, std::span<double>(&first, 1));
-        imported.store->read<double>(column, table.rows - 1, std::span<double>(&last, 1));
-        const double span = last - first;
-        if (!(span > 0.0)) {
-            throw io::InputError(table.source, 0, 0,
-                                 "t_us does not increase: give the rate with --rate HZ");
-        }
-        // The mean period over the whole recording, from the device's clock (gaps, if any,
-        // are the recording's to report; the fit assumes evenly spaced samples).
-        ch.tau0 = span * 1e-6 / static_cast<double>(table.rows - 1);
-        ch.periodSource = "t_us timestamps";
-        return;
-    }
-    const double fallback = samplePeriod(args, &table, 0.0);
-    if (fallback > 0.0) {
-        ch.tau0 = fallback;
-        ch.periodSource = "header";
-        return;
-    }
-    if (const double poll = headerNumber(table, "poll_hz"); poll > 0.0) {
-        ch.tau0 = 1.0 / poll;
-        ch.periodSource = "header poll_hz";
-        return;
-    }
-    throw io::InputError(table.source, 0, 0,
-                         "no sample rate in the file: give --rate HZ (noise terms depend on it)");
-}
-
+// The column of --column (default: the first that is not the device's counter or clock)
+// analysed as the window analyses it, with the fit and the slope readings.
 Channel loadChannel(const ArgParser& args, const std::string& path, const std::string& column,
                     const std::string& sensorOption, const std::string& unitOption,
                     const std::string& scaleOption, std::ostream& err) {
@@ -124,99 +123,45 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
     ch.file = table.source;
     std::size_t index = 0;
     if (!column.empty()) {
-        index = table.indexOf(column);
+        index = store::resolveColumn(table, column);
     } else {
-        // Default: the first column that is not the device's counter or clock.
-        while (index + 1 < table.names.size() && io::isCounterOrClock(table.names[index])) {
+        while (index + 1 < table.fileColumns.size() &&
+               io::isCounterOrClock(table.fileColumns[index])) {
             ++index;
         }
     }
-    ch.column = table.names[index];
-    ch.samples = readColumn(imported, index);
-
-    std::optional<noise::Sensor> sensor;
-    if (args.has(sensorOption)) {
-        sensor = noise::parseSensor(args.choiceOr(sensorOption, {"gyro", "accel", "mag"}, "gyro"));
+    ch.column = table.fileColumns[index];
+    analysis::ColumnMapping mapping = analysis::defaultMapping(imported);
+    mapping.columns = {ch.column};
+    if (const auto kind =
+            kindFromOptions(args, table, index, sensorOption, unitOption, scaleOption)) {
+        mapping.kinds.push_back(*kind);
     }
-    std::optional<noise::RateUnit> unit;
-    if (args.has(unitOption)) {
-        unit = noise::parseRateUnit(
-            args.choiceOr(unitOption, {"deg/s", "rad/s", "g", "m/s2", "gauss", "uT"}, "deg/s"));
-        if (sensor && noise::sensorOf(*unit) != *sensor) {
-            throw io::InputError("--" + unitOption + " " + std::string(noise::rateUnitName(*unit)) +
-                                 " is not a unit of a " + std::string(noise::sensorName(*sensor)));
-        }
-        ch.unitSource = "--" + unitOption;
-    } else if (const std::string own = table.headerValue("unit_" + ch.column); !own.empty()) {
-        // A log's column in the unit its format defines (LogImport: rad/s, m/s^2, gauss).
-        unit = noise::parseRateUnit(own == "m/s^2" ? "m/s2" : own);
-        if (!unit) {
-            throw io::InputError(table.source, 0, 0,
-                                 "column " + ch.column + " is in " + own + ": give --" +
-                                     unitOption + " and --" + scaleOption + " (tesla: --" +
-                                     unitOption + " uT --" + scaleOption + " 1e6)");
-        }
-        ch.unitSource = "file";
+    if (!applyRateOptions(args, mapping)) {
+        throw io::InputError(
+            table.source, 0, 0,
+            "no sample rate in the file: give --rate HZ (noise terms depend on it)");
     }
-    if (!sensor) {
-        sensor = unit ? noise::sensorOf(*unit) : sensorFromColumn(ch.column);
+    ch.data = analysis::makeDataSet(imported, mapping);
+    chooseUnits(ch.data.channels.front(), unitOption, scaleOption, ch);
+    analysis::AllanSettings settings;
+    settings.tau0 = ch.data.tau0();
+    settings.fitTauMin = args.numberOr("tau-min", 0.0);
+    settings.fitTauMax = args.numberOr("tau-max", 0.0);
+    settings.slopeReadings = true;
+    settings.oversampling = false;
+    analysis::AllanChannelResult r = analyseChannels(ch.data, settings).channels.at(0);
+    if (!r.fit) {
+        throw io::InputError(ch.file, 0, 0, "column " + ch.column + ": " + r.fitError);
     }
-    ch.sensor = sensor.value_or(noise::Sensor::Gyroscope);
-    ch.unit = unit.value_or(noise::defaultUnit(ch.sensor));
-
-    if (args.has(scaleOption)) {
-        ch.scale = args.numberOr(scaleOption, 1.0);
-        if (!(ch.scale > 0.0) || !std::isfinite(ch.scale)) {
-            throw io::InputError("--" + scaleOption + " must be a positive number");
-        }
-        ch.scaleSource = "--" + scaleOption;
-    } else {
-        // Raw counts in a recording: its header gives the LSB size (core/recording writes
-        // gyro_scale_dps_per_lsb, accel_scale_g_per_lsb, mag_scale_gauss_per_lsb; a per-column
-        // scale_<column> wins). The scaled values are in deg/s, g, gauss.
-        const char* sensorKey = ch.sensor == noise::Sensor::Gyroscope ? "gyro_scale_dps_per_lsb"
-                                : ch.sensor == noise::Sensor::Accelerometer
-                                    ? "accel_scale_g_per_lsb"
-                                    : "mag_scale_gauss_per_lsb";
-        std::string key = "scale_";
-        key += ch.column;
-        double s = headerNumber(table, key);
-        if (!(s > 0.0) && sensorFromColumn(ch.column)) {
-            key = sensorKey;
-            s = headerNumber(table, key);
-        }
-        if (s > 0.0) {
-            if (unit && *unit != noise::defaultUnit(ch.sensor)) {
-                throw io::InputError(
-                    table.source, 0, 0,
-                    "header " + key + " scales counts to " +
-                        std::string(noise::rateUnitName(noise::defaultUnit(ch.sensor))) +
-                        ": drop --" + unitOption + " or give --" + scaleOption);
-            }
-            ch.scale = s;
-            ch.scaleSource = "header " + key;
-            ch.unit = noise::defaultUnit(ch.sensor);
-            ch.unitSource = "header " + key;
-        }
+    if (!r.slopes) {
+        throw io::InputError(ch.file, 0, 0, "column " + ch.column + ": " + r.slopesError);
     }
-    if (ch.scale != 1.0) {
-        for (double& v : ch.samples) {
-            v *= ch.scale;
-        }
-    }
-    choosePeriod(args, imported, ch);
+    ch.fit = std::move(*r.fit);
+    ch.slopes = std::move(*r.slopes);
     reportWarnings(table, err);
+    reportGaps(ch.data, "fit", err);
     return ch;
-}
-
-noise::NoiseModelFit fitChannel(const Channel& ch, const noise::NoiseFitOptions& options) {
-    try {
-        return noise::fitNoiseModel(ch.samples, ch.tau0, options);
-    } catch (const io::InputError& e) {
-        std::string reason = "column " + ch.column + ": ";
-        reason += e.what();
-        throw io::InputError(ch.file, 0, 0, reason);
-    }
 }
 
 void writeTerms(io::JsonWriter& json, const Channel& ch, const noise::NoiseModelFit& fit) {
@@ -275,8 +220,10 @@ std::string formatJson(const Channel& ch, const noise::NoiseModelFit& fit,
         .field("units_source", ch.unitSource)
         .field("scale", ch.scale)
         .field("scale_source", ch.scaleSource)
-        .field("rate_hz", 1.0 / fit.tau0)
-        .field("rate_source", ch.periodSource)
+        .field("rate_hz", ch.data.sampleRateHz)
+        .field("rate_source", rateSource(ch.data.rateOrigin))
+        .field("gaps", ch.data.gaps.gaps)
+        .field("missing_samples", ch.data.gaps.missingSamples)
         .field("samples", fit.samples);
     writeTerms(json, ch, fit);
     writeSlopes(json, ch, slopes);
@@ -311,10 +258,10 @@ std::string number(double v) {
 
 std::string formatText(const Channel& ch, const noise::NoiseModelFit& fit,
                        const noise::SlopeReadings& slopes) {
-    std::string t = ch.file + " column " + ch.column + ": " +
-                    std::string(noise::sensorName(ch.sensor)) + " in " +
-                    std::string(noise::rateUnitName(ch.unit)) + ", " + std::to_string(fit.samples) +
-                    " samples at " + number(1.0 / fit.tau0) + " Hz (" + ch.periodSource + ")\n";
+    std::string t =
+        ch.file + " column " + ch.column + ": " + std::string(noise::sensorName(ch.sensor)) +
+        " in " + std::string(noise::rateUnitName(ch.unit)) + ", " + std::to_string(fit.samples) +
+        " samples at " + number(ch.data.sampleRateHz) + " Hz (" + ch.data.rateOrigin + ")\n";
     t += "IEEE 952 fit over tau " + number(fit.tauMin) + " .. " + number(fit.tauMax) +
          " s (68 % uncertainties):\n";
     for (noise::NoiseTerm term : noise::kNoiseTerms) {
@@ -353,7 +300,7 @@ int run(CommandContext& context) {
     ArgParser args(
         "fit",
         {{"column", true, "NAME|INDEX", "column to fit (default: the first after seq, t_us)"},
-         {"rate", true, "HZ", "sample rate (default: t_us timestamps, else the header)"},
+         {"rate", true, "HZ", "sample rate (default: the file's header, else its time column)"},
          {"tau0", true, "S", "sample period, instead of --rate"},
          {"sensor", true, "gyro|accel|mag", "sensor (default: from the column name gx/ax/mx)"},
          {"units", true, "UNIT",
@@ -380,11 +327,9 @@ int run(CommandContext& context) {
         throw io::InputError("fit needs exactly one FILE (see --help)");
     }
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
-    noise::NoiseFitOptions options;
-    options.tauMin = args.numberOr("tau-min", 0.0);
-    options.tauMax = args.numberOr("tau-max", 0.0);
-    if (options.tauMin < 0.0 || options.tauMax < 0.0 ||
-        (options.tauMax > 0.0 && options.tauMax <= options.tauMin)) {
+    const double tauMin = args.numberOr("tau-min", 0.0);
+    const double tauMax = args.numberOr("tau-max", 0.0);
+    if (tauMin < 0.0 || tauMax < 0.0 || (tauMax > 0.0 && tauMax <= tauMin)) {
         throw io::InputError("--tau-min and --tau-max must be positive and ascending");
     }
     if (args.has("kalibr") && !args.has("accel-column")) {
@@ -398,9 +343,8 @@ int run(CommandContext& context) {
     const std::string& path = args.positional()[0];
     const Channel ch = loadChannel(args, path, args.valueOr("column", ""), "sensor", "units",
                                    "scale", context.err);
-    const noise::NoiseModelFit fit = fitChannel(ch, options);
-    const noise::SlopeReadings slopes =
-        noise::readSlopes(allan::PhaseSeries::fromRate(ch.samples, ch.tau0));
+    const noise::NoiseModelFit& fit = ch.fit;
+    const noise::SlopeReadings& slopes = ch.slopes;
 
     if (args.has("kalibr")) {
         if (ch.sensor != noise::Sensor::Gyroscope) {
@@ -419,9 +363,8 @@ int run(CommandContext& context) {
             a.sensor = noise::Sensor::Accelerometer;
             a.unit = noise::RateUnit::G;
         }
-        const noise::NoiseModelFit accelFit = fitChannel(a, options);
         const noise::KalibrParameters p =
-            noise::kalibrParameters(fit, ch.unit, accelFit, a.unit, 1.0 / ch.tau0);
+            noise::kalibrParameters(fit, ch.unit, a.fit, a.unit, ch.data.sampleRateHz);
         ArgParser yamlTarget("fit", {{"output", true, "PATH", ""}});
         const std::vector<std::string> target = {"--output", args.valueOr("kalibr", "")};
         yamlTarget.parse(target);

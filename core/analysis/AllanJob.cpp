@@ -14,9 +14,25 @@
 
 namespace imutester::analysis {
 
-void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, double tau0) {
+noise::NoiseFitOptions fitOptions(const AllanSettings& settings) {
+    noise::NoiseFitOptions options;
+    options.tauMin = settings.fitTauMin;
+    options.tauMax = settings.fitTauMax;
+    return options;
+}
+
+std::vector<AllanChannelInput> channelInputs(const DataSet& data) {
+    std::vector<AllanChannelInput> inputs;
+    for (const Channel& c : data.channels) {
+        inputs.push_back({c.name, c.unit, c.values, c.sensor, true, c.store, c.column, c.scale});
+    }
+    return inputs;
+}
+
+void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, double tau0,
+                   const noise::NoiseFitOptions& options) {
     try {
-        result.fit = noise::fitNoiseModel(rate, tau0);
+        result.fit = noise::fitNoiseModel(rate, tau0, options);
     } catch (const std::exception& e) {
         result.fit.reset();
         result.fitError = e.what();
@@ -60,11 +76,11 @@ bool hasFitOctaves(const std::vector<allan::VariancePoint>& variances, std::size
 // The noise fit from the octave OADEV variances of `samples` rate samples (the batch fit's own
 // points, so the same fit), kept in the result for the derived cache.
 void fitFromVariances(AllanChannelResult& r, std::vector<allan::VariancePoint> variances,
-                      std::size_t samples, double tau0) {
+                      std::size_t samples, const AllanSettings& settings) {
     r.fitVariances = std::move(variances);
     r.fitSamples = samples;
     try {
-        r.fit = noise::fitNoiseModel(r.fitVariances, samples, tau0);
+        r.fit = noise::fitNoiseModel(r.fitVariances, samples, settings.tau0, fitOptions(settings));
     } catch (const std::exception& e) {
         r.fit.reset();
         r.fitError = e.what();
@@ -101,19 +117,79 @@ private:
     std::vector<ChannelBuffers> free_;
 };
 
+// Reads a store column into `stored` (large pages, not zeroed first: a 30-million-row column
+// costs its copy, not a memset and 60000 page faults before it) in physical units; false with
+// the reason in r.error when the read fails.
+bool readStoreColumn(const AllanChannelInput& channel, allan::LargeVector& stored,
+                     AllanChannelResult& r) {
+    try {
+        stored.reserve(channel.store->rows() + 1); // room for the phase, integrated in place
+        stored.resize(channel.store->rows());
+        channel.store->read(static_cast<std::size_t>(channel.column), 0, std::span<double>(stored));
+    } catch (const std::exception& e) {
+        r.error = e.what();
+        return false;
+    }
+    if (channel.scale != 1.0) {
+        for (double& v : stored) {
+            v *= channel.scale;
+        }
+    }
+    return true;
+}
+
+// Runs step, keeping what it throws in error (and whether it was the data's, io::InputError).
+template <typename Step> bool keepError(std::string& error, bool* inputError, Step&& step) {
+    try {
+        step();
+        return true;
+    } catch (const io::InputError& e) {
+        error = e.what();
+        if (inputError != nullptr) {
+            *inputError = true;
+        }
+    } catch (const std::exception& e) {
+        error = e.what();
+    }
+    return false;
+}
+
+// The noise fit from the deviation's own sweep when it held the octave OADEV variances, else
+// from the batch fit's own sweep (OADEV at the octaves up to Stable32's limit).
+void fitFromSeries(AllanChannelResult& r, const allan::PhaseSeries& series,
+                   std::vector<allan::VariancePoint> variances, const AllanSettings& settings,
+                   unsigned threads) {
+    (void)keepError(r.fitError, nullptr, [&] {
+        if (settings.statistic != allan::Statistic::Oadev ||
+            !hasFitOctaves(variances, series.inputSamples())) {
+            std::vector<std::int64_t> octaves;
+            const std::int64_t largest = allan::largestGridFactor(
+                allan::Statistic::Oadev, series.size(), allan::GridRange::Stable32);
+            for (std::int64_t m = 1; m <= largest; m *= 2) {
+                octaves.push_back(m);
+            }
+            variances = allan::computeVariances(series, allan::Statistic::Oadev, octaves, threads);
+        }
+        fitFromVariances(r, std::move(variances), series.inputSamples(), settings);
+    });
+    if (!r.fitError.empty()) {
+        r.fit.reset();
+    }
+}
+
 // One channel: its samples read (a store column, then integrated in its own buffer), one phase
-// series for the deviation and the noise fit, and the fit's octave variances from the deviation's
-// own sweep when the statistic is OADEV. Equal to computeDeviation and fitNoiseModel of the
-// samples. Nothing when the channel has neither samples nor a store column.
+// series for the deviation, the noise fit and the slope readings, and the fit's octave variances
+// from the deviation's own sweep when the statistic is OADEV. Equal to computeDeviation,
+// fitNoiseModel and readSlopes of the samples. Nothing when the channel has neither samples nor
+// a store column.
 std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channel,
                                                  const AllanSettings& settings, unsigned threads,
                                                  ChannelBuffers& buffers) {
     AllanChannelResult r;
     r.name = channel.name;
     r.unit = channel.unit;
-    // A store column is read into large pages without zeroing them first (a 30-million-row
-    // column: its copy, not a memset and 60000 page faults before it), and those of the
-    // worker's previous column when it had one.
+    // A store column is read into the large pages of the worker's previous column when it had
+    // one; the buffers go back to the worker whatever happens.
     std::shared_ptr<const std::vector<double>> shared = channel.samples;
     allan::LargeVector stored = std::move(buffers.samples);
     std::optional<allan::PhaseSeries> series;
@@ -136,19 +212,8 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     if (shared) {
         samples = *shared;
     } else if (channel.store && channel.column >= 0) {
-        try {
-            stored.reserve(channel.store->rows() + 1); // room for the phase, integrated in place
-            stored.resize(channel.store->rows());
-            channel.store->read(static_cast<std::size_t>(channel.column), 0,
-                                std::span<double>(stored));
-        } catch (const std::exception& e) {
-            r.error = e.what();
+        if (!readStoreColumn(channel, stored, r)) {
             return r;
-        }
-        if (channel.scale != 1.0) {
-            for (double& v : stored) {
-                v *= channel.scale;
-            }
         }
         samples = stored;
     } else {
@@ -159,24 +224,23 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
     options.confidence = settings.confidence;
     options.threads = threads;
     if (settings.kind != allan::DataKind::Rate) {
-        try {
+        (void)keepError(r.error, &r.inputError, [&] {
             const allan::AveragingGrid grid = allan::parseAveragingGrid(settings.grid);
             r.deviation = allan::computeDeviation(samples, settings.kind, settings.tau0, grid,
                                                   options, settings.range);
-        } catch (const std::exception& e) {
-            r.error = e.what();
+        });
+        if (settings.noiseFit) {
+            fitNoiseTerms(r, samples, settings.tau0, fitOptions(settings));
         }
-        fitNoiseTerms(r, samples, settings.tau0);
         return r;
     }
     std::string fitError;
-    try {
-        noise::checkFitInput(samples, settings.tau0);
-    } catch (const std::exception& e) {
-        fitError = e.what();
+    if (settings.noiseFit) {
+        (void)keepError(fitError, nullptr, [&] { noise::checkFitInput(samples, settings.tau0); });
     }
     std::vector<allan::VariancePoint> variances;
-    try {
+    // Too few samples for the grid is normal early in a recording: reported, not fatal.
+    (void)keepError(r.error, &r.inputError, [&] {
         if (!shared && stored.size() == samples.size() && !stored.empty()) {
             samples = {};
             inPlace = true;
@@ -196,31 +260,18 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
             options.noiseCarryLimit = static_cast<double>(factors.back());
         }
         r.deviation = allan::computeDeviation(*series, factors, options, variances);
-    } catch (const std::exception& e) {
-        // Too few samples for the grid is normal early in a recording: reported, not fatal.
-        r.error = e.what();
+    });
+    if (settings.slopeReadings && series) {
+        (void)keepError(r.slopesError, nullptr, [&] { r.slopes = noise::readSlopes(*series); });
+    }
+    if (!settings.noiseFit) {
+        return r;
     }
     if (!fitError.empty() || !series) {
         r.fitError = fitError.empty() ? r.error : fitError;
         return r;
     }
-    try {
-        if (settings.statistic != allan::Statistic::Oadev ||
-            !hasFitOctaves(variances, series->inputSamples())) {
-            // The batch fit's own sweep: OADEV at the octaves up to Stable32's limit.
-            std::vector<std::int64_t> octaves;
-            const std::int64_t largest = allan::largestGridFactor(
-                allan::Statistic::Oadev, series->size(), allan::GridRange::Stable32);
-            for (std::int64_t m = 1; m <= largest; m *= 2) {
-                octaves.push_back(m);
-            }
-            variances = allan::computeVariances(*series, allan::Statistic::Oadev, octaves, threads);
-        }
-        fitFromVariances(r, std::move(variances), series->inputSamples(), settings.tau0);
-    } catch (const std::exception& e) {
-        r.fit.reset();
-        r.fitError = e.what();
-    }
+    fitFromSeries(r, *series, std::move(variances), settings, threads);
     return r;
 }
 
@@ -228,17 +279,19 @@ std::optional<AllanChannelResult> analyseChannel(const AllanChannelInput& channe
 std::string resultKey(const AllanChannelInput& channel, const AllanSettings& settings) {
     char text[320];
     std::snprintf(text, sizeof text,
-                  "allan 2 column %d scale %a statistic %d grid %s kind %d range %d tau0 %a "
-                  "confidence %a",
+                  "allan 3 column %d scale %a statistic %d kind %d range %d tau0 %a "
+                  "confidence %a fit %d %a %a slopes %d grid ",
                   channel.column, channel.scale, static_cast<int>(settings.statistic),
-                  settings.grid.c_str(), static_cast<int>(settings.kind),
-                  static_cast<int>(settings.range), settings.tau0, settings.confidence);
-    return text;
+                  static_cast<int>(settings.kind), static_cast<int>(settings.range), settings.tau0,
+                  settings.confidence, settings.noiseFit ? 1 : 0, settings.fitTauMin,
+                  settings.fitTauMax, settings.slopeReadings ? 1 : 0);
+    return text + settings.grid; // a list grid may be long
 }
 
 std::string encodeResult(const AllanChannelResult& r) {
     store::DerivedWriter w;
     w.putString(r.error);
+    w.put(static_cast<std::uint8_t>(r.inputError ? 1 : 0));
     w.putString(r.fit ? std::string() : r.fitError);
     const allan::DeviationResult& d = r.deviation;
     w.put(static_cast<std::int32_t>(d.statistic));
@@ -286,26 +339,82 @@ std::string encodeResult(const AllanChannelResult& r) {
         w.put(f.uncertaintyScale);
         w.put(static_cast<std::int32_t>(f.iterations));
     }
+    // The slope readings' curve (they are read again from it, as readSlopes does).
+    w.putString(r.slopesError);
+    w.put(static_cast<std::uint8_t>(r.slopes ? 1 : 0));
+    if (r.slopes) {
+        w.put(static_cast<std::uint64_t>(r.slopes->factors.size()));
+        for (std::size_t i = 0; i < r.slopes->factors.size(); ++i) {
+            w.put(r.slopes->factors[i]);
+        }
+        w.put(static_cast<std::uint64_t>(r.slopes->tau.size()));
+        for (std::size_t i = 0; i < r.slopes->tau.size(); ++i) {
+            w.put(r.slopes->tau[i]);
+            w.put(r.slopes->deviation[i]);
+        }
+    }
     return w.bytes();
 }
 
 // A result read back, its fit included; nullopt for anything that does not read whole.
+// The slope readings kept by encodeResult, read again from their curve; false when they do not
+// read whole.
+bool decodeSlopes(store::DerivedReader& in, std::size_t bytes, AllanChannelResult& r) {
+    std::uint8_t has = 0;
+    if (!in.getString(r.slopesError) || !in.get(has)) {
+        return false;
+    }
+    if (has == 0) {
+        return true;
+    }
+    std::uint64_t count = 0;
+    if (!in.get(count) || count > bytes) {
+        return false;
+    }
+    std::vector<std::int64_t> factors(count);
+    for (std::int64_t& m : factors) {
+        if (!in.get(m)) {
+            return false;
+        }
+    }
+    if (!in.get(count) || count > bytes) {
+        return false;
+    }
+    std::vector<double> tau(count);
+    std::vector<double> deviation(count);
+    for (std::size_t i = 0; i < count; ++i) {
+        if (!in.get(tau[i]) || !in.get(deviation[i])) {
+            return false;
+        }
+    }
+    try {
+        r.slopes = noise::readSlopes(tau, deviation);
+    } catch (const std::exception&) {
+        return false;
+    }
+    r.slopes->factors = std::move(factors);
+    return true;
+}
+
 std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
-                                               const AllanChannelInput& channel) {
+                                               const AllanChannelInput& channel,
+                                               const AllanSettings& settings) {
     store::DerivedReader in(bytes);
     AllanChannelResult r;
     r.name = channel.name;
     r.unit = channel.unit;
+    std::uint8_t inputError = 0;
     std::int32_t statistic = 0;
     std::int32_t data = 0;
     std::uint64_t samples = 0;
     std::uint64_t points = 0;
     allan::DeviationResult& d = r.deviation;
-    if (!in.getString(r.error) || !in.getString(r.fitError) || !in.get(statistic) ||
-        !in.get(data) || !in.get(d.tau0) || !in.get(samples) || !in.get(d.confidence) ||
-        !in.get(points) || points > bytes.size()) {
+    if (!in.getString(r.error) || !in.get(inputError) || !in.getString(r.fitError) ||
+        !in.get(statistic) || !in.get(data) || !in.get(d.tau0) || !in.get(samples) ||
+        !in.get(d.confidence) || !in.get(points) || points > bytes.size()) {
         return std::nullopt;
     }
+    r.inputError = inputError != 0;
     d.statistic = static_cast<allan::Statistic>(statistic);
     d.data = static_cast<allan::DataKind>(data);
     d.samples = samples;
@@ -364,8 +473,13 @@ std::optional<AllanChannelResult> decodeResult(std::string_view bytes,
         f.iterations = iterations;
         r.fit = std::move(f);
     }
-    if (!in.atEnd() || (hasFit == 0) == r.fitError.empty()) {
-        return std::nullopt; // a fit or its error, never both or neither
+    if (!decodeSlopes(in, bytes.size(), r) || !in.atEnd()) {
+        return std::nullopt;
+    }
+    // A fit or its error, never both or neither (neither: no fit asked for).
+    if (settings.noiseFit ? (hasFit == 0) == r.fitError.empty()
+                          : hasFit != 0 || !r.fitError.empty()) {
+        return std::nullopt;
     }
     r.fitVariances = std::move(variances);
     r.fitSamples = fitSamples;
@@ -389,7 +503,7 @@ std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel
     }
     const std::string key = resultKey(channel, settings);
     if (const std::optional<std::string> bytes = store::readDerived(*channel.store, key)) {
-        if (std::optional<AllanChannelResult> r = decodeResult(*bytes, channel)) {
+        if (std::optional<AllanChannelResult> r = decodeResult(*bytes, channel, settings)) {
             return r;
         }
     }
@@ -400,12 +514,67 @@ std::optional<AllanChannelResult> cachedChannel(const AllanChannelInput& channel
     return r;
 }
 
+// A set of channels whose repeats are judged together: the axes of a known sensor (one output
+// data rate), or one channel of no known sensor.
+struct OversamplingGroup {
+    Sensor sensor = Sensor::Other;
+    std::vector<const AllanChannelInput*> channels;
+    std::string label;
+};
+
+// Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever its
+// columns are called), in the order the verdicts are shown.
+std::vector<OversamplingGroup> oversamplingGroups(const std::vector<AllanChannelInput>& channels) {
+    std::vector<OversamplingGroup> groups;
+    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
+        OversamplingGroup g{sensor, {}, {}};
+        for (const AllanChannelInput& channel : channels) {
+            if (channel.sensor == sensor && (channel.samples || channel.store)) {
+                g.channels.push_back(&channel);
+            }
+        }
+        if (!g.channels.empty()) {
+            groups.push_back(std::move(g));
+        }
+    }
+    for (const AllanChannelInput& channel : channels) {
+        if (channel.sensor == Sensor::Other && (channel.samples || channel.store)) {
+            groups.push_back({Sensor::Other, {&channel}, channel.name});
+        }
+    }
+    return groups;
+}
+
+// The verdict of one group, from its first rows (kOversamplingRows); nothing when a channel
+// cannot be read (its own error is in its result).
+std::optional<SensorOversampling> groupVerdict(const OversamplingGroup& g,
+                                               const AllanSettings& settings) {
+    std::vector<std::span<const double>> axes;
+    std::vector<std::shared_ptr<const std::vector<double>>> held;
+    std::vector<std::string> names;
+    std::vector<std::string> units;
+    for (const AllanChannelInput* channel : g.channels) {
+        try {
+            held.push_back(channelSamples(*channel, kOversamplingRows));
+        } catch (const std::exception&) {
+            return std::nullopt;
+        }
+        axes.emplace_back(*held.back());
+        names.push_back(channel->name);
+        units.push_back(channel->unit);
+    }
+    SensorOversampling s = analyseSensor(g.sensor, axes, names, units, settings.tau0, {}, settings);
+    s.label = g.label;
+    return s;
+}
+
 } // namespace
 
 AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settings,
                            const std::vector<AllanChannelInput>& channels,
                            const std::atomic<bool>* cancel,
-                           const std::function<void(AllanJobResult)>& curvesReady) {
+                           const std::function<void(AllanJobResult)>& curvesReady,
+                           const std::function<void(std::size_t, std::size_t)>& progress) {
     AllanJobResult out;
     out.generation = generation;
     out.settings = settings;
@@ -422,52 +591,8 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     const unsigned wanted = settings.threads == 0 ? hardware : settings.threads;
     const unsigned workers =
         static_cast<unsigned>(std::min<std::size_t>(std::max(1u, wanted), work.size()));
-    // Oversampling, on every channel of the source (issue 15: the trap is any sensor's, whatever
-    // its columns are called): the axes of a known sensor together (one output data rate), each
-    // channel of no known sensor on its own.
-    // The groups are analysed side by side like the channels, their verdicts kept in order.
-    struct Group {
-        Sensor sensor = Sensor::Other;
-        std::vector<const AllanChannelInput*> channels;
-        std::string label;
-    };
-    std::vector<Group> groups;
-    for (const Sensor sensor : {Sensor::Accelerometer, Sensor::Gyroscope, Sensor::Magnetometer}) {
-        Group g{sensor, {}, {}};
-        for (const AllanChannelInput& channel : channels) {
-            if (channel.sensor == sensor && (channel.samples || channel.store)) {
-                g.channels.push_back(&channel);
-            }
-        }
-        if (!g.channels.empty()) {
-            groups.push_back(std::move(g));
-        }
-    }
-    for (const AllanChannelInput& channel : channels) {
-        if (channel.sensor == Sensor::Other && (channel.samples || channel.store)) {
-            groups.push_back({Sensor::Other, {&channel}, channel.name});
-        }
-    }
-    const auto analyse = [&](const Group& g) -> std::optional<SensorOversampling> {
-        std::vector<std::span<const double>> axes;
-        std::vector<std::shared_ptr<const std::vector<double>>> held;
-        std::vector<std::string> names;
-        std::vector<std::string> units;
-        for (const AllanChannelInput* channel : g.channels) {
-            try {
-                held.push_back(channelSamples(*channel, kOversamplingRows));
-            } catch (const std::exception&) {
-                return std::nullopt; // the channel's own error is in its result
-            }
-            axes.emplace_back(*held.back());
-            names.push_back(channel->name);
-            units.push_back(channel->unit);
-        }
-        SensorOversampling s =
-            analyseSensor(g.sensor, axes, names, units, settings.tau0, {}, settings);
-        s.label = g.label;
-        return s;
-    };
+    const std::vector<OversamplingGroup> groups =
+        settings.oversampling ? oversamplingGroups(channels) : std::vector<OversamplingGroup>{};
     // Channels and oversampling groups in one queue, channels (the dearest) first: a worker
     // that finishes its last channel takes a group instead of waiting for the other's channel,
     // and the curves no longer wait for a second phase.
@@ -475,9 +600,11 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
     std::vector<std::optional<SensorOversampling>> verdicts(groups.size());
     std::atomic<bool> stopped{false};
     BufferPool pool;
-    const unsigned queueWorkers = static_cast<unsigned>(
-        std::min<std::size_t>(std::max(1u, wanted), work.size() + groups.size()));
+    const std::size_t total = work.size() + groups.size();
+    const unsigned queueWorkers =
+        static_cast<unsigned>(std::min<std::size_t>(std::max(1u, wanted), total));
     std::atomic<std::size_t> channelsDone{0};
+    std::atomic<std::size_t> itemsDone{0};
     const auto announceCurves = [&] {
         AllanJobResult curves;
         curves.generation = generation;
@@ -489,7 +616,7 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
         }
         curvesReady(std::move(curves));
     };
-    io::parallelFor(work.size() + groups.size(), queueWorkers, [&](std::size_t i) {
+    io::parallelFor(total, queueWorkers, [&](std::size_t i) {
         if (stopped || (cancel != nullptr && cancel->load(std::memory_order_relaxed))) {
             stopped = true;
             return;
@@ -507,7 +634,10 @@ AllanJobResult runAllanJob(std::uint64_t generation, const AllanSettings& settin
                 }
             }
         } else {
-            verdicts[i - work.size()] = analyse(groups[i - work.size()]);
+            verdicts[i - work.size()] = groupVerdict(groups[i - work.size()], settings);
+        }
+        if (progress) {
+            progress(itemsDone.fetch_add(1, std::memory_order_relaxed) + 1, total);
         }
     });
     if (stopped) {

@@ -6,6 +6,7 @@
 
 #include "allan/Deviation.h"
 #include "noise/NoiseModelFit.h"
+#include "noise/SlopeReadings.h"
 
 #include <atomic>
 #include <cstdint>
@@ -50,18 +51,25 @@ struct AllanChannelResult {
     std::string name;
     std::string unit;
     allan::DeviationResult deviation;
-    std::string error; // non-empty: no points (too short, ...)
+    std::string error;       // non-empty: no points (too short, ...)
+    bool inputError = false; // the error is the data's (io::InputError), not a failed read
     // The IEEE Std 952 noise terms fitted to the channel's overlapping Allan variance.
     std::optional<noise::NoiseModelFit> fit;
     std::string fitError;
     // What the fit was made from (rate data): OADEV at the octave factors and the samples.
     std::vector<allan::VariancePoint> fitVariances;
     std::size_t fitSamples = 0;
+    // The classic readings of the -1/2, 0 and +1/2 lines (AllanSettings::slopeReadings).
+    std::optional<noise::SlopeReadings> slopes;
+    std::string slopesError;
 };
 
 // Fits the noise terms of rate samples; on failure (constant data, too short) returns the
 // reason in error. Used by the file and the live analyses.
-void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, double tau0);
+void fitNoiseTerms(AllanChannelResult& result, std::span<const double> rate, double tau0,
+                   const noise::NoiseFitOptions& options = {});
+// The fit's options the settings name (its tau range).
+[[nodiscard]] noise::NoiseFitOptions fitOptions(const AllanSettings& settings);
 
 // What a background Allan computation returns to the GUI thread.
 struct AllanJobResult {
@@ -73,15 +81,21 @@ struct AllanJobResult {
     bool cancelled = false;
 };
 
-// Computes the deviation of every channel marked analyse with allan::computeDeviation, exactly
-// as `imutester-cli adev` does, and the oversampling verdict of each complete sensor. Runs on a
-// worker thread; touches no Qt object. cancel (may be null) is polled between channels.
+// The one analysis of a channel set that the window, its live view's file twin and every command
+// run: the deviation of every channel marked analyse with allan::computeDeviation, its noise fit
+// and slope readings (as the settings ask), and the oversampling verdict of each sensor. A store
+// column's result is kept in the store's derived cache and read back for the same settings.
+// Runs on worker threads; touches no Qt object. cancel (may be null) is polled between channels.
 // curvesReady (may be empty) is called once, on a worker thread, with the channels' results as
 // soon as the last of them is done (no oversampling verdicts yet): the curves can be shown while
-// the verdicts are still being computed.
+// the verdicts are still being computed. progress (may be empty) is called on a worker thread
+// after each channel and verdict with how many of them are done, of how many.
 [[nodiscard]] AllanJobResult
 runAllanJob(std::uint64_t generation, const AllanSettings& settings,
             const std::vector<AllanChannelInput>& channels, const std::atomic<bool>* cancel,
-            const std::function<void(AllanJobResult)>& curvesReady = {});
+            const std::function<void(AllanJobResult)>& curvesReady = {},
+            const std::function<void(std::size_t done, std::size_t total)>& progress = {});
+// The inputs of a data set's channels, every one analysed.
+[[nodiscard]] std::vector<AllanChannelInput> channelInputs(const DataSet& data);
 
 } // namespace imutester::analysis

@@ -17,6 +17,14 @@ struct AllanSettings {
     double tau0 = 1.0;         // seconds
     double confidence = 0.683; // two-sided; as the CLI's default
     unsigned threads = 0;      // engine worker threads, 0 = all cores
+    // The IEEE Std 952 noise fit of each channel (rate data), over [fitTauMin, fitTauMax]
+    // seconds (0: from tau0, up to Stable32's limit), and the classic slope readings beside it.
+    bool noiseFit = true;
+    double fitTauMin = 0.0;
+    double fitTauMax = 0.0;
+    bool slopeReadings = false;
+    // The repeat verdicts of every sensor among the channels.
+    bool oversampling = true;
 };
 
 } // namespace imutester::analysis

@@ -86,10 +86,10 @@ void TestMainWindow::sameAllanPointsAsTheCli() {
         QSKIP("imutester-cli is not built");
     }
     QProcess process;
+    // Issue 28: both as a user opens the file: its header's rate, physical units.
     process.start(cli, {QStringLiteral("adev"), kRecording, QStringLiteral("--column"), column,
-                        QStringLiteral("--rate"), QStringLiteral("100"), QStringLiteral("--stat"),
-                        stat, QStringLiteral("--taus"), taus, QStringLiteral("--format"),
-                        QStringLiteral("json")});
+                        QStringLiteral("--stat"), stat, QStringLiteral("--taus"), taus,
+                        QStringLiteral("--format"), QStringLiteral("json")});
     QVERIFY(process.waitForFinished(20000));
     QCOMPARE(process.exitCode(), 0);
     const QJsonObject cliResult = QJsonDocument::fromJson(process.readAllStandardOutput()).object();
@@ -101,8 +101,7 @@ void TestMainWindow::sameAllanPointsAsTheCli() {
     QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
     analysis::ColumnMapping mapping;
     mapping.columns = {column.toStdString()};
-    mapping.sampleRateHz = 100.0;
-    mapping.physicalUnits = false;
+    mapping.sampleRateHz = 0.0; // as the file proposes
     window.openFile(kRecording, mapping);
     QVERIFY(opened.wait(10000));
     ui::AllanView* view = window.allanView();
@@ -117,6 +116,9 @@ void TestMainWindow::sameAllanPointsAsTheCli() {
         20000));
     const auto& points = view->result().channels.at(0).deviation.points;
     QCOMPARE(static_cast<qsizetype>(points.size()), cliPoints.size());
+    QCOMPARE(cliResult.value(QStringLiteral("unit")).toString(),
+             QString::fromStdString(view->result().channels.at(0).unit));
+    QCOMPARE(cliResult.value(QStringLiteral("rate_hz")).toDouble(), 100.0);
     QCPGraph* graph = view->curve(column);
     QVERIFY(graph != nullptr);
     for (qsizetype i = 0; i < cliPoints.size(); ++i) {
@@ -232,7 +234,7 @@ void TestMainWindow::plottedPointsAreTheEngines() {
     analysis::ColumnMapping mapping;
     mapping.columns = {column.toStdString()};
     mapping.sampleRateHz = 100.0;
-    mapping.physicalUnits = false; // raw counts, as `imutester-cli adev` reads the file
+    mapping.physicalUnits = false; // raw counts, as the engine below reads the file
     window.openFile(kRecording, mapping);
     QVERIFY(opened.wait(10000));
     QVERIFY(window.windowTitle().startsWith(QStringLiteral("IMUTester")));
