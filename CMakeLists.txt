@@ -25,6 +25,16 @@ target_compile_options(imutester_warnings INTERFACE -Wall -Wextra -Wpedantic)
 if(IMUTESTER_WERROR)
   target_compile_options(imutester_warnings INTERFACE -Werror)
 endif()
+if(IMUTESTER_FUZZ)
+  # Every module instrumented for libFuzzer's coverage, ASan and UBSan; the fuzz targets
+  # (tests/fuzz) link libFuzzer's main. Only they are built in this configuration.
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "IMUTESTER_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
+  endif()
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer-ignore.txt)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 if(IMUTESTER_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   if(CMAKE_CXX_COMPILER_ID MATCHES "Clang")

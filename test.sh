@@ -1,35 +1,30 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the whole test suite:
-#   1. the release build (GCC, warnings are errors) and every test;
-#   2. a second build with AddressSanitizer and UndefinedBehaviorSanitizer (clang, -O1, assertions
-#      on, warnings are errors), and its tests; the GUI library is left out of this build (Qt
-#      itself is not instrumented, and the GUI suites run in stage 1);
-#   3. the libFuzzer targets, each for a bounded time on its committed seed corpus.
-# The stages overlap where the machine would otherwise wait: stage 2 builds, at low priority,
-# while stage 1's suites run (most of their time goes to waiting on the simulated board's clock);
-# stage 3 builds and fuzzes, at low priority, from the end of stage 1 beside stage 2. The background steps write
-# logs (build/stage2-build.log, build/stage3-fuzz.log), summed up when they are waited for.
-# IMUTESTER_QUICK=1 runs stage 1 only; IMUTESTER_FUZZ_SECONDS sets stage 3's time per target.
+# Installs what is missing, then builds and tests through the presets of CMakePresets.json:
+#   0. the formatting check: clang-format --dry-run -Werror on the tracked C and C++ sources;
+#   1. the "release" workflow: GCC, warnings are errors, every suite;
+#   2. the "asan" workflow: clang with AddressSanitizer and UndefinedBehaviorSanitizer, -O1,
+#      no GUI (Qt is not instrumented; the GUI suites run in 1), its suites;
+#   3. the "fuzz" preset: each libFuzzer target for a bounded time on its seed corpus
+#      (scripts/fuzz.sh).
+# The sanitizer build runs at the lowest priority from the start, so it takes the cores the
+# release suites leave idle (most of their time goes to waiting on the simulated board's
+# clock); the fuzzers build and run the same way from the end of the release suites. Their logs
+# are build/asan.log and build/fuzz.log, shown when they fail.
+# IMUTESTER_QUICK=1 runs 0 and 1 only; IMUTESTER_FUZZ_SECONDS sets stage 3's time per target.
 set -euo pipefail
 root="$(cd "$(dirname "$0")" && pwd)"
-"$root/scripts/install-deps.sh"
-jobs="$(nproc)"
-# Suites run one more at a time than there are cores: the long ones mostly wait on the simulated
-# board's clock (their COST starts them first, PROCESSORS keeps the busy soak test's cores free).
-suites=$(( jobs + 1 ))
+cd "$root"
+scripts/install-deps.sh
 start=$(date +%s)
-elapsed() { echo "$(( $(date +%s) - start )) s"; }
+elapsed() { echo "$(($(date +%s) - start)) s"; }
 
-# Background steps run in their own process group, so that an early exit stops them whole.
+echo "== formatting (clang-format --dry-run -Werror)"
+git ls-files '*.cpp' '*.h' '*.c' | xargs clang-format --dry-run -Werror
+
+# A background step runs niced in its own process group; an early exit stops it whole.
 background=()
-stop_background() {
-  local pid
-  for pid in "${background[@]}"; do
-    kill -- "-$pid" 2>/dev/null || kill "$pid" 2>/dev/null || true
-  done
-}
-trap stop_background EXIT
-# in_background LOG COMMAND...: starts COMMAND at low priority, its output in LOG; sets $last_pid.
+trap 'for pid in "${background[@]}"; do kill -- "-$pid" 2>/dev/null || true; done' EXIT
+# in_background LOG COMMAND...: starts COMMAND, its output in LOG; sets $last_pid.
 in_background() {
   local log="$1"
   shift
@@ -37,7 +32,7 @@ in_background() {
   last_pid=$!
   background+=("$last_pid")
 }
-# wait_for PID LOG WHAT: waits; on failure shows the end of LOG and fails the script.
+# wait_for PID LOG WHAT: waits; on failure shows the end of LOG and fails.
 wait_for() {
   if ! wait "$1"; then
     echo "== $3 FAILED; the end of $2:" >&2
@@ -46,61 +41,31 @@ wait_for() {
   fi
 }
 
-echo "== stage 1: release build and tests"
-"$root/scripts/build.sh" "$root/build" -DIMUTESTER_WERROR=ON
-echo "== stage 1 built after $(elapsed)"
-summary="$root/build/ctest-summary.txt"
-# The plain closing line: stage 1's counts (stages 2 and 3 fail the script on any failure).
-closing_line() {
-  local total failed
-  total=$(sed -n 's/.* tests failed out of \([0-9]*\).*/\1/p' "$summary" | tail -n 1)
-  failed=$(sed -n 's/.*, \([0-9]*\) tests failed out of.*/\1/p' "$summary" | tail -n 1)
-  echo "tests: $(( ${total:-0} - ${failed:-0} )) passed, ${failed:-0} failed"
-}
-
-if [ "${IMUTESTER_QUICK:-0}" != "1" ]; then
-  echo "== stage 2 builds in the background (log: build/stage2-build.log)"
-  stage2_log="$root/build/stage2-build.log"
-  in_background "$stage2_log" env CC="${IMUTESTER_SANITIZE_CC:-clang}" \
-    CXX="${IMUTESTER_SANITIZE_CXX:-clang++}" "$root/scripts/build.sh" "$root/build-asan" \
-    -DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1" \
-    -DIMUTESTER_WERROR=ON -DIMUTESTER_SANITIZE=ON -DIMUTESTER_BUILD_GUI=OFF
-  stage2_pid=$last_pid
+quick="${IMUTESTER_QUICK:-0}"
+mkdir -p build
+if [ "$quick" != "1" ]; then
+  in_background build/asan.log sh -c 'cmake --preset asan && cmake --build --preset asan'
+  asan_pid=$last_pid
 fi
-
-if ! (cd "$root/build" && ctest --output-on-failure --parallel "$suites" --timeout 600) |
-    tee "$summary"; then
-  closing_line
-  exit 1
-fi
-echo "== stage 1 done after $(elapsed)"
-
-if [ "${IMUTESTER_QUICK:-0}" = "1" ]; then
-  closing_line
+echo "== 1: release"
+cmake --workflow --preset release
+echo "== 1 done after $(elapsed)"
+if [ "$quick" = "1" ]; then
   exit 0
 fi
 
-# Stage 3 starts now, beside the rest of stage 2's build, not during stage 1's suites: beside
-# two background builds and a fuzzer, the simulated board's fastest suites lost lines.
-echo "== stage 3 builds and fuzzes in the background (log: build/stage3-fuzz.log)"
-stage3_log="$root/build/stage3-fuzz.log"
-in_background "$stage3_log" "$root/scripts/fuzz.sh" "${IMUTESTER_FUZZ_SECONDS:-10}" \
-  "$root/build-fuzz"
-stage3_pid=$last_pid
+echo "== 3: fuzz builds and runs in the background (log: build/fuzz.log)"
+in_background build/fuzz.log scripts/fuzz.sh "${IMUTESTER_FUZZ_SECONDS:-10}"
+fuzz_pid=$last_pid
 
-echo "== stage 2: AddressSanitizer + UndefinedBehaviorSanitizer"
-wait_for "$stage2_pid" "$stage2_log" "stage 2 build"
-grep -m 1 'CXX compiler identification' "$stage2_log" || true
-echo "== stage 2 built after $(elapsed)"
-export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:strict_string_checks=1"
-export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-(cd "$root/build-asan" && ctest --output-on-failure --parallel "$suites" --timeout 900 \
-  --label-exclude 'packaging|emu') # emu: the emulated board runs in uninstrumented libsimavr
-echo "== stage 2 done after $(elapsed)"
+echo "== 2: asan"
+wait_for "$asan_pid" build/asan.log "the asan build"
+echo "== 2 built after $(elapsed)"
+ctest --preset asan
+echo "== 2 done after $(elapsed)"
 
-echo "== stage 3: fuzzing"
-wait_for "$stage3_pid" "$stage3_log" "stage 3"
+echo "== 3: fuzz"
+wait_for "$fuzz_pid" build/fuzz.log "fuzzing"
 # One line per target: its name and libFuzzer's closing count of runs.
-grep -E '^== fuzz_|^Done [0-9]+ runs' "$stage3_log" || true
-echo "== all stages done after $(elapsed)"
-closing_line
+grep -E '^== fuzz_|^Done [0-9]+ runs' build/fuzz.log || true
+echo "== all done after $(elapsed)"

@@ -15,19 +15,6 @@ function(imutester_core_module name)
   set_property(GLOBAL APPEND PROPERTY IMUTESTER_CORE_MODULES imutester_${name})
 endfunction()
 
-# Qt Test without the per-folder QT_TESTCASE_SOURCEDIR/BUILDDIR definitions of Qt6::Test (only
-# QFINDTESTDATA reads them; the suites use IMUTESTER_TEST_DATA): with them, no two folders could
-# share a precompiled header.
-macro(imutester_define_qttest)
-  if(NOT TARGET imutester_qttest)
-    add_library(imutester_qttest INTERFACE)
-    get_target_property(_qttest_includes Qt6::Test INTERFACE_INCLUDE_DIRECTORIES)
-    target_include_directories(imutester_qttest SYSTEM INTERFACE ${_qttest_includes})
-    target_compile_definitions(imutester_qttest INTERFACE QT_TESTLIB_LIB)
-    target_link_libraries(imutester_qttest INTERFACE $<TARGET_LINKER_FILE:Qt6::Test> Qt6::Core)
-  endif()
-endmacro()
-
 # Include folder and compile definitions every test suite shares (and the precompiled headers
 # built for them).
 function(imutester_test_definitions target)
@@ -37,10 +24,37 @@ function(imutester_test_definitions target)
     IMUTESTER_BIN_DIR="${PROJECT_BINARY_DIR}/bin")
 endfunction()
 
+# The precompiled headers of the suites (and benchmarks) in the calling folder: <QtTest> and
+# friends, or with Widgets and QCustomPlot for those linking the GUI library. Qt6::Test defines
+# QT_TESTCASE_SOURCEDIR as each target's folder, so one precompiled header serves one folder.
+# Sets ${out} to the object library to REUSE_FROM.
+function(imutester_test_pch out gui)
+  file(RELATIVE_PATH _folder ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_SOURCE_DIR})
+  string(MAKE_C_IDENTIFIER "imutester_pch_${_folder}" _pch)
+  if(gui)
+    string(APPEND _pch "_gui")
+  endif()
+  if(NOT TARGET ${_pch})
+    add_library(${_pch} OBJECT ${PROJECT_SOURCE_DIR}/tests/pch/pch.cpp)
+    target_link_libraries(${_pch} PRIVATE Qt6::Test imutester_warnings)
+    imutester_test_definitions(${_pch})
+    if(gui)
+      target_link_libraries(${_pch} PRIVATE imutester_ui)
+      target_precompile_headers(${_pch} PRIVATE <QtTest> <QtWidgets> <qcustomplot.h> <algorithm>
+                                <cmath> <random> <string> <vector>)
+    else()
+      target_precompile_headers(${_pch} PRIVATE <QtTest> <QtCore> <algorithm> <cmath> <random>
+                                <string> <vector>)
+    endif()
+  endif()
+  set(${out} ${_pch} PARENT_SCOPE)
+endfunction()
+
 # imutester_add_test(NAME LABEL unit|integration|gui LIBS target... [SOURCES extra...]
 #                    [TIMEOUT s] [COST s] [PROCESSORS n]):
-# one Qt Test suite per unit, NAME.cpp in the calling folder. COST, the suite's seconds in the
-# release build, makes ctest start the long suites first even without its timing history (a clean
+# one Qt Test suite per unit, NAME.cpp in the calling folder (its class there too, with
+# `#include "NAME.moc"` at the end: AUTOMOC makes it). COST, the suite's seconds in the release
+# build, makes ctest start the long suites first even without its timing history (a clean
 # clone); PROCESSORS, the cores a suite keeps busy, keeps ctest from running others beside it.
 function(imutester_add_test name)
   cmake_parse_arguments(T "" "LABEL;TIMEOUT;COST;PROCESSORS" "LIBS;SOURCES" ${ARGN})
@@ -56,29 +70,18 @@ function(imutester_add_test name)
     message(WARNING "${name}.cpp missing in ${CMAKE_CURRENT_SOURCE_DIR}; suite skipped")
     return()
   endif()
-  # The suite's class is in NAME.cpp, which includes NAME.moc. moc runs on that file alone, with
-  # no include path: AUTOMOC gave it the compiler's and Qt's, and spent 2-4 s per suite reading
-  # every header they lead to, for the same output (checked for all suites: identical files).
-  set(_moc_dir ${CMAKE_CURRENT_BINARY_DIR}/${name}_moc)
-  add_custom_command(OUTPUT ${_moc_dir}/${name}.moc
-                     COMMAND Qt6::moc ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp -o ${_moc_dir}/${name}.moc
-                     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${name}.cpp Qt6::moc
-                     COMMENT "moc ${name}.cpp" VERBATIM)
-  add_executable(${name} ${name}.cpp ${T_SOURCES} ${_moc_dir}/${name}.moc)
-  set_source_files_properties(${_moc_dir}/${name}.moc PROPERTIES HEADER_FILE_ONLY ON)
-  target_include_directories(${name} PRIVATE ${_moc_dir})
-  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
-  target_link_libraries(${name} PRIVATE ${T_LIBS} imutester_qttest imutester_warnings)
+  add_executable(${name} ${name}.cpp ${T_SOURCES})
+  set_target_properties(${name} PROPERTIES AUTOMOC ON
+                                           RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/tests)
+  target_link_libraries(${name} PRIVATE ${T_LIBS} Qt6::Test imutester_warnings)
   imutester_test_definitions(${name})
-  # One precompiled <QtTest> for all suites (those linking the GUI library need theirs built with
-  # Widgets). -Winvalid-pch turns a precompiled header that does not fit into a build error.
+  # -Winvalid-pch turns a precompiled header that does not fit into a build error.
   if("imutester_ui" IN_LIST T_LIBS)
-    if(TARGET imutester_gui_test_pch)
-      target_precompile_headers(${name} REUSE_FROM imutester_gui_test_pch)
-    endif()
-  elseif(TARGET imutester_test_pch)
-    target_precompile_headers(${name} REUSE_FROM imutester_test_pch)
+    imutester_test_pch(_pch TRUE)
+  else()
+    imutester_test_pch(_pch FALSE)
   endif()
+  target_precompile_headers(${name} REUSE_FROM ${_pch})
   target_compile_options(${name} PRIVATE -Winvalid-pch)
   add_test(NAME ${name} COMMAND ${name})
   if(NOT T_TIMEOUT)

@@ -1,45 +1,19 @@
-# libFuzzer targets, built only with -DIMUTESTER_FUZZ=ON and clang (scripts/fuzz.sh does both).
-# Each fuzz_<module>_<name>.cpp becomes target fuzz_<module>_<name>, linked with the sources of
-# core/<module> (and of the modules it needs, listed below), instrumented too. Its seed corpus
-# is corpus/<module>_<name>/.
+# libFuzzer targets, built only in the fuzz configuration (CMakePresets.json "fuzz": clang,
+# -DIMUTESTER_FUZZ=ON, every module instrumented; scripts/fuzz.sh builds and runs them). Each
+# fuzz_<module>_<name>.cpp becomes target fuzz_<module>_<name>, linked with the module's own
+# library (imutester_<module>, which brings the modules it needs). Its seed corpus is
+# corpus/<module>_<name>/. The target `fuzzers` builds them all.
 if(NOT IMUTESTER_FUZZ)
   return()
 endif()
-if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
-  message(FATAL_ERROR "IMUTESTER_FUZZ needs clang (CXX=clang++): libFuzzer is part of clang")
-endif()
-# The core modules each module's sources need besides its own (as in core/<module>/CMakeLists.txt).
-set(_fuzz_needs_allan io)
-set(_fuzz_needs_cli io)
-set(_fuzz_needs_logs io)
-# Each module's sources are compiled once, instrumented, into a library the fuzzers link.
-set(_fuzz_flags -fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                -fsanitize-ignorelist=${PROJECT_SOURCE_DIR}/cmake/sanitizer-ignore.txt)
-function(_fuzz_module_library module)
-  if(TARGET fuzz_core_${module})
-    return()
-  endif()
-  file(GLOB _dir_sources ${PROJECT_SOURCE_DIR}/core/${module}/*.cpp)
-  add_library(fuzz_core_${module} STATIC ${_dir_sources})
-  target_include_directories(fuzz_core_${module} PUBLIC ${PROJECT_SOURCE_DIR}/core ${PROJECT_BINARY_DIR}/generated)
-  target_compile_options(fuzz_core_${module} PRIVATE ${_fuzz_flags})
-  target_link_libraries(fuzz_core_${module} PUBLIC imutester_warnings Eigen3::Eigen Threads::Threads)
-  foreach(_need ${_fuzz_needs_${module}})
-    _fuzz_module_library(${_need})
-    target_link_libraries(fuzz_core_${module} PUBLIC fuzz_core_${_need})
-  endforeach()
-  if(module STREQUAL "logs") # the decompressors and SQLite (core/logs/CMakeLists.txt)
-    target_link_libraries(fuzz_core_${module} PUBLIC PkgConfig::IMUTESTER_LOGS_LIBS BZip2::BZip2)
-  endif()
-endfunction()
+add_custom_target(fuzzers)
 file(GLOB _fuzzers CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(_source ${_fuzzers})
   get_filename_component(_name ${_source} NAME_WE)
   string(REGEX REPLACE "^fuzz_([a-z0-9]+)_.*$" "\\1" _module ${_name})
-  _fuzz_module_library(${_module})
   add_executable(${_name} ${_source})
-  target_compile_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
-  target_link_options(${_name} PRIVATE -fsanitize=fuzzer,address,undefined)
-  target_link_libraries(${_name} PRIVATE fuzz_core_${_module})
+  target_link_options(${_name} PRIVATE -fsanitize=fuzzer)
+  target_link_libraries(${_name} PRIVATE imutester_${_module} imutester_warnings)
   set_target_properties(${_name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/fuzz)
+  add_dependencies(fuzzers ${_name})
 endforeach()
