@@ -30,6 +30,30 @@ QString sensorLabel(noise::Sensor sensor) {
     return QObject::tr("Other");
 }
 
+// The first rows of the table as a read-only preview.
+QTableWidget* previewTable(const io::TextTable& table, QWidget* parent) {
+    const int previewRows = static_cast<int>(std::min<std::size_t>(table.rows, 6));
+    auto* preview = new QTableWidget(previewRows, static_cast<int>(table.columns.size()), parent);
+    QStringList headers;
+    for (const std::string& n : table.names) {
+        headers << QString::fromStdString(n);
+    }
+    preview->setHorizontalHeaderLabels(headers);
+    for (int c = 0; c < preview->columnCount(); ++c) {
+        for (int r = 0; r < previewRows; ++r) {
+            preview->setItem(
+                r, c,
+                new QTableWidgetItem(QString::number(
+                    table.columns[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)], 'g',
+                    8)));
+        }
+    }
+    preview->setEditTriggers(QAbstractItemView::NoEditTriggers);
+    preview->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
+    preview->setMaximumHeight(200);
+    return preview;
+}
+
 } // namespace
 
 ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
@@ -54,57 +78,7 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     columns_->horizontalHeader()->setSectionResizeMode(2, QHeaderView::ResizeToContents);
     const bool recording = analysis::isImutesterRecording(table);
     for (std::size_t k = 0; k < table.fileColumns.size(); ++k) {
-        const std::string& name = table.fileColumns[k];
-        const int row = static_cast<int>(k);
-        auto* item = new QTableWidgetItem(QString::fromStdString(name));
-        const bool on = std::find(proposal.columns.begin(), proposal.columns.end(), name) !=
-                        proposal.columns.end();
-        item->setFlags((item->flags() | Qt::ItemIsUserCheckable) & ~Qt::ItemIsEditable);
-        item->setCheckState(on ? Qt::Checked : Qt::Unchecked);
-        columns_->setItem(row, 0, item);
-        std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
-        noise::Sensor sensor = analysis::columnSensor(name, unit);
-        // A recording's axes are scaled by its header's factors: not the user's to change.
-        const bool scaled = recording && analysis::sensorOf(name) != noise::Sensor::Other;
-        if (scaled) {
-            sensor = analysis::sensorOf(name);
-            unit = analysis::physicalUnit(sensor);
-        }
-        auto* sensorBox = new QComboBox(columns_);
-        for (const noise::Sensor s : {noise::Sensor::Accelerometer, noise::Sensor::Gyroscope,
-                                      noise::Sensor::Magnetometer, noise::Sensor::Other}) {
-            sensorBox->addItem(sensorLabel(s), static_cast<int>(s));
-        }
-        sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(sensor)));
-        sensorBox->setEnabled(!scaled);
-        sensorBox->setAccessibleName(tr("Sensor of %1").arg(QString::fromStdString(name)));
-        columns_->setCellWidget(row, 1, sensorBox);
-        // The cells under the boxes carry their text, for the accessibility tree.
-        columns_->setItem(row, 1, new QTableWidgetItem(sensorBox->currentText()));
-        connect(sensorBox, &QComboBox::currentTextChanged, columns_,
-                [this, row](const QString& t) { columns_->item(row, 1)->setText(t); });
-        auto* unitBox = new QComboBox(columns_);
-        unitBox->setEditable(true);
-        unitBox->addItems({QString(), QStringLiteral("deg/s"), QStringLiteral("rad/s"),
-                           QStringLiteral("g"), QStringLiteral("m/s2"), QStringLiteral("gauss"),
-                           QStringLiteral("uT"), QStringLiteral("counts")});
-        unitBox->setCurrentText(QString::fromStdString(unit));
-        unitBox->setEnabled(!scaled);
-        unitBox->setAccessibleName(tr("Unit of %1").arg(QString::fromStdString(name)));
-        unitBox->setToolTip(tr("The unit of the values: deg/s or rad/s (gyroscope), g or m/s2 "
-                               "(accelerometer), gauss or uT (magnetometer), or any text"));
-        // A unit of a sensor names the sensor.
-        connect(unitBox, &QComboBox::currentTextChanged, sensorBox, [sensorBox](const QString& u) {
-            const noise::Sensor s =
-                analysis::columnSensor(std::string(), analysis::normaliseUnit(u.toStdString()));
-            if (s != noise::Sensor::Other) {
-                sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(s)));
-            }
-        });
-        columns_->setCellWidget(row, 2, unitBox);
-        columns_->setItem(row, 2, new QTableWidgetItem(unitBox->currentText()));
-        connect(unitBox, &QComboBox::currentTextChanged, columns_,
-                [this, row](const QString& t) { columns_->item(row, 2)->setText(t); });
+        addColumnRow(table, k, proposal, recording);
     }
     columns_->setMaximumHeight(220);
     layout->addWidget(columns_);
@@ -129,25 +103,7 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     layout->addLayout(form);
 
     // Preview of the first rows, so a wrong column is seen before minutes of analysis.
-    const int previewRows = static_cast<int>(std::min<std::size_t>(table.rows, 6));
-    auto* preview = new QTableWidget(previewRows, static_cast<int>(table.columns.size()), this);
-    QStringList headers;
-    for (const std::string& n : table.names) {
-        headers << QString::fromStdString(n);
-    }
-    preview->setHorizontalHeaderLabels(headers);
-    for (int c = 0; c < preview->columnCount(); ++c) {
-        for (int r = 0; r < previewRows; ++r) {
-            preview->setItem(
-                r, c,
-                new QTableWidgetItem(QString::number(
-                    table.columns[static_cast<std::size_t>(c)][static_cast<std::size_t>(r)], 'g',
-                    8)));
-        }
-    }
-    preview->setEditTriggers(QAbstractItemView::NoEditTriggers);
-    preview->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    preview->setMaximumHeight(200);
+    QTableWidget* preview = previewTable(table, this);
     layout->addWidget(preview);
 
     auto* buttons = new QDialogButtonBox(QDialogButtonBox::Ok | QDialogButtonBox::Cancel, this);
@@ -156,6 +112,62 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
     connect(buttons, &QDialogButtonBox::rejected, this, &QDialog::reject);
     layout->addWidget(buttons);
     resize(560, 520);
+}
+
+// One row of the columns table: the column's name with its check box, its sensor and its unit.
+void ColumnMappingDialog::addColumnRow(const io::TextTable& table, std::size_t k,
+                                       const analysis::ColumnMapping& proposal, bool recording) {
+    const std::string& name = table.fileColumns[k];
+    const int row = static_cast<int>(k);
+    auto* item = new QTableWidgetItem(QString::fromStdString(name));
+    const bool on =
+        std::find(proposal.columns.begin(), proposal.columns.end(), name) != proposal.columns.end();
+    item->setFlags((item->flags() | Qt::ItemIsUserCheckable) & ~Qt::ItemIsEditable);
+    item->setCheckState(on ? Qt::Checked : Qt::Unchecked);
+    columns_->setItem(row, 0, item);
+    std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
+    noise::Sensor sensor = analysis::columnSensor(name, unit);
+    // A recording's axes are scaled by its header's factors: not the user's to change.
+    const bool scaled = recording && analysis::sensorOf(name) != noise::Sensor::Other;
+    if (scaled) {
+        sensor = analysis::sensorOf(name);
+        unit = analysis::physicalUnit(sensor);
+    }
+    auto* sensorBox = new QComboBox(columns_);
+    for (const noise::Sensor s : {noise::Sensor::Accelerometer, noise::Sensor::Gyroscope,
+                                  noise::Sensor::Magnetometer, noise::Sensor::Other}) {
+        sensorBox->addItem(sensorLabel(s), static_cast<int>(s));
+    }
+    sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(sensor)));
+    sensorBox->setEnabled(!scaled);
+    sensorBox->setAccessibleName(tr("Sensor of %1").arg(QString::fromStdString(name)));
+    columns_->setCellWidget(row, 1, sensorBox);
+    // The cells under the boxes carry their text, for the accessibility tree.
+    columns_->setItem(row, 1, new QTableWidgetItem(sensorBox->currentText()));
+    connect(sensorBox, &QComboBox::currentTextChanged, columns_,
+            [this, row](const QString& t) { columns_->item(row, 1)->setText(t); });
+    auto* unitBox = new QComboBox(columns_);
+    unitBox->setEditable(true);
+    unitBox->addItems({QString(), QStringLiteral("deg/s"), QStringLiteral("rad/s"),
+                       QStringLiteral("g"), QStringLiteral("m/s2"), QStringLiteral("gauss"),
+                       QStringLiteral("uT"), QStringLiteral("counts")});
+    unitBox->setCurrentText(QString::fromStdString(unit));
+    unitBox->setEnabled(!scaled);
+    unitBox->setAccessibleName(tr("Unit of %1").arg(QString::fromStdString(name)));
+    unitBox->setToolTip(tr("The unit of the values: deg/s or rad/s (gyroscope), g or m/s2 "
+                           "(accelerometer), gauss or uT (magnetometer), or any text"));
+    // A unit of a sensor names the sensor.
+    connect(unitBox, &QComboBox::currentTextChanged, sensorBox, [sensorBox](const QString& u) {
+        const noise::Sensor s =
+            analysis::columnSensor(std::string(), analysis::normaliseUnit(u.toStdString()));
+        if (s != noise::Sensor::Other) {
+            sensorBox->setCurrentIndex(sensorBox->findData(static_cast<int>(s)));
+        }
+    });
+    columns_->setCellWidget(row, 2, unitBox);
+    columns_->setItem(row, 2, new QTableWidgetItem(unitBox->currentText()));
+    connect(unitBox, &QComboBox::currentTextChanged, columns_,
+            [this, row](const QString& t) { columns_->item(row, 2)->setText(t); });
 }
 
 analysis::ColumnMapping ColumnMappingDialog::mapping() const {

@@ -22,6 +22,9 @@ public:
     [[nodiscard]] analysis::ColumnMapping mapping() const;
 
 private:
+    void addColumnRow(const io::TextTable& table, std::size_t k,
+                      const analysis::ColumnMapping& proposal, bool recording);
+
     QTableWidget* columns_ = nullptr;
     QDoubleSpinBox* rate_ = nullptr;
     QCheckBox* physical_ = nullptr;
