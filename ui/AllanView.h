@@ -1,10 +1,11 @@
 #pragma once
 
+#include "AllanPlot.h"
+
 #include "analysis/AllanJob.h"
 #include "analysis/AllanSettings.h"
 
 #include <QFutureWatcher>
-#include <QHash>
 #include <QWidget>
 #include <qcustomplot.h>
 
@@ -14,23 +15,23 @@
 
 class QCheckBox;
 class QComboBox;
-class QCPErrorBars;
 class QCPGraph;
-class QCPItemText;
 class QCustomPlot;
-class QLabel;
-class QTableWidget;
+class QHBoxLayout;
+class QSplitter;
 class QToolButton;
-class QVBoxLayout;
 
 namespace imutester::ui {
 
 class ElidedLabel;
+class NoiseTermsTable;
+class OversamplingBanners;
 
-// The log-log stability plot: one curve per selected channel with its confidence interval as
-// error bars, the statistic and tau grid selectable, reference slopes, and the readouts the seed
-// paper discusses (leftmost point, minimum, tau at the minimum). Every computation runs in a
-// QtConcurrent job; the GUI thread only draws the answers.
+// The Allan pane: the statistic, tau grid and channels to analyse, the background job that
+// computes them (or, live, the result handed in), and which result is shown. The pieces it
+// shows the result in are its own classes: the oversampling banners (OversamplingBanners), the
+// log-log plot (AllanPlot) and the readouts and noise-terms tables (NoiseTermsTable). Every
+// computation runs in a QtConcurrent job; the GUI thread only draws the answers.
 class AllanView : public QWidget {
     Q_OBJECT
 public:
@@ -73,14 +74,14 @@ public:
     [[nodiscard]] QString termText(int row, int column) const;
 
     // True after the user zoomed or panned: refreshes keep the ranges until resetZoom().
-    [[nodiscard]] bool zoomed() const noexcept { return zoomed_; }
+    [[nodiscard]] bool zoomed() const noexcept { return plot_->zoomed(); }
     void resetZoom();
     // The tooltip of a drawn point (tau, sigma, interval, n, noise type); "" for none.
     [[nodiscard]] QString pointToolTip(const QString& channel, int index) const;
     // The reference slopes' labels on screen, in pixels (they never overlap), and the tau the
     // slope fan is anchored at.
     [[nodiscard]] std::vector<QRectF> slopeLabelRects() const;
-    [[nodiscard]] double slopeAnchorTau() const noexcept { return anchor_.tau; }
+    [[nodiscard]] double slopeAnchorTau() const noexcept { return plot_->slopeAnchorTau(); }
 
 signals:
     // A computed result is on screen (after every refresh).
@@ -92,18 +93,17 @@ public slots:
     void recompute();
 
 private:
+    [[nodiscard]] QHBoxLayout* settingsRow();
+    [[nodiscard]] QHBoxLayout* statusRow();
     void start();
     void showCurves(analysis::AllanJobResult curves);
     void finished();
     void draw();
-    void drawSlopes();
-    void describePlot();
-    void updateReadouts();
-    void updateTerms();
+    // The tables' tab changed: the noise terms get the height of their rows, the readouts give
+    // the plot its room back.
+    void fitTables(int index);
     void rebuildChannelMenu();
-    void updateBanners();
     [[nodiscard]] noise::Sensor sensorFor(const std::string& channel) const;
-    [[nodiscard]] QString pointToolTipAt(QPointF pixel) const;
 
     QComboBox* statistic_ = nullptr;
     QComboBox* grid_ = nullptr;
@@ -113,31 +113,16 @@ private:
     ElidedLabel* status_ = nullptr;
     QToolButton* resetZoom_ = nullptr;
     QToolButton* cancel_button_ = nullptr;
-    QWidget* bannerBox_ = nullptr; // holds banners_, shown when it has any
-    QVBoxLayout* banners_ = nullptr;
-    QCustomPlot* plot_ = nullptr;
-    QTableWidget* readouts_ = nullptr;
-    QTableWidget* terms_ = nullptr;
+    OversamplingBanners* banners_ = nullptr;
+    AllanPlot* plot_ = nullptr;
+    NoiseTermsTable* tables_ = nullptr;
+    QSplitter* split_ = nullptr; // the plot above the tables
+    int readoutsHeight_ = 0;     // the tables' height before the noise terms were chosen
 
     std::vector<analysis::AllanChannelInput> channels_;
     QStringList checked_;
     double tau0_ = 1.0;
-    analysis::AllanJobResult shown_;
-    QHash<QString, QCPGraph*> curves_;
-    std::vector<QCPErrorBars*> bars_;
-    std::vector<QCPGraph*> slopeGraphs_;
-    std::vector<QCPItemText*> slopeLabels_;
-    // Where the slope fan is anchored (kept over refreshes, see drawSlopes).
-    struct SlopeAnchor {
-        std::string channel;
-        allan::Statistic statistic = allan::Statistic::Oadev;
-        double tau = 0.0;
-    };
-    SlopeAnchor anchor_;
-    bool zoomed_ = false;
-    bool drawing_ = false; // range changes made by draw() are not the user's
-    QCPRange autoX_{0.01, 1000};
-    QCPRange autoY_{1e-4, 1};
+    analysis::AllanJobResult shown_; // drawn by plot_, which keeps a pointer to it
 
     QFutureWatcher<analysis::AllanJobResult> watcher_;
     std::shared_ptr<std::atomic<bool>> cancel_;
@@ -149,8 +134,6 @@ private:
     bool showRepaired_ = false;
     bool showModel_ = false;
     QStringList liveNames_;
-    std::vector<QWidget*> bannerWidgets_;
-    QHash<QString, QCPGraph*> overlays_;
 };
 
 } // namespace imutester::ui
