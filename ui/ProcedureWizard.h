@@ -11,14 +11,7 @@
 #include <memory>
 #include <optional>
 
-class QCheckBox;
-class QCPColorScale;
 class QCustomPlot;
-class QDoubleSpinBox;
-class QLabel;
-class QLineEdit;
-class QProgressBar;
-class QSpinBox;
 class QTableWidget;
 class QTimer;
 
@@ -27,6 +20,10 @@ class AcquisitionSession;
 }
 
 namespace imutester::ui {
+
+class ProcedureResultsPage;
+class ProcedureRunPage;
+class ProcedureSetupPage;
 
 // How the wizard may be run beyond what its first page asks.
 struct ProcedureWizardOptions {
@@ -37,11 +34,12 @@ struct ProcedureWizardOptions {
 };
 
 // The seed paper's applicability procedure, guided (docs/procedure.md): a setup page (port,
-// f1, steps, poses, dm, points, report folder), a run page that drives the board through
-// procedure::ProcedureDriver from a QTimer (progress, time left, poses counted, prompts for a
-// board that takes no commands), and a results page (Results table and heat map, the verdict of
-// each sample frequency, the best cell, the prediction check, Save Report).
-// The analysis runs on a worker thread (QtConcurrent), never on the GUI thread.
+// f1, steps, poses, dm, points, report folder: ProcedureSetupPage), a run page (progress, time
+// left, poses counted, prompts for a board that takes no commands: ProcedureRunPage) and a
+// results page (Results table and heat map, the verdict of each sample frequency, the best cell,
+// the prediction check, Save Report: ProcedureResultsPage). The wizard runs the procedure: it
+// drives the board through procedure::ProcedureDriver from a QTimer, analyses the recordings on
+// a worker thread (QtConcurrent), never on the GUI thread, and writes the report.
 class ProcedureWizard : public QWizard {
     Q_OBJECT
 public:
@@ -67,8 +65,8 @@ public:
     [[nodiscard]] const procedure::ProcedureResult* result() const noexcept {
         return result_ ? &*result_ : nullptr;
     }
-    [[nodiscard]] QTableWidget* resultsTable() const noexcept { return resultsTable_; }
-    [[nodiscard]] QCustomPlot* heatMap() const noexcept { return heatMap_; }
+    [[nodiscard]] QTableWidget* resultsTable() const noexcept;
+    [[nodiscard]] QCustomPlot* heatMap() const noexcept;
     [[nodiscard]] QString verdictText() const;
 
     // Writes the report folder: the matrices (CSV), report.json, the Allan plots and the heat
@@ -82,47 +80,25 @@ signals:
     void reportSaved(const QString& folder);
 
 private:
-    friend class ProcedureRunPage;
-    friend class ProcedureResultsPage;
     void startRun();
     void stopRun();
+    // The run page was left: Back discards the run (a half-finished run is no result); Cancel
+    // (closing) stops it and keeps what it recorded.
+    void leaveRun();
     void tick();
     void analysed();
     void fillResults();
-    void updateEstimate();
     // Back from the run page: removes the folder (or the files) the run created.
     void discardRun();
-    [[nodiscard]] bool hasApplicableRow() const;
-    void drawAllanPlot(QCustomPlot* plot, std::size_t row) const;
 
     ProcedureWizardOptions options_;
-    // Setup page widgets.
-    QLineEdit* port_ = nullptr;
-    QDoubleSpinBox* f1_ = nullptr;
-    QSpinBox* steps_ = nullptr;
-    QSpinBox* poses_ = nullptr;
-    QSpinBox* dm_ = nullptr;
-    QSpinBox* columns_ = nullptr;
-    QSpinBox* staticPoints_ = nullptr;
-    QSpinBox* posePoints_ = nullptr;
-    QCheckBox* commandable_ = nullptr;
-    QLineEdit* folder_ = nullptr;
-    QLabel* estimate_ = nullptr;
-    // Run page widgets.
-    QLabel* prompt_ = nullptr;
-    QLabel* detail_ = nullptr;
-    QLabel* stage_ = nullptr;
+    ProcedureSetupPage* setup_ = nullptr;
+    ProcedureRunPage* run_ = nullptr;
+    ProcedureResultsPage* results_ = nullptr;
     QElapsedTimer runClock_;
     QString runFolder_;
     bool createdRunFolder_ = false;
     bool closing_ = false; // done() is cleaning the pages up: not a Back
-    QProgressBar* progress_ = nullptr;
-    // Results page widgets.
-    QTableWidget* resultsTable_ = nullptr;
-    QTableWidget* predictionTable_ = nullptr;
-    QCustomPlot* heatMap_ = nullptr;
-    QCPColorScale* heatScale_ = nullptr;
-    QLabel* verdicts_ = nullptr;
 
     std::unique_ptr<serial::AcquisitionSession> session_;
     std::unique_ptr<procedure::ProcedureDriver> driver_;
@@ -133,7 +109,6 @@ private:
     };
     QFutureWatcher<Outcome> watcher_;
     std::optional<procedure::ProcedureResult> result_;
-    QString runError_;
     bool analysing_ = false;
 };
 
