@@ -178,14 +178,6 @@ void AllanView::setChannels(std::vector<analysis::AllanChannelInput> channels, d
     recompute();
 }
 
-void AllanView::clear() {
-    channels_.clear();
-    checked_.clear();
-    shown_ = {};
-    rebuildChannelMenu();
-    draw();
-}
-
 analysis::AllanSettings AllanView::settings() const {
     analysis::AllanSettings s;
     s.statistic = static_cast<allan::Statistic>(statistic_->currentData().toInt());

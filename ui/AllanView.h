@@ -41,7 +41,6 @@ public:
     // Replaces the channels on offer (all checked unless checked lists a subset) and recomputes.
     void setChannels(std::vector<analysis::AllanChannelInput> channels, double tau0,
                      const QStringList& checked = {});
-    void clear();
 
     // The settings of the widgets, frozen for a worker.
     [[nodiscard]] analysis::AllanSettings settings() const;

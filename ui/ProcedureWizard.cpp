@@ -125,10 +125,6 @@ QCustomPlot* ProcedureWizard::heatMap() const noexcept {
     return results_->heatMap();
 }
 
-QString ProcedureWizard::verdictText() const {
-    return result_ ? ui::verdictText(*result_) : QString();
-}
-
 void ProcedureWizard::leaveRun() {
     stopRun();
     if (!closing_) {

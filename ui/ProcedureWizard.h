@@ -67,7 +67,6 @@ public:
     }
     [[nodiscard]] QTableWidget* resultsTable() const noexcept;
     [[nodiscard]] QCustomPlot* heatMap() const noexcept;
-    [[nodiscard]] QString verdictText() const;
 
     // Writes the report folder: the matrices (CSV), report.json, the Allan plots and the heat
     // map (PNG) and a one-page report.pdf next to the recordings. Returns the error, or empty.
