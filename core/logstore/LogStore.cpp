@@ -4,6 +4,7 @@
 #include "logs/LogReader.h"
 #include "store/Derived.h"
 #include "store/Folders.h"
+#include "store/ImportCache.h"
 #include "store/SampleStore.h"
 
 #include <charconv>

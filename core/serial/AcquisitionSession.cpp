@@ -5,8 +5,8 @@
 #include "recording/RecordingError.h"
 #include "serial/Ports.h"
 #include "serial/SerialError.h"
+#include "store/ImportCache.h"
 #include "store/SampleStore.h"
-#include "store/TableImport.h"
 
 #include <algorithm>
 #include <charconv>

@@ -34,13 +34,6 @@ struct ImportOptions {
     std::uint64_t cacheLimitBytes = std::uint64_t{20} << 30;
 };
 
-// Removes the cache entries (complete store folders) of cacheRoot used least recently until
-// what is left takes at most limitBytes, never `keep`. Entries another process has open stay
-// readable there (their files are open); a failure to remove one is skipped. Returns the
-// entries removed.
-std::size_t trimCache(const std::string& cacheRoot, const std::string& keep,
-                      std::uint64_t limitBytes);
-
 // What the caller sees while a file is imported.
 struct ImportProgress {
     // Called from the importing thread, at most ~20 times a second, fraction in [0, 1].
@@ -69,51 +62,15 @@ public:
 
 // Parses a recording or a numeric text file once into a store, with the semantics and the
 // messages of io::loadTextTable (throws io::InputError for bad input, StoreError when the
-// store cannot be written). The file is memory-mapped piece by piece (resident memory stays
-// small) and parsed on options.threads cores. The store is cached under
+// store cannot be written). The file is read in pieces of options.pieceBytes, each through a
+// window of options.readBytes (pread, TextWindow: resident memory stays small), parsed on
+// options.threads cores (CsvBodyParser) and written in order. The store is cached under
 // options.cacheFolder/<hash of the absolute path>/ with the file's size and mtime; a live
 // recording's own finished store beside the CSV (storeFolderBeside) is used when it matches
 // and carries the table's attributes (tableAttributes). A cache that does not match, is
-// unfinished or damaged is rebuilt.
+// unfinished or damaged is rebuilt (ImportCache.h).
 [[nodiscard]] ImportedTable importTable(const std::string& path, const ImportOptions& options = {},
                                         const ImportProgress& progress = {});
-
-// The pieces of the import cache, shared by importTable and the log imports (core/logstore):
-// - the file's size, mtime and canonical path (one cache entry whatever the path's spelling);
-[[nodiscard]] StoreSource canonicalSource(const std::string& path);
-// - a finished store in folder that stands for the file now (its size and mtime, its path
-//   too when checkPath) with its table's attributes; nullopt when it does not, is unfinished or
-//   damaged;
-[[nodiscard]] std::optional<ImportedTable> openCachedTable(const std::string& folder,
-                                                           const StoreSource& now,
-                                                           const std::string& path, bool checkPath);
-// - the same for the cache entry `cached`, counted as a use (the bound removes it last);
-[[nodiscard]] std::optional<ImportedTable>
-openCacheEntry(const std::string& cached, const StoreSource& now, const std::string& path);
-// - where a new store is built: beside the entry (options.useCache), else in a temporary folder
-//   named tempPrefix...;
-[[nodiscard]] std::string buildFolder(const ImportOptions& options, const std::string& cached,
-                                      const std::string& tempPrefix);
-// - the built store renamed into the entry (replacing an older one; guard released), reopened
-//   there, and the cache trimmed to options.cacheLimitBytes. Throws StoreError.
-class FolderGuard;
-[[nodiscard]] std::shared_ptr<SampleStore>
-keepInCache(FolderGuard& guard, const std::string& folder, const std::string& cached,
-            const std::string& cacheRoot, const ImportOptions& options);
-
-// $XDG_CACHE_HOME or ~/.cache, + "/imutester/stores".
-[[nodiscard]] std::string defaultCacheFolder();
-
-// The StoreSource attributes that let a store stand for the table (header lines, annotations,
-// warnings, delimiter, column names): a writer of a store beside a recording puts them into
-// finish() so that importTable can use that store.
-[[nodiscard]] std::vector<std::pair<std::string, std::string>>
-tableAttributes(const io::TextTable& table);
-
-// The table a store stands for, from the attributes tableAttributes put there (source: path);
-// nullopt when it carries none of ours or its columns are not the table's.
-[[nodiscard]] std::optional<io::TextTable> tableFromStore(const SampleStore& store,
-                                                          const std::string& path);
 
 // Resolves a column selector (a name from the header row or a 1-based number) among
 // table.fileColumns, with io::loadTextTable's messages. Throws io::InputError.

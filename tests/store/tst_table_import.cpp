@@ -3,6 +3,7 @@
 #include "io/InputError.h"
 #include "io/TextTable.h"
 #include "store/Derived.h"
+#include "store/ImportCache.h"
 #include "store/SampleStore.h"
 #include "store/TableImport.h"
 
