@@ -1,6 +1,7 @@
 #include "io/TextTable.h"
 
 #include "io/InputError.h"
+#include "io/RowScanner.h"
 
 #include <algorithm>
 #include <cerrno>
@@ -16,7 +17,6 @@ namespace imutester::io {
 namespace {
 
 constexpr std::size_t kChunkBytes = 1 << 22;
-constexpr std::size_t kMaxLineBytes = 1 << 20;
 
 // Parses a whole cell as a double; nullopt when it is not a number.
 std::optional<double> parseNumber(std::string_view cell) noexcept {
@@ -43,78 +43,12 @@ std::optional<double> parseNumber(std::string_view cell) noexcept {
     return value;
 }
 
-struct Cell {
-    std::string_view text;
-    std::size_t column; // 1-based character column of the cell's start
-};
-
-char detectDelimiter(std::string_view line) noexcept {
-    if (line.find(',') != std::string_view::npos) {
-        return ',';
-    }
-    if (line.find(';') != std::string_view::npos) {
-        return ';';
-    }
-    if (line.find('\t') != std::string_view::npos) {
-        return '\t';
-    }
-    return ' ';
-}
-
-void splitCells(std::string_view line, char delimiter, std::vector<Cell>& cells) {
-    cells.clear();
-    if (delimiter == ' ' || delimiter == '\t') {
-        std::size_t i = 0;
-        while (i < line.size()) {
-            while (i < line.size() && (line[i] == ' ' || line[i] == '\t' || line[i] == '\r')) {
-                ++i;
-            }
-            if (i >= line.size()) {
-                break;
-            }
-            const std::size_t start = i;
-            while (i < line.size() && line[i] != ' ' && line[i] != '\t' && line[i] != '\r') {
-                ++i;
-            }
-            cells.push_back({line.substr(start, i - start), start + 1});
-        }
-        return;
-    }
-    std::size_t start = 0;
-    while (true) {
-        const std::size_t end = line.find(delimiter, start);
-        const std::string_view raw = line.substr(
-            start, end == std::string_view::npos ? std::string_view::npos : end - start);
-        std::size_t lead = 0;
-        while (lead < raw.size() && (raw[lead] == ' ' || raw[lead] == '\t')) {
-            ++lead;
-        }
-        cells.push_back({trimBlanks(raw), start + lead + 1});
-        if (end == std::string_view::npos) {
-            break;
-        }
-        start = end + 1;
-    }
-}
-
 std::string unquote(std::string_view s) {
     s = trimBlanks(s);
     if (s.size() >= 2 && (s.front() == '"' || s.front() == '\'') && s.back() == s.front()) {
         s = s.substr(1, s.size() - 2);
     }
     return std::string(s);
-}
-
-std::string printable(std::string_view cell) {
-    std::string out;
-    for (const char c : cell.substr(0, 40)) {
-        out += (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) ? '?'
-                                                                                              : c;
-    }
-    if (cell.size() > 40) {
-        out += "...";
-    }
-    return out;
 }
 
 // Incremental parser shared by the file and in-memory entry points.
@@ -128,7 +62,7 @@ public:
     void line(std::string_view text, bool terminated) {
         ++lineNumber_;
         if (text.size() > kMaxLineBytes) {
-            throw InputError(table_.source, lineNumber_, 1, "line longer than 1 MiB");
+            throw InputError(table_.source, lineNumber_, 1, lineTooLong(kMaxLineBytes));
         }
         const std::string_view content = trimBlanks(text);
         if (content.empty()) {
@@ -172,7 +106,7 @@ private:
                 return std::string_view(h).starts_with("format: imutester-recording");
             });
         table_.delimiter = detectDelimiter(text);
-        splitCells(text, table_.delimiter, cells_);
+        splitCells(text, table_.delimiter, CellRules::Table, cells_);
         width_ = cells_.size();
         firstLineIsData_ = std::all_of(cells_.begin(), cells_.end(), [](const Cell& c) {
             return parseNumber(c.text).has_value();
@@ -237,15 +171,13 @@ private:
             truncated(text);
             return;
         }
-        splitCells(text, table_.delimiter, cells_);
+        splitCells(text, table_.delimiter, CellRules::Table, cells_);
         if (cells_.size() != width_) {
             if (!terminated && cells_.size() < width_) {
                 truncated(text);
                 return;
             }
-            throw InputError(table_.source, lineNumber_, 1,
-                             "expected " + std::to_string(width_) + " cells, found " +
-                                 std::to_string(cells_.size()));
+            throw InputError(table_.source, lineNumber_, 1, wrongCellCount(width_, cells_.size()));
         }
         values_.resize(selected_.size());
         for (std::size_t s = 0; s < selected_.size(); ++s) {
@@ -257,16 +189,11 @@ private:
                     return;
                 }
                 throw InputError(table_.source, lineNumber_, cell.column,
-                                 cell.text.empty()
-                                     ? "empty cell in column '" + table_.fileColumns[selected_[s]] +
-                                           "'"
-                                     : "not a number: '" + printable(cell.text) + "' in column '" +
-                                           table_.fileColumns[selected_[s]] + "'");
+                                 notANumber(cell.text, table_.fileColumns[selected_[s]]));
             }
             if (!std::isfinite(*value)) {
                 throw InputError(table_.source, lineNumber_, cell.column,
-                                 "not a finite number: '" + printable(cell.text) + "' in column '" +
-                                     table_.fileColumns[selected_[s]] + "'");
+                                 notAFiniteNumber(cell.text, table_.fileColumns[selected_[s]]));
             }
             values_[s] = *value;
         }
@@ -277,8 +204,7 @@ private:
     }
 
     void truncated(std::string_view) {
-        table_.warnings.push_back(table_.source + ":" + std::to_string(lineNumber_) +
-                                  ": last row is incomplete (file cut short?); ignored");
+        table_.warnings.push_back(truncatedRowWarning(table_.source, lineNumber_));
     }
 
     const TextTableOptions& options_;

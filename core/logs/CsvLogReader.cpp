@@ -1,6 +1,7 @@
 #include "logs/CsvLogReader.h"
 
 #include "io/InputError.h"
+#include "io/RowScanner.h"
 #include "io/TextTable.h"
 #include "logs/MessageLayout.h"
 
@@ -13,6 +14,7 @@
 namespace imutester::logs {
 namespace {
 
+// A log's longest line ("line longer than 64 KiB"); a table's is io::kMaxLineBytes.
 constexpr std::size_t kMaxLine = 1 << 16;
 
 // A cell quoted in a one-line message: control characters become '?'.
@@ -31,42 +33,6 @@ std::string lower(std::string_view s) {
     std::transform(out.begin(), out.end(), out.begin(),
                    [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
     return out;
-}
-
-char delimiterOf(std::string_view line) noexcept {
-    for (const char d : {',', ';', '\t'}) {
-        if (line.find(d) != std::string_view::npos) {
-            return d;
-        }
-    }
-    return ' ';
-}
-
-std::vector<std::string_view> split(std::string_view line, char d) {
-    std::vector<std::string_view> cells;
-    if (d == ' ') {
-        std::size_t pos = 0;
-        while (pos < line.size()) {
-            const auto start = line.find_first_not_of(" \t", pos);
-            if (start == std::string_view::npos) {
-                break;
-            }
-            const auto end = std::min(line.find_first_of(" \t", start), line.size());
-            cells.push_back(line.substr(start, end - start));
-            pos = end;
-        }
-        return cells;
-    }
-    std::size_t start = 0;
-    for (;;) {
-        const auto end = line.find(d, start);
-        cells.push_back(
-            io::trimBlanks(line.substr(start, end == std::string_view::npos ? end : end - start)));
-        if (end == std::string_view::npos) {
-            return cells;
-        }
-        start = end + 1;
-    }
 }
 
 // A decimal time exactly: whole units and billionths of a unit.
@@ -243,6 +209,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
     std::string carry;
     std::optional<TimeUnit> fromHeader;
     std::string timeName;
+    std::vector<io::Cell> cells; // the line's, reused
     const std::uint64_t size = source.size();
     while (pos < size) {
         // One line, possibly across windows.
@@ -258,7 +225,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
             carry.append(begin, take);
             pos += take + (nl ? 1 : 0);
             if (carry.size() > kMaxLine) {
-                throw io::InputError(source.name(), lineNo + 1, 0, "line longer than 64 KiB");
+                throw io::InputError(source.name(), lineNo + 1, 0, io::lineTooLong(kMaxLine));
             }
             if (nl) {
                 terminated = true;
@@ -275,15 +242,16 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
             if (h.starts_with("#")) {
                 h.remove_prefix(1);
             }
-            delimiter = delimiterOf(h);
-            const auto cells = split(h, delimiter);
+            delimiter = io::detectDelimiter(h);
+            io::splitCells(h, delimiter, io::CellRules::Log, cells);
             if (cells.empty()) {
                 continue; // a bare '#' line: no header there
             }
             Decimal probe;
-            header = !parseDecimal(cells.front(), probe);
+            header = !parseDecimal(cells.front().text, probe);
             for (std::size_t k = 0; k < cells.size(); ++k) {
-                names.push_back(header ? std::string(cells[k]) : "col" + std::to_string(k + 1));
+                names.push_back(header ? std::string(cells[k].text)
+                                       : "col" + std::to_string(k + 1));
             }
             for (std::size_t k = 0; header && k < names.size(); ++k) {
                 const std::string l = lower(names[k]);
@@ -341,7 +309,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
         } else if (line.starts_with("#")) {
             continue;
         }
-        const auto cells = split(line, delimiter);
+        io::splitCells(line, delimiter, io::CellRules::Log, cells);
         if (cells.size() != names.size()) {
             if (!terminated && pos >= size) {
                 table.warnings.push_back("line " + std::to_string(lineNo) +
@@ -355,9 +323,9 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                                      std::to_string(names.size()));
         }
         Decimal t;
-        if (!parseDecimal(cells[timeColumn], t)) {
+        if (!parseDecimal(cells[timeColumn].text, t)) {
             throw io::InputError(source.name(), lineNo, timeColumn + 1,
-                                 "timestamp '" + printable(cells[timeColumn].substr(0, 40)) +
+                                 "timestamp '" + printable(cells[timeColumn].text.substr(0, 40)) +
                                      "' is not a number");
         }
         std::size_t c = 0;
@@ -366,7 +334,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                 continue;
             }
             double v = 0.0;
-            std::string_view cell = cells[k];
+            std::string_view cell = cells[k].text;
             if (!cell.empty() && cell.front() == '+') {
                 cell.remove_prefix(1);
             }
@@ -379,7 +347,7 @@ LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvT
                     goto done;
                 }
                 throw io::InputError(source.name(), lineNo, k + 1,
-                                     "'" + printable(cells[k].substr(0, 40)) +
+                                     "'" + printable(cells[k].text.substr(0, 40)) +
                                          "' is not a finite number");
             }
             if (stream != nullptr) {

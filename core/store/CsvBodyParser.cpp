@@ -2,6 +2,8 @@
 
 #include "store/TextWindow.h"
 
+#include "io/RowScanner.h"
+
 #include <fast_float/fast_float.h>
 
 #include <algorithm>
@@ -133,7 +135,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
     const std::uint64_t end = std::min<std::uint64_t>(size, begin + pieceBytes_);
     slot.bytes = end - begin;
     // Lines that start before `end` are ours; the last may run on for a line's length.
-    const std::uint64_t limit = std::min<std::uint64_t>(size, end + kMaxLineBytes + 2);
+    const std::uint64_t limit = std::min<std::uint64_t>(size, end + io::kMaxLineBytes + 2);
     const bool atEof = limit == size;
     TextWindow text(file_, piece == 0 ? begin : begin - 1, limit, readBytes_, slot.text,
                     slot.textCapacity, path_);
@@ -167,7 +169,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
         if (*p != '#' && *p != '\n') {
             const char* next =
                 integerRows_ ? integerRow(p, text.end(), slot) : fastRow(p, text.end(), slot);
-            if (next != nullptr && static_cast<std::size_t>(next - p - 1) <= kMaxLineBytes) {
+            if (next != nullptr && static_cast<std::size_t>(next - p - 1) <= io::kMaxLineBytes) {
                 ++slot.rows;
                 p = next;
                 continue;
@@ -179,7 +181,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
             nl = static_cast<const char*>(std::memchr(
                 p + searched, '\n', static_cast<std::size_t>(text.end() - p) - searched));
             const auto held = static_cast<std::size_t>(text.end() - p);
-            if (nl != nullptr || text.complete() || held >= kMaxLineBytes + 2) {
+            if (nl != nullptr || text.complete() || held >= io::kMaxLineBytes + 2) {
                 break;
             }
             searched = held;
@@ -193,7 +195,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
             line = std::string_view(p, static_cast<std::size_t>(text.end() - p));
         } else {
             // Longer than the loader's limit: its "line longer than 1 MiB".
-            line = std::string_view(p, kMaxLineBytes + 1);
+            line = std::string_view(p, io::kMaxLineBytes + 1);
             terminated = true;
         }
         if (!generalLine(line, terminated, slot)) {
@@ -205,7 +207,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
 
 // One line that the fast path did not take; false when the piece stops at it (an error).
 bool CsvBodyParser::generalLine(std::string_view line, bool terminated, Slot& slot) const {
-    if (line.size() <= kMaxLineBytes) {
+    if (line.size() <= io::kMaxLineBytes) {
         const std::string_view content = io::trimBlanks(line);
         if (content.empty()) {
             return true;

@@ -7,6 +7,7 @@
 #include "store/TextWindow.h"
 
 #include "io/InputError.h"
+#include "io/RowScanner.h"
 
 #include <algorithm>
 #include <charconv>
@@ -25,12 +26,6 @@ namespace {
 
 // A head (comment lines before the first two rows) longer than this goes to io::loadTextTable.
 constexpr std::size_t kMaxHeadBytes = std::size_t{64} << 20;
-
-// The loader's warning for a truncated last row.
-std::string truncatedWarning(const std::string& source, std::size_t line) {
-    return source + ":" + std::to_string(line) +
-           ": last row is incomplete (file cut short?); ignored";
-}
 
 // The head of the file (Head), read until its second content line and parsed with
 // io::parseTextTable.
@@ -364,7 +359,8 @@ private:
                                          e.reason());
                 }
                 if (slot.droppedLine) {
-                    table.warnings.push_back(truncatedWarning(path_, line + *slot.droppedLine - 1));
+                    table.warnings.push_back(
+                        io::truncatedRowWarning(path_, line + *slot.droppedLine - 1));
                 }
                 line += slot.lines;
                 done += slot.bytes;

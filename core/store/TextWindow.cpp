@@ -1,6 +1,7 @@
 #include "store/TextWindow.h"
 
 #include "io/InputError.h"
+#include "io/RowScanner.h"
 
 #include <cerrno>
 #include <cstring>
@@ -52,8 +53,8 @@ TextWindow::TextWindow(const InputFile& file, std::uint64_t from, std::uint64_t 
     , next_(from)
     , limit_(limit) {
     // Room for a window and a line of the loader's longest: the general path reads a line
-    // of up to kMaxLineBytes + 1 bytes into one piece of memory.
-    const std::size_t needed = chunk_ + kMaxLineBytes + 2;
+    // of up to io::kMaxLineBytes + 1 bytes into one piece of memory.
+    const std::size_t needed = chunk_ + io::kMaxLineBytes + 2;
     if (capacity < needed) {
         // Not value-initialised: only the bytes read are ever touched.
         buffer.reset(new char[needed]);

@@ -8,10 +8,6 @@
 
 namespace imutester::store {
 
-// io::TextTable's longest line ("line longer than 1 MiB"), kept equal to core/io/TextTable.cpp
-// (the tests compare).
-inline constexpr std::size_t kMaxLineBytes = 1 << 20;
-
 // The file, open for reading; closes on scope exit.
 class InputFile {
 public:
