@@ -1,7 +1,7 @@
 #include "io/JsonWriter.h"
 
-#include <array>
-#include <charconv>
+#include "io/ShortestNumber.h"
+
 #include <cmath>
 #include <stdexcept>
 
@@ -88,9 +88,7 @@ std::string JsonWriter::number(double value) {
     if (!std::isfinite(value)) {
         throw std::domain_error("JsonWriter: non-finite number");
     }
-    std::array<char, 32> buffer{};
-    const auto result = std::to_chars(buffer.data(), buffer.data() + buffer.size(), value);
-    return std::string(buffer.data(), result.ptr);
+    return shortestNumber(value);
 }
 
 std::string JsonWriter::quoted(std::string_view text) {

@@ -1,1 +1,1 @@
-imutester_core_module(recording DEPS imutester_protocol)
+imutester_core_module(recording DEPS imutester_protocol imutester_io)

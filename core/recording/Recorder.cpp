@@ -2,6 +2,8 @@
 
 #include "recording/RecordingError.h"
 
+#include "io/ShortestNumber.h"
+
 #include <cerrno>
 #include <charconv>
 #include <cstdio>
@@ -15,18 +17,6 @@ namespace imutester::recording {
 namespace {
 
 constexpr std::size_t kFlushBytes = 1 << 16;
-
-std::string formatNumber(double value) {
-    char buffer[32];
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    return std::string(buffer, result.ptr);
-}
-
-void appendNumber(std::string& out, double value) {
-    char buffer[32];
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    out.append(buffer, result.ptr);
-}
 
 void appendNumber(std::string& out, std::uint64_t value) {
     char buffer[24];
@@ -140,7 +130,7 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
          "\n";
     const auto rate = [&](const char* key, double hz) {
         if (hz > 0.0) {
-            b += std::string("# ") + key + ": " + formatNumber(hz) + "\n";
+            b += std::string("# ") + key + ": " + io::shortestNumber(hz) + "\n";
         }
     };
     rate("poll_hz", m.pollHz);
@@ -149,9 +139,9 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
     rate("accel_odr_hz", m.accelOdrHz);
     rate("gyro_odr_hz", m.gyroOdrHz);
     rate("mag_odr_hz", m.magOdrHz);
-    b += "# accel_scale_g_per_lsb: " + formatNumber(m.scale.accelGPerLsb) + "\n";
-    b += "# gyro_scale_dps_per_lsb: " + formatNumber(m.scale.gyroDpsPerLsb) + "\n";
-    b += "# mag_scale_gauss_per_lsb: " + formatNumber(m.scale.magGaussPerLsb) + "\n";
+    b += "# accel_scale_g_per_lsb: " + io::shortestNumber(m.scale.accelGPerLsb) + "\n";
+    b += "# gyro_scale_dps_per_lsb: " + io::shortestNumber(m.scale.gyroDpsPerLsb) + "\n";
+    b += "# mag_scale_gauss_per_lsb: " + io::shortestNumber(m.scale.magGaussPerLsb) + "\n";
     b += "# scale_source: " + oneLine(m.scaleSource) + "\n";
     b += "# start_time: " + oneLine(m.startTime) + "\n";
     b += "# app_version: " + oneLine(m.appVersion) + "\n";
@@ -180,7 +170,7 @@ void Recorder::append(const protocol::Sample& sample) {
     appendNumber(buffer_, sample.tUs);
     for (const double value : sample.axes) {
         buffer_ += ',';
-        appendNumber(buffer_, value);
+        io::appendShortestNumber(buffer_, value);
     }
     buffer_ += '\n';
     ++rows_;

@@ -1,5 +1,6 @@
 #include "serial/AcquisitionSession.h"
 
+#include "io/ShortestNumber.h"
 #include "io/TextTable.h"
 #include "recording/Recorder.h"
 #include "recording/RecordingError.h"
@@ -9,7 +10,6 @@
 #include "store/SampleStore.h"
 
 #include <algorithm>
-#include <charconv>
 #include <cstdio>
 #include <cstring>
 #include <vector>
@@ -29,12 +29,6 @@ std::string now() {
     return recording::isoTimeUtc(std::chrono::system_clock::now());
 }
 
-std::string shortest(double value) {
-    char buffer[32];
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    return std::string(buffer, result.ptr);
-}
-
 // What differs between the settings a recording's rows were taken at and a new banner's, as
 // "poll_hz 1000 -> 2000, accel_odr_hz 800 -> 400"; empty when nothing that changes the numbers
 // differs. A rate the recording does not know (0) is not a change.
@@ -48,9 +42,9 @@ std::string configurationChange(const protocol::BoardInfo& recorded,
             }
             change += key;
             change += ' ';
-            change += shortest(before);
+            change += io::shortestNumber(before);
             change += " -> ";
-            change += shortest(after);
+            change += io::shortestNumber(after);
         }
     };
     compare("poll_hz", recorded.pollHz, now.pollHz, recorded.pollHz > 0.0);

@@ -1,5 +1,7 @@
 #include "sim/Board.h"
 
+#include "io/ShortestNumber.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -29,12 +31,6 @@ std::uint64_t toNanoHz(double hz) {
 
 double fromNanoHz(std::uint64_t nanoHz) {
     return static_cast<double>(nanoHz) * 1e-9;
-}
-
-std::string format(double value) {
-    char buffer[32];
-    const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
-    return std::string(buffer, result.ptr);
 }
 
 double nearestOf(const std::vector<double>& rates, double hz) {
@@ -150,13 +146,15 @@ Eigen::Vector3d Board::earthFieldGauss() {
 void Board::appendBanner(std::string& out) const {
     const protocol::ScaleFactors scale;
     std::string fields = "board=GY-80,fw=imutester-sim-1";
-    fields += ",poll_hz=" + format(config_.pollHz);
-    fields += ",accel=ADXL345,accel_range_g=16,accel_odr_hz=" + format(config_.accelOdrHz);
-    fields += ",accel_lsb_g=" + format(scale.accelGPerLsb);
-    fields += ",gyro=L3G4200D,gyro_range_dps=250,gyro_odr_hz=" + format(config_.gyroOdrHz);
-    fields += ",gyro_lsb_dps=" + format(scale.gyroDpsPerLsb);
-    fields += ",mag=HMC5883L,mag_range_ga=1.3,mag_odr_hz=" + format(config_.magOdrHz);
-    fields += ",mag_lsb_gauss=" + format(scale.magGaussPerLsb);
+    fields += ",poll_hz=" + io::shortestNumber(config_.pollHz);
+    fields +=
+        ",accel=ADXL345,accel_range_g=16,accel_odr_hz=" + io::shortestNumber(config_.accelOdrHz);
+    fields += ",accel_lsb_g=" + io::shortestNumber(scale.accelGPerLsb);
+    fields +=
+        ",gyro=L3G4200D,gyro_range_dps=250,gyro_odr_hz=" + io::shortestNumber(config_.gyroOdrHz);
+    fields += ",gyro_lsb_dps=" + io::shortestNumber(scale.gyroDpsPerLsb);
+    fields += ",mag=HMC5883L,mag_range_ga=1.3,mag_odr_hz=" + io::shortestNumber(config_.magOdrHz);
+    fields += ",mag_lsb_gauss=" + io::shortestNumber(scale.magGaussPerLsb);
     protocol::appendBanner(out, fields);
 }
 
@@ -363,7 +361,7 @@ void Board::corrupt(std::string& out, std::size_t lineStart) {
 }
 
 std::string Board::odrReply(const char* sensor, double hz) const {
-    return std::string("ODR,") + sensor + "," + format(hz);
+    return std::string("ODR,") + sensor + "," + io::shortestNumber(hz);
 }
 
 void Board::command(std::string_view line, std::string& out) {
@@ -389,7 +387,7 @@ void Board::command(std::string_view line, std::string& out) {
         newEpoch();
         config_.pollHz = value;
         pollNanoHz_ = toNanoHz(value);
-        protocol::appendReply(out, true, "RATE," + format(value));
+        protocol::appendReply(out, true, "RATE," + io::shortestNumber(value));
     } else if (verb == "ODR" && words.size() == 3 && number(words[2], value) && value > 0.0) {
         const std::string which = upper(words[1]);
         Sensor* sensor = nullptr;
@@ -413,8 +411,9 @@ void Board::command(std::string_view line, std::string& out) {
     } else if (verb == "POSE" && words.size() == 2 && upper(words[1]) == "RANDOM") {
         const Pose pose = randomPose();
         protocol::appendReply(out, true,
-                              "POSE," + format(pose.rollDeg) + "," + format(pose.pitchDeg) + "," +
-                                  format(pose.yawDeg));
+                              "POSE," + io::shortestNumber(pose.rollDeg) + "," +
+                                  io::shortestNumber(pose.pitchDeg) + "," +
+                                  io::shortestNumber(pose.yawDeg));
     } else if (verb == "POSE" && words.size() == 4) {
         Pose pose;
         if (!number(words[1], pose.rollDeg) || !number(words[2], pose.pitchDeg) ||
@@ -424,8 +423,9 @@ void Board::command(std::string_view line, std::string& out) {
         }
         setPose(pose);
         protocol::appendReply(out, true,
-                              "POSE," + format(pose.rollDeg) + "," + format(pose.pitchDeg) + "," +
-                                  format(pose.yawDeg));
+                              "POSE," + io::shortestNumber(pose.rollDeg) + "," +
+                                  io::shortestNumber(pose.pitchDeg) + "," +
+                                  io::shortestNumber(pose.yawDeg));
     } else {
         std::string word;
         for (const char c : words[0].substr(0, 32)) {
