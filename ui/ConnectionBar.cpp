@@ -156,7 +156,7 @@ void ConnectionBar::setState(State state, const QString& detail) {
     }
 }
 
-void ConnectionBar::setCounters(const serial::SessionCounters& c) {
+void ConnectionBar::setCounters(const acquisition::SessionCounters& c) {
     const QString counts = tr("%1 Hz   %2 rows   %3 malformed   %4 gaps")
                                .arg(c.decoder.rateHz(), 0, 'f', 1)
                                .arg(static_cast<qulonglong>(c.decoder.samples))

@@ -1,6 +1,6 @@
 #pragma once
 
-#include "serial/AcquisitionSession.h"
+#include "acquisition/AcquisitionSession.h"
 
 #include <QWidget>
 
@@ -30,7 +30,7 @@ public:
     void setBaud(int baud);
     [[nodiscard]] State state() const noexcept { return state_; }
     void setState(State state, const QString& detail = {});
-    void setCounters(const serial::SessionCounters& counters);
+    void setCounters(const acquisition::SessionCounters& counters);
     // The firmware the banner announces and the chips it reports missing, shown before the
     // counters until the next disconnect.
     void setBoard(const protocol::BoardInfo& board);

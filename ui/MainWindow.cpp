@@ -958,7 +958,7 @@ void MainWindow::connectToPort(const QString& port, int baud) {
                                        .arg(QDateTime::currentDateTime().toString(
                                            QStringLiteral("yyyyMMdd-HHmmss-zzz"))));
 
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     settings.port.port = port.toStdString();
     settings.port.baud = baud;
     settings.recordingPath = recordingPath_.toStdString();
@@ -972,9 +972,9 @@ void MainWindow::connectToPort(const QString& port, int baud) {
     if (simulated) {
         factory = serial::simulatedTransportFactory(simConfig_, simSpeed_);
     }
-    session_ = std::make_unique<serial::AcquisitionSession>(settings, factory);
+    session_ = std::make_unique<acquisition::AcquisitionSession>(settings, factory);
     // Runs on a session thread: post to the GUI thread, never touch widgets here.
-    session_->setStateCallback([this](serial::SessionState state, const std::string& message) {
+    session_->setStateCallback([this](acquisition::SessionState state, const std::string& message) {
         QMetaObject::invokeMethod(
             this,
             [this, state, text = QString::fromStdString(message)] {
@@ -1034,19 +1034,19 @@ void MainWindow::disconnectFromPort() {
     setRecordingIndicator(false);
 }
 
-void MainWindow::sessionStateChanged(serial::SessionState state, const QString& message) {
+void MainWindow::sessionStateChanged(acquisition::SessionState state, const QString& message) {
     if (!session_) {
         return; // a late message from a session already stopped
     }
     switch (state) {
-    case serial::SessionState::Idle:
-    case serial::SessionState::Connecting:
+    case acquisition::SessionState::Idle:
+    case acquisition::SessionState::Connecting:
         bar_->setState(ConnectionBar::State::Connecting, message);
         break;
-    case serial::SessionState::Connected:
+    case acquisition::SessionState::Connected:
         bar_->setState(ConnectionBar::State::Streaming, message);
         break;
-    case serial::SessionState::Disconnected:
+    case acquisition::SessionState::Disconnected:
         bar_->setState(ConnectionBar::State::Reconnecting, message);
         // The session retries with backoff: one message per attempt to connect, not per retry.
         if (!errorShownThisAttempt_ && !message.isEmpty()) {
@@ -1055,9 +1055,9 @@ void MainWindow::sessionStateChanged(serial::SessionState state, const QString& 
                           .arg(bar_->port(), message));
         }
         break;
-    case serial::SessionState::Stopped:
-    case serial::SessionState::Failed:
-        if (state == serial::SessionState::Failed && !errorShownThisAttempt_) {
+    case acquisition::SessionState::Stopped:
+    case acquisition::SessionState::Failed:
+        if (state == acquisition::SessionState::Failed && !errorShownThisAttempt_) {
             errorShownThisAttempt_ = true;
             showError(tr("%1: %2").arg(
                 bar_->port(),
@@ -1098,7 +1098,7 @@ void MainWindow::takeRows(bool forceReplot) {
             bar_->setBoard(*board); // names the board and its firmware
         }
     }
-    const serial::SessionCounters counters = session_->counters();
+    const acquisition::SessionCounters counters = session_->counters();
     bar_->setCounters(counters);
     if (!counters.storeError.empty() && !storeErrorShown_) {
         storeErrorShown_ = true; // once: the recording goes on, the plots stop where it failed

@@ -10,7 +10,7 @@
 #include "logs/LogTable.h"
 #include "logs/TimingQuality.h"
 
-#include "serial/AcquisitionSession.h"
+#include "acquisition/AcquisitionSession.h"
 #include "sim/Board.h"
 #include "store/TableImport.h"
 
@@ -79,7 +79,9 @@ public:
     void setSimulatorConfig(const sim::BoardConfig& config, double speed = 1.0);
     void setRecordingFolder(const QString& folder);
     [[nodiscard]] QString recordingPath() const { return recordingPath_; }
-    [[nodiscard]] serial::AcquisitionSession* session() const noexcept { return session_.get(); }
+    [[nodiscard]] acquisition::AcquisitionSession* session() const noexcept {
+        return session_.get();
+    }
     // Milliseconds between live Allan refreshes (default 3000).
     void setAnalysisInterval(int ms);
 
@@ -151,7 +153,7 @@ private:
     [[nodiscard]] QString lastFolder() const;
     void rememberFolder(const QString& path);
 
-    void sessionStateChanged(serial::SessionState state, const QString& message);
+    void sessionStateChanged(acquisition::SessionState state, const QString& message);
     void displayTick();
     // Takes the rows the store published; replots unless the plot's own cost says wait.
     void takeRows(bool forceReplot);
@@ -201,7 +203,7 @@ private:
     void endExport(const QString& error);
 
     // Live acquisition. The session's threads post state changes to this object (queued).
-    std::unique_ptr<serial::AcquisitionSession> session_;
+    std::unique_ptr<acquisition::AcquisitionSession> session_;
     // The embedded board a newcomer meets first: polled at 75 Hz, the accelerometer and the
     // gyroscope refresh faster (100 Hz) and the magnetometer at its default 15 Hz, the seed paper's
     // case. So one banner shows the trap, on the magnetometer only.

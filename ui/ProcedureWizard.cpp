@@ -3,9 +3,9 @@
 #include "PlotStyle.h"
 #include "Version.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "io/InputError.h"
 #include "procedure/ProcedureReport.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/Ports.h"
 #include "serial/SimulatedTransport.h"
 
@@ -459,7 +459,7 @@ void ProcedureWizard::startRun() {
         emit runFinished(false);
         return;
     }
-    serial::SessionSettings session;
+    acquisition::SessionSettings session;
     session.port.port = settings.port;
     session.port.baud = 115200;
     session.recordingPath =
@@ -474,7 +474,7 @@ void ProcedureWizard::startRun() {
             serial::simulatedTransportFactory(options_.simulatedBoard, options_.simulatedSpeed);
     }
     try {
-        session_ = std::make_unique<serial::AcquisitionSession>(session, factory);
+        session_ = std::make_unique<acquisition::AcquisitionSession>(session, factory);
         session_->start();
         driver_ = std::make_unique<procedure::ProcedureDriver>(*session_, settings);
     } catch (const std::exception& e) {

@@ -22,7 +22,7 @@ class QSpinBox;
 class QTableWidget;
 class QTimer;
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 class AcquisitionSession;
 }
 
@@ -124,7 +124,7 @@ private:
     QCPColorScale* heatScale_ = nullptr;
     QLabel* verdicts_ = nullptr;
 
-    std::unique_ptr<serial::AcquisitionSession> session_;
+    std::unique_ptr<acquisition::AcquisitionSession> session_;
     std::unique_ptr<procedure::ProcedureDriver> driver_;
     QTimer* timer_ = nullptr;
     struct Outcome {

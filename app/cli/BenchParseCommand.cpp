@@ -4,11 +4,11 @@
 #include "Command.h"
 #include "Version.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
 #include "protocol/StreamDecoder.h"
-#include "serial/AcquisitionSession.h"
 #include "sim/Board.h"
 
 #include <algorithm>
@@ -96,12 +96,12 @@ double acquisitionCpuPercent(const std::string& simPath, double pollHz, double s
     for (int i = 0; i < 500 && !std::filesystem::is_symlink(link); ++i) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     settings.port.port = link;
     settings.recordingPath = link + ".csv";
     settings.stopAfterDeviceSeconds = seconds;
     settings.appVersion = kVersion;
-    serial::AcquisitionSession session(settings);
+    acquisition::AcquisitionSession session(settings);
     const double cpuStart = cpuSeconds();
     const auto wallStart = Clock::now();
     session.start();
@@ -114,7 +114,7 @@ double acquisitionCpuPercent(const std::string& simPath, double pollHz, double s
     ::kill(pid, SIGTERM);
     ::waitpid(pid, nullptr, 0);
     std::filesystem::remove(settings.recordingPath);
-    if (session.stopReason() != serial::StopReason::Duration) {
+    if (session.stopReason() != acquisition::StopReason::Duration) {
         throw std::runtime_error("acquisition failed: " + session.lastError());
     }
     rows = session.counters().recordedRows;

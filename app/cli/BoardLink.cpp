@@ -33,7 +33,7 @@ std::string requiredValue(const ArgParser& args, const std::string& name, const 
     return *value;
 }
 
-void readBoardLink(const ArgParser& args, serial::SessionSettings& settings) {
+void readBoardLink(const ArgParser& args, acquisition::SessionSettings& settings) {
     settings.port.port = requiredValue(args, "port", "imutester-cli ports lists them");
     const std::int64_t baud = args.integerOr("baud", 115200);
     if (baud < 50 || baud > 20'000'000) {
@@ -54,7 +54,7 @@ bool interrupted() {
     return g_interrupted != 0;
 }
 
-bool startSession(serial::AcquisitionSession& session, const std::string& command,
+bool startSession(acquisition::AcquisitionSession& session, const std::string& command,
                   std::ostream& err) {
     try {
         session.start();

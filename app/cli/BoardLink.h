@@ -2,8 +2,8 @@
 // What the commands that talk to a board (record, procedure) share: the link's options, the
 // required ones, Ctrl-C, and starting the session.
 
+#include "acquisition/AcquisitionSession.h"
 #include "cli/ArgParser.h"
-#include "serial/AcquisitionSession.h"
 
 #include <iosfwd>
 #include <string>
@@ -19,7 +19,7 @@ void rejectPositional(const ArgParser& args);
 
 // Reads --port (required), --baud (default 115200) and --give-up S (default 30) into settings.
 // Throws io::InputError when --port is missing or a value is off.
-void readBoardLink(const ArgParser& args, serial::SessionSettings& settings);
+void readBoardLink(const ArgParser& args, acquisition::SessionSettings& settings);
 
 // From here on Ctrl-C and SIGTERM set a flag instead of ending the process, so that the
 // recording is closed whole; interrupted() reads the flag.
@@ -28,7 +28,7 @@ void catchInterrupts();
 
 // Starts the session. When its recording cannot be created, prints "imutester-cli COMMAND: why"
 // to err and returns false.
-[[nodiscard]] bool startSession(serial::AcquisitionSession& session, const std::string& command,
-                                std::ostream& err);
+[[nodiscard]] bool startSession(acquisition::AcquisitionSession& session,
+                                const std::string& command, std::ostream& err);
 
 } // namespace imutester::cli

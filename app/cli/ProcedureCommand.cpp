@@ -4,12 +4,12 @@
 #include "Command.h"
 #include "Version.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
 #include "procedure/ProcedureAnalysis.h"
 #include "procedure/ProcedureDriver.h"
 #include "procedure/ProcedureReport.h"
-#include "serial/AcquisitionSession.h"
 
 #include <chrono>
 #include <cmath>
@@ -75,7 +75,7 @@ int runProcedure(CommandContext& context) {
         return kExitOk;
     }
     rejectPositional(args);
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     readBoardLink(args, settings);
     const std::string output = requiredValue(args, "output", "the report folder");
     const auto f1 = args.number("f1");
@@ -124,7 +124,7 @@ int runProcedure(CommandContext& context) {
 
     catchInterrupts();
     const auto wallStart = std::chrono::steady_clock::now();
-    serial::AcquisitionSession session(settings);
+    acquisition::AcquisitionSession session(settings);
     if (!startSession(session, "procedure", context.err)) {
         return kExitFailure;
     }
@@ -135,7 +135,7 @@ int runProcedure(CommandContext& context) {
             run.abort("interrupted");
             break;
         }
-        if (session.finished() && session.state() != serial::SessionState::Failed) {
+        if (session.finished() && session.state() != acquisition::SessionState::Failed) {
             run.abort("the session ended: " + session.lastError());
             break;
         }

@@ -3,11 +3,11 @@
 #include "Command.h"
 #include "Version.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
 #include "protocol/BoardStatus.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/Ports.h"
 #include "store/TableImport.h"
 
@@ -95,7 +95,7 @@ int runRecord(CommandContext& context) {
         return kExitOk;
     }
     rejectPositional(args);
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     readBoardLink(args, settings);
     const std::string output = requiredValue(args, "output", "the CSV recording to write");
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
@@ -133,7 +133,7 @@ int runRecord(CommandContext& context) {
     catchInterrupts();
     const double cpuStart = cpuSeconds();
     const auto wallStart = std::chrono::steady_clock::now();
-    serial::AcquisitionSession session(settings);
+    acquisition::AcquisitionSession session(settings);
     if (!startSession(session, "record", context.err)) {
         return kExitFailure;
     }
@@ -144,12 +144,12 @@ int runRecord(CommandContext& context) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
     const double cpuPercent = wall > 0.0 ? 100.0 * (cpuSeconds() - cpuStart) / wall : 0.0;
-    const serial::StopReason reason = session.stopReason();
-    if (reason == serial::StopReason::PortError) {
+    const acquisition::StopReason reason = session.stopReason();
+    if (reason == acquisition::StopReason::PortError) {
         context.err << "imutester-cli record: " << session.lastError() << '\n';
         return kExitFailure;
     }
-    const serial::SessionCounters c = session.counters();
+    const acquisition::SessionCounters c = session.counters();
     if (format == "json") {
         io::JsonWriter json;
         json.beginObject();
@@ -201,14 +201,14 @@ int runRecord(CommandContext& context) {
                        "line in "
                     << output << '\n';
     }
-    if (reason == serial::StopReason::GaveUp) {
+    if (reason == acquisition::StopReason::GaveUp) {
         context.err << "imutester-cli record: stopped: " << session.lastError() << '\n';
         // Asked for a duration that was not reached: the acquisition failed.
         if (settings.stopAfterDeviceSeconds > 0.0) {
             return kExitFailure;
         }
     }
-    if (reason == serial::StopReason::RecordingError) {
+    if (reason == acquisition::StopReason::RecordingError) {
         context.err << "imutester-cli record: " << session.lastError() << '\n';
         return kExitFailure;
     }

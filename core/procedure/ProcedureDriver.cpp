@@ -1,8 +1,8 @@
 #include "procedure/ProcedureDriver.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "recording/Recorder.h"
 #include "recording/RecordingError.h"
-#include "serial/AcquisitionSession.h"
 
 #include <algorithm>
 #include <cmath>
@@ -69,7 +69,7 @@ double plannedDeviceSeconds(const DriverSettings& settings) {
     return still + static_cast<double>(settings.poses) * pose;
 }
 
-ProcedureDriver::ProcedureDriver(serial::AcquisitionSession& session, DriverSettings settings)
+ProcedureDriver::ProcedureDriver(acquisition::AcquisitionSession& session, DriverSettings settings)
     : session_(session)
     , settings_(std::move(settings))
     , rng_(settings_.seed) {
@@ -298,7 +298,7 @@ void ProcedureDriver::pump() {
     if (finished()) {
         return;
     }
-    if (session_.state() == serial::SessionState::Failed) {
+    if (session_.state() == acquisition::SessionState::Failed) {
         fail(session_.lastError());
         return;
     }

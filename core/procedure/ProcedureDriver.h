@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 class AcquisitionSession;
 }
 namespace imutester::recording {
@@ -87,7 +87,7 @@ struct DriverStatus {
 // single consumer). The session must be started and outlive the driver.
 class ProcedureDriver {
 public:
-    ProcedureDriver(serial::AcquisitionSession& session, DriverSettings settings);
+    ProcedureDriver(acquisition::AcquisitionSession& session, DriverSettings settings);
     ~ProcedureDriver();
     ProcedureDriver(const ProcedureDriver&) = delete;
     ProcedureDriver& operator=(const ProcedureDriver&) = delete;
@@ -127,7 +127,7 @@ private:
     [[nodiscard]] double taskDeviceSeconds(const Task& task) const;
     [[nodiscard]] MagneticSeries& currentSeries();
 
-    serial::AcquisitionSession& session_;
+    acquisition::AcquisitionSession& session_;
     DriverSettings settings_;
     std::vector<Task> tasks_;
     std::size_t task_ = 0;

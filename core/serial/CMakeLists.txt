@@ -1,1 +1,1 @@
-imutester_core_module(serial DEPS PkgConfig::LIBSERIALPORT Threads::Threads imutester_protocol imutester_recording imutester_sim imutester_store)
+imutester_core_module(serial DEPS PkgConfig::LIBSERIALPORT Threads::Threads imutester_protocol imutester_sim)

@@ -64,8 +64,7 @@ std::string SimulatedTransport::description() const {
     return std::string(kSimulatedPortName) + " (in-process)";
 }
 
-std::function<std::unique_ptr<Transport>(const PortSettings&)>
-simulatedTransportFactory(const sim::BoardConfig& config, double speed) {
+TransportFactory simulatedTransportFactory(const sim::BoardConfig& config, double speed) {
     return [config, speed](const PortSettings&) -> std::unique_ptr<Transport> {
         return std::make_unique<SimulatedTransport>(config, speed);
     };

@@ -37,8 +37,8 @@ private:
 // The port name the GUI lists for the embedded simulator.
 inline constexpr const char* kSimulatedPortName = "Simulated IMUTester";
 
-// A transport factory (for AcquisitionSession) that opens a fresh simulated board.
-[[nodiscard]] std::function<std::unique_ptr<Transport>(const PortSettings&)>
-simulatedTransportFactory(const sim::BoardConfig& config, double speed = 1.0);
+// A transport factory (for acquisition::AcquisitionSession) that opens a fresh simulated board.
+[[nodiscard]] TransportFactory simulatedTransportFactory(const sim::BoardConfig& config,
+                                                         double speed = 1.0);
 
 } // namespace imutester::serial

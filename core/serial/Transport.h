@@ -2,6 +2,8 @@
 
 #include <chrono>
 #include <cstddef>
+#include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <string_view>
@@ -29,5 +31,9 @@ public:
     // What is open, for messages and the recording's header.
     [[nodiscard]] virtual std::string description() const = 0;
 };
+
+// Makes the transport for a port; openTransport by default, simulatedTransportFactory for the
+// in-process board, a fake in tests.
+using TransportFactory = std::function<std::unique_ptr<Transport>(const PortSettings&)>;
 
 } // namespace imutester::serial

@@ -3,8 +3,8 @@
 #include "procedure/ProcedureDriver.h"
 #include "procedure/ProcedureReport.h"
 
+#include "acquisition/AcquisitionSession.h"
 #include "io/TextTable.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/SimulatedTransport.h"
 
 #include <QDir>
@@ -19,8 +19,8 @@ using namespace imutester;
 
 namespace {
 
-serial::SessionSettings sessionSettings(const QTemporaryDir& dir) {
-    serial::SessionSettings s;
+acquisition::SessionSettings sessionSettings(const QTemporaryDir& dir) {
+    acquisition::SessionSettings s;
     s.port = {serial::kSimulatedPortName, 0};
     s.recordingPath = dir.filePath("session.csv").toStdString();
     s.startupCommands = {"RATE 15"};
@@ -66,7 +66,7 @@ class TestProcedureDriver : public QObject {
 private slots:
     void stepsThroughEveryRecording() {
         QTemporaryDir dir;
-        serial::AcquisitionSession session(sessionSettings(dir), board());
+        acquisition::AcquisitionSession session(sessionSettings(dir), board());
         session.start();
         procedure::ProcedureDriver driver(session, shortRun(dir));
         double lastProgress = 0.0;
@@ -114,7 +114,7 @@ private slots:
     // The user (here: a stray command) moves the board during step 1: the recording restarts.
     void motionRestartsTheRecording() {
         QTemporaryDir dir;
-        serial::AcquisitionSession session(sessionSettings(dir), board());
+        acquisition::AcquisitionSession session(sessionSettings(dir), board());
         session.start();
         auto settings = shortRun(dir);
         settings.steps = 1;
@@ -138,7 +138,7 @@ private slots:
 
     void refusedCommandFailsWithTheBoardsReason() {
         QTemporaryDir dir;
-        serial::AcquisitionSession session(sessionSettings(dir), board());
+        acquisition::AcquisitionSession session(sessionSettings(dir), board());
         session.start();
         auto settings = shortRun(dir);
         settings.f1Hz = 6000.0; // f2 = 12000 Hz: beyond the board's 10000
@@ -154,7 +154,7 @@ private slots:
 
     void thePapersMinimumHoldsOutsideDeveloperMode() {
         QTemporaryDir dir;
-        serial::AcquisitionSession session(sessionSettings(dir), board());
+        acquisition::AcquisitionSession session(sessionSettings(dir), board());
         auto settings = shortRun(dir);
         settings.developerMode = false;
         QVERIFY_THROWS_EXCEPTION(std::invalid_argument,

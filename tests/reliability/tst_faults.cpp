@@ -4,10 +4,10 @@
 // mid-line (simulatorKilledMidLineLeavesALoadableRecording), the recorder killed
 // (recorderKilledLosesAtMostOneSecond), unplug and replug (boardBackAfterUnplugResumesTheSame-
 // Recording), corrupted lines; /dev/full as the recording (tst_acquisition_session).
+#include "acquisition/AcquisitionSession.h"
 #include "io/InputError.h"
 #include "io/TextTable.h"
 #include "protocol/LineProtocol.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
 #include "sim/Board.h"
@@ -36,6 +36,7 @@
 #include <unistd.h>
 
 using namespace imutester;
+using namespace imutester::acquisition;
 using namespace imutester::serial;
 using namespace std::chrono_literals;
 

@@ -3,10 +3,10 @@
 // worker threads, the line decoder, the recorder, the history store, and the live Allan engine
 // reading the store as the live view does -- with no row lost anywhere and bounded memory.
 // IMUTESTER_SOAK_SPEED sets the speed (default 20: 30 s of wall time; 10 under AddressSanitizer).
+#include "acquisition/AcquisitionSession.h"
 #include "allan/AveragingGrid.h"
 #include "allan/Deviation.h"
 #include "io/TextTable.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/SimulatedTransport.h"
 #include "store/SampleStore.h"
 #include "streaming/RunningDeviation.h"
@@ -85,14 +85,15 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     board.gyroOdrHz = 800.0;
     board.magOdrHz = 75.0;
     board.seed = 8;
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     settings.port.port = serial::kSimulatedPortName;
     settings.recordingPath = dir_.filePath("soak.csv").toStdString();
     settings.stopAfterDeviceSeconds = kSeconds;
     settings.appVersion = "soak";
     settings.storePath = store::storeFolderBeside(settings.recordingPath);
     settings.keepSamples = false;
-    serial::AcquisitionSession session(settings, serial::simulatedTransportFactory(board, speed));
+    acquisition::AcquisitionSession session(settings,
+                                            serial::simulatedTransportFactory(board, speed));
 
     const double tau0 = 1.0 / kPollHz;
     std::unique_ptr<streaming::RunningDeviation> live;
@@ -174,8 +175,8 @@ void TestSoak::tenMinutesAt2kHzLoseNothing() {
     std::fflush(stdout);
 
     // Zero rows lost: by the decoder, the recorder, the consumer and the live engine.
-    const serial::SessionCounters c = session.counters();
-    QCOMPARE(session.stopReason(), serial::StopReason::Duration);
+    const acquisition::SessionCounters c = session.counters();
+    QCOMPARE(session.stopReason(), acquisition::StopReason::Duration);
     QCOMPARE(c.recordedRows, kRows);
     QCOMPARE(c.decoder.malformed.total(), std::uint64_t{0});
     QCOMPARE(c.decoder.gaps, std::uint64_t{0});

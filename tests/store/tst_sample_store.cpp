@@ -2,8 +2,8 @@
 // prefix, also while it grows; a store cut by a crash is detected; a full disk or a vanished
 // folder is an error, never a crash, and keeps what was published; the store of a recorded
 // session equals its CSV.
+#include "acquisition/AcquisitionSession.h"
 #include "io/TextTable.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/SimulatedTransport.h"
 #include "store/Derived.h"
 #include "store/SampleStore.h"
@@ -330,18 +330,19 @@ void TestSampleStore::vanishedFolderIsAnError() {
 void TestSampleStore::storeEqualsTheRecordedCsv() {
     sim::BoardConfig board;
     board.pollHz = 1000.0;
-    serial::SessionSettings settings;
+    acquisition::SessionSettings settings;
     settings.port.port = serial::kSimulatedPortName;
     settings.recordingPath = dir_.filePath("session.csv").toStdString();
     settings.storePath = store::storeFolderBeside(settings.recordingPath);
     settings.stopAfterDeviceSeconds = 3.0;
     settings.keepSamples = false;
     settings.appVersion = "test";
-    serial::AcquisitionSession session(settings, serial::simulatedTransportFactory(board, 50.0));
+    acquisition::AcquisitionSession session(settings,
+                                            serial::simulatedTransportFactory(board, 50.0));
     session.start();
     QVERIFY(test::waitFor([&] { return session.finished(); }, std::chrono::seconds(20)));
     session.stop();
-    const serial::SessionCounters c = session.counters();
+    const acquisition::SessionCounters c = session.counters();
     QCOMPARE(c.recordedRows, std::uint64_t{3000});
     QCOMPARE(c.storedRows, std::uint64_t{3000});
     QVERIFY2(c.storeError.empty(), c.storeError.c_str());

@@ -188,8 +188,8 @@ int runLive(const QStringList& args, bool json) {
         }
     }
     sample(window.timeSeriesBuffer().lastTime() / 3600.0);
-    const serial::SessionCounters counters =
-        window.session() ? window.session()->counters() : serial::SessionCounters{};
+    const acquisition::SessionCounters counters =
+        window.session() ? window.session()->counters() : acquisition::SessionCounters{};
     const auto history = window.session() ? window.session()->history() : nullptr;
     window.disconnectFromPort();
     // Every row: the device sequence in the store without a hole, and the counters agree.

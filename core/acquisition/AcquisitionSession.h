@@ -26,7 +26,7 @@ class SampleStore;
 class StoreWriter;
 } // namespace imutester::store
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 
 // Where a session is. Disconnected: the board went away and reconnection is being retried.
 enum class SessionState : std::uint8_t {
@@ -57,7 +57,7 @@ struct ReconnectPolicy {
 
 // Everything a session needs, frozen before start() (it crosses to the session's threads).
 struct SessionSettings {
-    PortSettings port;
+    serial::PortSettings port;
     protocol::StreamFormat format = protocol::StreamFormat::ImutesterV1;
     protocol::GenericConfig generic;
     std::string recordingPath; // the CSV; empty only for benchmarks
@@ -89,10 +89,6 @@ struct SessionCounters {
     std::string storeError;                    // why the store stopped, empty while it works
 };
 
-// Makes the transport for a port; openTransport by default, simulatedTransportFactory for the
-// in-process board, a fake in tests.
-using TransportFactory = std::function<std::unique_ptr<Transport>(const PortSettings&)>;
-
 // One acquisition from one board. Threads (both joined by stop(), never detached):
 //  - the reader thread owns the transport: blocking reads with a 100 ms timeout into a bounded
 //    SPSC byte ring, host commands, reconnection with backoff;
@@ -102,7 +98,7 @@ using TransportFactory = std::function<std::unique_ptr<Transport>(const PortSett
 // The caller's thread (e.g. the GUI thread) never blocks on the port.
 class AcquisitionSession {
 public:
-    explicit AcquisitionSession(SessionSettings settings, TransportFactory factory = {});
+    explicit AcquisitionSession(SessionSettings settings, serial::TransportFactory factory = {});
     ~AcquisitionSession();
     AcquisitionSession(const AcquisitionSession&) = delete;
     AcquisitionSession& operator=(const AcquisitionSession&) = delete;
@@ -154,6 +150,13 @@ private:
 
     void readerLoop();
     void workerLoop();
+    // The worker's parts (worker thread only): the counters published for counters(); the
+    // store's rows published; the chunks the reader queued, fed to the decoder (false: none
+    // was there); the recording closed and the store finished as its cache, at the end.
+    void publish(const protocol::StreamDecoder& decoder, const Sink& sink);
+    void flushStore();
+    bool drainChunks(protocol::StreamDecoder& decoder, Sink& sink, bool& disconnected);
+    void finishOutputs(Sink& sink);
     void setState(SessionState state, const std::string& message);
     void fail(StopReason reason, const std::string& message);
     void pushMarker(Chunk::Kind kind, const std::string& text);
@@ -164,14 +167,14 @@ private:
     [[nodiscard]] store::StoreSource recordingSource() const;
 
     SessionSettings settings_;
-    TransportFactory factory_;
+    serial::TransportFactory factory_;
     std::function<void(SessionState, const std::string&)> callback_;
     std::unique_ptr<recording::Recorder> recorder_;     // used by the worker thread only
     std::unique_ptr<store::StoreWriter> store_;         // used by the worker thread only
     std::shared_ptr<const store::SampleStore> history_; // set in start(), then constant
     std::string storeError_;                            // guarded by mutex_
-    SpscRing<Chunk> bytes_;                             // reader -> worker
-    SpscRing<protocol::Sample> samples_;                // worker -> consumer
+    serial::SpscRing<Chunk> bytes_;                     // reader -> worker
+    serial::SpscRing<protocol::Sample> samples_;        // worker -> consumer
     std::thread reader_;
     std::thread worker_;
     std::atomic<bool> stopReader_{false};
@@ -192,4 +195,4 @@ private:
     std::deque<std::string> replies_;
 };
 
-} // namespace imutester::serial
+} // namespace imutester::acquisition

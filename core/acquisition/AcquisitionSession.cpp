@@ -1,4 +1,4 @@
-#include "serial/AcquisitionSession.h"
+#include "acquisition/AcquisitionSession.h"
 
 #include "io/ShortestNumber.h"
 #include "io/TextTable.h"
@@ -14,7 +14,7 @@
 #include <cstring>
 #include <vector>
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 namespace {
 
 constexpr std::size_t kByteChunks = 512; // 512 KiB: half a second of the fastest link
@@ -278,9 +278,9 @@ private:
     std::vector<protocol::Sample> held_;
 };
 
-AcquisitionSession::AcquisitionSession(SessionSettings settings, TransportFactory factory)
+AcquisitionSession::AcquisitionSession(SessionSettings settings, serial::TransportFactory factory)
     : settings_(std::move(settings))
-    , factory_(factory ? std::move(factory) : TransportFactory(openTransport))
+    , factory_(factory ? std::move(factory) : serial::TransportFactory(serial::openTransport))
     , bytes_(kByteChunks)
     , samples_(settings_.sampleBufferCapacity) {}
 
@@ -473,7 +473,7 @@ void AcquisitionSession::sleepUnlessStopped(std::chrono::milliseconds delay) {
 }
 
 void AcquisitionSession::readerLoop() {
-    std::unique_ptr<Transport> transport;
+    std::unique_ptr<serial::Transport> transport;
     auto delay = settings_.reconnect.initialDelay;
     auto disconnectedSince = std::chrono::steady_clock::now();
     bool everConnected = false;
@@ -482,7 +482,7 @@ void AcquisitionSession::readerLoop() {
         if (!transport) {
             try {
                 transport = factory_(settings_.port);
-            } catch (const SerialError& e) {
+            } catch (const serial::SerialError& e) {
                 // The first failure is the user's to fix (wrong port, permissions): report it.
                 if (!everConnected) {
                     fail(StopReason::PortError, e.what());
@@ -538,7 +538,7 @@ void AcquisitionSession::readerLoop() {
                     std::this_thread::sleep_for(std::chrono::milliseconds(1));
                 }
             }
-        } catch (const SerialError& e) {
+        } catch (const serial::SerialError& e) {
             transport.reset();
             pushMarker(Chunk::Kind::Disconnected, e.what());
             disconnectedSince = std::chrono::steady_clock::now();
@@ -549,76 +549,105 @@ void AcquisitionSession::readerLoop() {
     readerDone_ = true;
 }
 
+void AcquisitionSession::publish(const protocol::StreamDecoder& decoder, const Sink& sink) {
+    const std::lock_guard lock(mutex_);
+    published_.decoder = decoder.counters();
+    published_.recordedRows = sink.recorded;
+    published_.consumerDropped = sink.consumerDropped;
+    published_.skippedWhileConfiguring = sink.skippedWhileConfiguring;
+    published_.configurationChanges = sink.configurationChanges;
+    published_.overflowBytes = overflowBytes_.load();
+    published_.connects = connects_.load();
+    published_.storedRows = history_ ? history_->rows() : 0;
+    published_.storeError = storeError_;
+}
+
+void AcquisitionSession::flushStore() {
+    if (store_ && !store_->failed()) {
+        try {
+            store_->flush();
+        } catch (const store::StoreError& e) {
+            storeFailed(e.what());
+        }
+    }
+}
+
+bool AcquisitionSession::drainChunks(protocol::StreamDecoder& decoder, Sink& sink,
+                                     bool& disconnected) {
+    bool any = false;
+    Chunk chunk;
+    while (bytes_.pop(chunk)) {
+        any = true;
+        const std::string_view text(chunk.bytes, chunk.size);
+        switch (chunk.kind) {
+        case Chunk::Kind::Data:
+            // After the duration was reached the rest is drained unread.
+            if (!sink.done) {
+                decoder.feed(text);
+            }
+            break;
+        case Chunk::Kind::Connected:
+            decoder.connectionStarted();
+            sink.connected();
+            if (recorder_ && disconnected) {
+                recorder_->resume();
+                if (recorder_->headerWritten()) {
+                    recorder_->note("gap: reconnected at " + now() + " to " + std::string(text));
+                }
+            }
+            disconnected = false;
+            break;
+        case Chunk::Kind::Disconnected:
+            decoder.connectionEnded();
+            sink.configured(true); // what was held goes before the gap
+            if (recorder_) {
+                if (recorder_->headerWritten()) {
+                    recorder_->note("gap: disconnected at " + now() + ": " + std::string(text));
+                }
+                // Closed cleanly while the board is away; reopened on reconnect.
+                recorder_->suspend();
+            }
+            disconnected = true;
+            break;
+        }
+    }
+    return any;
+}
+
+void AcquisitionSession::finishOutputs(Sink& sink) {
+    // An unterminated line left at a stop was cut by us, not damaged by the link: it is
+    // neither recorded nor counted as malformed.
+    sink.configured(true);
+    flushStore();
+    if (recorder_) {
+        recorder_->close();
+        // A session that never received a sample leaves no empty file behind.
+        if (!recorder_->headerWritten()) {
+            std::remove(recorder_->path().c_str());
+        }
+    }
+    // After the recording is closed: the store is finished as the cache of that file, so
+    // that opening the recording uses it instead of parsing the CSV again.
+    if (store_ && !store_->failed()) {
+        try {
+            store_->finish(recordingSource());
+        } catch (const store::StoreError& e) {
+            storeFailed(e.what());
+        }
+    }
+}
+
 void AcquisitionSession::workerLoop() {
     Sink sink(*this);
     protocol::StreamDecoder decoder(sink, settings_.format, settings_.generic);
     sink.decoder = &decoder;
-    const auto publish = [&] {
-        const std::lock_guard lock(mutex_);
-        published_.decoder = decoder.counters();
-        published_.recordedRows = sink.recorded;
-        published_.consumerDropped = sink.consumerDropped;
-        published_.skippedWhileConfiguring = sink.skippedWhileConfiguring;
-        published_.configurationChanges = sink.configurationChanges;
-        published_.overflowBytes = overflowBytes_.load();
-        published_.connects = connects_.load();
-        published_.storedRows = history_ ? history_->rows() : 0;
-        published_.storeError = storeError_;
-    };
     auto lastStoreFlush = std::chrono::steady_clock::now();
-    const auto flushStore = [&] {
-        if (store_ && !store_->failed()) {
-            try {
-                store_->flush();
-            } catch (const store::StoreError& e) {
-                storeFailed(e.what());
-            }
-        }
-    };
     auto lastPublish = std::chrono::steady_clock::now();
     bool failed = false;
     bool disconnected = false;
-    Chunk chunk;
     try {
         while (true) {
-            bool any = false;
-            while (bytes_.pop(chunk)) {
-                any = true;
-                const std::string_view text(chunk.bytes, chunk.size);
-                switch (chunk.kind) {
-                case Chunk::Kind::Data:
-                    // After the duration was reached the rest is drained unread.
-                    if (!sink.done) {
-                        decoder.feed(text);
-                    }
-                    break;
-                case Chunk::Kind::Connected:
-                    decoder.connectionStarted();
-                    sink.connected();
-                    if (recorder_ && disconnected) {
-                        recorder_->resume();
-                        if (recorder_->headerWritten()) {
-                            recorder_->note("gap: reconnected at " + now() + " to " +
-                                            std::string(text));
-                        }
-                    }
-                    disconnected = false;
-                    break;
-                case Chunk::Kind::Disconnected:
-                    decoder.connectionEnded();
-                    sink.configured(true); // what was held goes before the gap
-                    if (recorder_) {
-                        if (recorder_->headerWritten()) {
-                            recorder_->note("gap: disconnected at " + now() + ": " +
-                                            std::string(text));
-                        }
-                        // Closed cleanly while the board is away; reopened on reconnect.
-                        recorder_->suspend();
-                    }
-                    disconnected = true;
-                    break;
-                }
-            }
+            const bool any = drainChunks(decoder, sink, disconnected);
             if (sink.done && !stopReader_) {
                 StopReason none = StopReason::None;
                 stopReason_.compare_exchange_strong(none, StopReason::Duration);
@@ -634,7 +663,7 @@ void AcquisitionSession::workerLoop() {
                 lastStoreFlush = t;
             }
             if (t - lastPublish >= kPublishInterval) {
-                publish();
+                publish(decoder, sink);
                 lastPublish = t;
             }
             if (!any) {
@@ -646,35 +675,16 @@ void AcquisitionSession::workerLoop() {
                 std::this_thread::sleep_for(kWorkerIdle);
             }
         }
-        // An unterminated line left at a stop was cut by us, not damaged by the link: it is
-        // neither recorded nor counted as malformed.
-        sink.configured(true);
-        flushStore();
-        if (recorder_) {
-            recorder_->close();
-            // A session that never received a sample leaves no empty file behind.
-            if (!recorder_->headerWritten()) {
-                std::remove(recorder_->path().c_str());
-            }
-        }
-        // After the recording is closed: the store is finished as the cache of that file, so
-        // that opening the recording uses it instead of parsing the CSV again.
-        if (store_ && !store_->failed()) {
-            try {
-                store_->finish(recordingSource());
-            } catch (const store::StoreError& e) {
-                storeFailed(e.what());
-            }
-        }
+        finishOutputs(sink);
     } catch (const recording::RecordingError& e) {
         failed = true;
         fail(StopReason::RecordingError, e.what());
     }
-    publish();
+    publish(decoder, sink);
     if (!failed && state_.load() != SessionState::Failed) {
         setState(SessionState::Stopped, sink.done ? "duration reached" : "stopped");
     }
     workerDone_ = true;
 }
 
-} // namespace imutester::serial
+} // namespace imutester::acquisition

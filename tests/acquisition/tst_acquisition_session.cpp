@@ -1,6 +1,6 @@
+#include "acquisition/AcquisitionSession.h"
 #include "io/TextTable.h"
 #include "protocol/LineProtocol.h"
-#include "serial/AcquisitionSession.h"
 #include "serial/SerialError.h"
 #include "serial/SimulatedTransport.h"
 #include "store/TableImport.h"
@@ -17,6 +17,7 @@
 #include <vector>
 
 using namespace imutester;
+using namespace imutester::acquisition;
 using namespace imutester::serial;
 using namespace std::chrono_literals;
 

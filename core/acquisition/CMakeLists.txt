@@ -1,0 +1,1 @@
+imutester_core_module(acquisition DEPS imutester_serial imutester_protocol imutester_recording imutester_store imutester_io Threads::Threads)
