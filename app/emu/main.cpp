@@ -120,6 +120,88 @@ emu::BoardOptions boardOptions(const cli::ArgParser& args) {
     return options;
 }
 
+// What the emulation sent the host, and what it could not.
+struct Served {
+    std::string pending; // not yet taken by the host
+    std::uint64_t sent = 0;
+    std::uint64_t lost = 0; // no host: the lines go nowhere
+    bool poweredUp = false;
+    bool hostOpen = false;
+    Clock::time_point start; // the power-up
+};
+
+// Runs the board on the pseudo-terminal until the duration or a signal: powered up when a host
+// first opens the port, paced to speed times real time (0: as fast as it goes), waiting for the
+// host rather than running ahead of it.
+Served serve(int master, emu::EmulatedBoard& board, double speed, double duration) {
+    const std::uint64_t endCycle =
+        duration > 0.0 ? static_cast<std::uint64_t>(duration * emu::EmulatedBoard::kFrequency)
+                       : ~std::uint64_t{0};
+    Served s;
+    char input[512];
+    while (g_stop == 0 && board.cycle() < endCycle) {
+        pollfd p{master, POLLIN, 0};
+        ::poll(&p, 1, s.poweredUp ? 0 : 10);
+        s.hostOpen = (p.revents & POLLHUP) == 0;
+        if (s.hostOpen && !s.poweredUp) {
+            s.poweredUp = true; // powered by USB: the firmware starts when the host opens the port
+            s.start = Clock::now();
+        }
+        if (!s.poweredUp) {
+            continue;
+        }
+        if (s.hostOpen && (p.revents & POLLIN) != 0) {
+            const ssize_t n = ::read(master, input, sizeof input);
+            if (n > 0) {
+                board.send(std::string(input, static_cast<std::size_t>(n)));
+            }
+        }
+        board.runUntil(std::min(board.cycle() + kSliceCycles, endCycle));
+        const std::string out = board.takeOutput();
+        if (s.hostOpen) {
+            s.pending += out;
+            s.sent += out.size();
+            writeSome(master, s.pending);
+            // Backpressure: wait for the host rather than run ahead of it.
+            while (s.pending.size() > kMaxPendingBytes && g_stop == 0) {
+                pollfd w{master, POLLOUT, 0};
+                ::poll(&w, 1, 10);
+                if ((w.revents & POLLHUP) != 0) {
+                    break;
+                }
+                writeSome(master, s.pending);
+            }
+        } else {
+            s.lost += out.size() + s.pending.size(); // no host: the lines go nowhere
+            s.pending.clear();
+        }
+        if (speed > 0.0) {
+            const auto due = s.start + std::chrono::duration_cast<Clock::duration>(
+                                           std::chrono::duration<double>(board.seconds() / speed));
+            if (due > Clock::now()) {
+                std::this_thread::sleep_until(due);
+            }
+        }
+    }
+    return s;
+}
+
+// --stats: the emulation's speed and the I2C bus's load per poll.
+void printStats(const emu::EmulatedBoard& board, double wall) {
+    const emu::BusCounters& bus = board.bus();
+    const double perPoll = bus.accelDataReads > 0 ? 1e6 * static_cast<double>(bus.busyCycles) /
+                                                        static_cast<double>(bus.accelDataReads) /
+                                                        emu::EmulatedBoard::kFrequency
+                                                  : 0.0;
+    const double bytesPerPoll = bus.accelDataReads > 0 ? static_cast<double>(bus.bytes) /
+                                                             static_cast<double>(bus.accelDataReads)
+                                                       : 0.0;
+    std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
+              << " x real time (" << wall << " s wall); I2C " << bus.transactions
+              << " transactions, " << bytesPerPoll << " bytes and " << perPoll
+              << " us of bus time per poll\n";
+}
+
 int run(int argc, char** argv) {
     cli::ArgParser args = makeParser();
     args.parse(std::vector<std::string>(argv + 1, argv + argc));
@@ -156,60 +238,9 @@ int run(int argc, char** argv) {
     }
     std::cout << slavePath << std::endl;
 
-    const std::uint64_t endCycle =
-        duration > 0.0 ? static_cast<std::uint64_t>(duration * emu::EmulatedBoard::kFrequency)
-                       : ~std::uint64_t{0};
-    bool poweredUp = false;
-    bool hostOpen = false;
-    Clock::time_point start;
-    std::string pending;
-    std::uint64_t sent = 0;
-    std::uint64_t lost = 0;
-    char input[512];
-    while (g_stop == 0 && board.cycle() < endCycle) {
-        pollfd p{master, POLLIN, 0};
-        ::poll(&p, 1, poweredUp ? 0 : 10);
-        hostOpen = (p.revents & POLLHUP) == 0;
-        if (hostOpen && !poweredUp) {
-            poweredUp = true; // powered by USB: the firmware starts when the host opens the port
-            start = Clock::now();
-        }
-        if (!poweredUp) {
-            continue;
-        }
-        if (hostOpen && (p.revents & POLLIN) != 0) {
-            const ssize_t n = ::read(master, input, sizeof input);
-            if (n > 0) {
-                board.send(std::string(input, static_cast<std::size_t>(n)));
-            }
-        }
-        board.runUntil(std::min(board.cycle() + kSliceCycles, endCycle));
-        const std::string out = board.takeOutput();
-        if (hostOpen) {
-            pending += out;
-            sent += out.size();
-            writeSome(master, pending);
-            // Backpressure: wait for the host rather than run ahead of it.
-            while (pending.size() > kMaxPendingBytes && g_stop == 0) {
-                pollfd w{master, POLLOUT, 0};
-                ::poll(&w, 1, 10);
-                if ((w.revents & POLLHUP) != 0) {
-                    break;
-                }
-                writeSome(master, pending);
-            }
-        } else {
-            lost += out.size() + pending.size(); // no host: the lines go nowhere
-            pending.clear();
-        }
-        if (speed > 0.0) {
-            const auto due = start + std::chrono::duration_cast<Clock::duration>(
-                                         std::chrono::duration<double>(board.seconds() / speed));
-            if (due > Clock::now()) {
-                std::this_thread::sleep_until(due);
-            }
-        }
-    }
+    Served served = serve(master, board, speed, duration);
+    std::string& pending = served.pending;
+    const bool hostOpen = served.hostOpen;
     const auto drainUntil = Clock::now() + std::chrono::seconds(2);
     while (!pending.empty() && hostOpen && Clock::now() < drainUntil) {
         writeSome(master, pending);
@@ -218,24 +249,12 @@ int run(int argc, char** argv) {
     if (hostOpen) {
         std::this_thread::sleep_for(std::chrono::milliseconds(300)); // let the host read
     }
-    const double wall = poweredUp ? std::chrono::duration<double>(Clock::now() - start).count() : 0;
-    std::cerr << "imutester-emu: " << board.seconds() << " s emulated, " << sent << " bytes sent, "
-              << lost << " not sent (no host)\n";
+    const double wall =
+        served.poweredUp ? std::chrono::duration<double>(Clock::now() - served.start).count() : 0;
+    std::cerr << "imutester-emu: " << board.seconds() << " s emulated, " << served.sent
+              << " bytes sent, " << served.lost << " not sent (no host)\n";
     if (args.has("stats")) {
-        const emu::BusCounters& bus = board.bus();
-        const double perPoll = bus.accelDataReads > 0
-                                   ? 1e6 * static_cast<double>(bus.busyCycles) /
-                                         static_cast<double>(bus.accelDataReads) /
-                                         emu::EmulatedBoard::kFrequency
-                                   : 0.0;
-        const double bytesPerPoll =
-            bus.accelDataReads > 0
-                ? static_cast<double>(bus.bytes) / static_cast<double>(bus.accelDataReads)
-                : 0.0;
-        std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
-                  << " x real time (" << wall << " s wall); I2C " << bus.transactions
-                  << " transactions, " << bytesPerPoll << " bytes and " << perPoll
-                  << " us of bus time per poll\n";
+        printStats(board, wall);
     }
     if (!link.empty()) {
         ::unlink(link.c_str());

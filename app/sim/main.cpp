@@ -126,6 +126,146 @@ void writeSome(int master, std::string& pending) {
     }
 }
 
+// What the command line asks of the simulator.
+struct SimOptions {
+    sim::BoardConfig config;
+    double speed = 1.0;
+    double duration = 0.0;        // s of simulated time; 0: run on
+    std::int64_t stallAfter = -1; // data lines before the stall; -1: none
+    std::string link;
+    std::string logPath;
+};
+
+SimOptions readOptions(const cli::ArgParser& args) {
+    SimOptions o;
+    sim::BoardConfig& config = o.config;
+    config.pollHz = args.positiveNumberOr("poll-rate", config.pollHz);
+    config.accelOdrHz = args.positiveNumberOr("accel-odr", config.accelOdrHz);
+    config.gyroOdrHz = args.positiveNumberOr("gyro-odr", config.gyroOdrHz);
+    config.magOdrHz = args.positiveNumberOr("mag-odr", config.magOdrHz);
+    config.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
+    config.corruptFraction = args.numberOr("corrupt", 0.0);
+    config.moveSeconds = args.numberOr("move-seconds", config.moveSeconds);
+    if (config.corruptFraction < 0.0 || config.corruptFraction > 1.0) {
+        throw io::InputError("--corrupt must be between 0 and 1");
+    }
+    if (config.pollHz > 10000.0) {
+        throw io::InputError("--poll-rate must be at most 10000 Hz");
+    }
+    o.speed = args.positiveNumberOr("speed", 1.0);
+    o.duration = args.numberOr("duration", 0.0);
+    o.stallAfter = args.integerOr("stall-mid-line-after", -1);
+    o.link = args.valueOr("link", "");
+    o.logPath = args.valueOr("log", "");
+    return o;
+}
+
+// What the board sends: queued for the host as it takes it, and counted.
+struct Output {
+    std::string pending;
+    std::uint64_t dataLines = 0;
+    std::uint64_t dropped = 0; // not sent: no host, or its output buffer full
+    bool stalled = false;      // --stall-mid-line-after reached: nothing more is sent
+    bool hostOpen = false;
+};
+
+// Reads what the host wrote and hands each command line to the board.
+void readCommands(int master, sim::Board& board, std::string& command, std::string& pending) {
+    char input[512];
+    const ssize_t n = ::read(master, input, sizeof input);
+    for (ssize_t i = 0; i < n; ++i) {
+        if (input[i] == '\n' || input[i] == '\r') {
+            if (!command.empty()) {
+                board.command(command, pending);
+            }
+            command.clear();
+        } else if (command.size() < 256) {
+            command += input[i];
+        }
+    }
+}
+
+// Queues the data lines of one step (sent, their samples) for the host, or counts them as
+// dropped; at the stall point, the lines up to it and half of the next one.
+void queueLines(const std::string& lines, std::vector<sim::SentSample>& sent,
+                std::int64_t stallAfter, SentLog& log, Output& out) {
+    if (!out.hostOpen || out.pending.size() >= kMaxPendingBytes) {
+        out.dropped += sent.size();
+        return;
+    }
+    if (stallAfter >= 0 && out.dataLines + sent.size() > static_cast<std::uint64_t>(stallAfter)) {
+        // Keep the first lines up to the stall point, then half of the next one.
+        std::size_t keep = 0;
+        std::size_t offset = 0;
+        const std::size_t wanted = static_cast<std::size_t>(stallAfter) - out.dataLines;
+        while (keep < wanted) {
+            const std::size_t nl = lines.find('\n', offset);
+            offset = nl + 1;
+            ++keep;
+        }
+        const std::size_t nl = lines.find('\n', offset);
+        const std::size_t half = offset + (nl - offset) / 2;
+        sent.resize(keep);
+        out.pending += lines.substr(0, half);
+        out.dataLines += keep;
+        out.stalled = true;
+    } else {
+        out.pending += lines;
+        out.dataLines += sent.size();
+    }
+    log.write(sent);
+}
+
+// The board on the pseudo-terminal until the duration, a signal or the end of its lines:
+// powered up when a host first opens the port, greeting each opening with its banner.
+Output serve(int master, sim::Board& board, const SimOptions& o, SentLog& log) {
+    const std::uint64_t durationUs =
+        o.duration > 0.0 ? static_cast<std::uint64_t>(o.duration * 1e6) : ~std::uint64_t{0};
+    Output out;
+    bool poweredUp = false;
+    Clock::time_point start;
+    std::string lines;
+    std::string command;
+    std::vector<sim::SentSample> sent;
+    while (g_stop == 0) {
+        pollfd p{master, POLLIN, 0};
+        ::poll(&p, 1, 1);
+        const bool open = (p.revents & POLLHUP) == 0;
+        if (open && !out.hostOpen) {
+            if (!poweredUp) {
+                poweredUp = true;
+                start = Clock::now();
+            }
+            // Like a board that resets when the port opens, it greets with its banner.
+            board.appendBanner(out.pending);
+        }
+        out.hostOpen = open;
+        if (out.hostOpen && (p.revents & POLLIN) != 0) {
+            readCommands(master, board, command, out.pending);
+        }
+        if (!poweredUp || out.stalled) {
+            if (!out.pending.empty() && out.hostOpen) {
+                writeSome(master, out.pending);
+            }
+            continue;
+        }
+        const double elapsedUs =
+            std::chrono::duration<double, std::micro>(Clock::now() - start).count() * o.speed;
+        const std::uint64_t nowUs = static_cast<std::uint64_t>(elapsedUs);
+        lines.clear();
+        sent.clear();
+        board.advanceTo(std::min(nowUs, durationUs - 1), lines, &sent);
+        queueLines(lines, sent, o.stallAfter, log, out);
+        if (out.hostOpen) {
+            writeSome(master, out.pending);
+        }
+        if (board.nextPollUs() >= durationUs) {
+            break;
+        }
+    }
+    return out;
+}
+
 int run(int argc, char** argv) {
     cli::ArgParser args = makeParser();
     args.parse(std::vector<std::string>(argv + 1, argv + argc));
@@ -140,138 +280,38 @@ int run(int argc, char** argv) {
     if (!args.positional().empty()) {
         throw io::InputError("unexpected argument '" + args.positional().front() + "'");
     }
-    sim::BoardConfig config;
-    config.pollHz = args.positiveNumberOr("poll-rate", config.pollHz);
-    config.accelOdrHz = args.positiveNumberOr("accel-odr", config.accelOdrHz);
-    config.gyroOdrHz = args.positiveNumberOr("gyro-odr", config.gyroOdrHz);
-    config.magOdrHz = args.positiveNumberOr("mag-odr", config.magOdrHz);
-    config.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
-    config.corruptFraction = args.numberOr("corrupt", 0.0);
-    config.moveSeconds = args.numberOr("move-seconds", config.moveSeconds);
-    if (config.corruptFraction < 0.0 || config.corruptFraction > 1.0) {
-        throw io::InputError("--corrupt must be between 0 and 1");
-    }
-    if (config.pollHz > 10000.0) {
-        throw io::InputError("--poll-rate must be at most 10000 Hz");
-    }
-    const double speed = args.positiveNumberOr("speed", 1.0);
-    const double duration = args.numberOr("duration", 0.0);
-    const std::int64_t stallAfter = args.integerOr("stall-mid-line-after", -1);
-    const std::string link = args.valueOr("link", "");
-    SentLog log(args.valueOr("log", ""));
-    sim::Board board(config);
+    const SimOptions o = readOptions(args);
+    SentLog log(o.logPath);
+    sim::Board board(o.config);
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
     std::signal(SIGPIPE, SIG_IGN);
     std::string slavePath;
     const int master = openMaster(slavePath);
-    if (!link.empty()) {
-        ::unlink(link.c_str());
-        if (::symlink(slavePath.c_str(), link.c_str()) != 0) {
-            throw std::runtime_error("cannot create link " + link + ": " + std::strerror(errno));
+    if (!o.link.empty()) {
+        ::unlink(o.link.c_str());
+        if (::symlink(slavePath.c_str(), o.link.c_str()) != 0) {
+            throw std::runtime_error("cannot create link " + o.link + ": " + std::strerror(errno));
         }
     }
     std::cout << slavePath << std::endl;
 
-    const std::uint64_t durationUs =
-        duration > 0.0 ? static_cast<std::uint64_t>(duration * 1e6) : ~std::uint64_t{0};
-    bool poweredUp = false;
-    bool hostOpen = false;
-    Clock::time_point start;
-    std::string pending;
-    std::string lines;
-    std::string command;
-    std::vector<sim::SentSample> sent;
-    std::uint64_t dataLines = 0;
-    std::uint64_t dropped = 0;
-    bool stalled = false;
-    char input[512];
-    while (g_stop == 0) {
-        pollfd p{master, POLLIN, 0};
-        ::poll(&p, 1, 1);
-        const bool open = (p.revents & POLLHUP) == 0;
-        if (open && !hostOpen) {
-            if (!poweredUp) {
-                poweredUp = true;
-                start = Clock::now();
-            }
-            // Like a board that resets when the port opens, it greets with its banner.
-            board.appendBanner(pending);
-        }
-        hostOpen = open;
-        if (hostOpen && (p.revents & POLLIN) != 0) {
-            const ssize_t n = ::read(master, input, sizeof input);
-            for (ssize_t i = 0; i < n; ++i) {
-                if (input[i] == '\n' || input[i] == '\r') {
-                    if (!command.empty()) {
-                        board.command(command, pending);
-                    }
-                    command.clear();
-                } else if (command.size() < 256) {
-                    command += input[i];
-                }
-            }
-        }
-        if (!poweredUp || stalled) {
-            if (!pending.empty() && hostOpen) {
-                writeSome(master, pending);
-            }
-            continue;
-        }
-        const double elapsedUs =
-            std::chrono::duration<double, std::micro>(Clock::now() - start).count() * speed;
-        const std::uint64_t nowUs = static_cast<std::uint64_t>(elapsedUs);
-        lines.clear();
-        sent.clear();
-        board.advanceTo(std::min(nowUs, durationUs - 1), lines, &sent);
-        if (hostOpen && pending.size() < kMaxPendingBytes) {
-            if (stallAfter >= 0 &&
-                dataLines + sent.size() > static_cast<std::uint64_t>(stallAfter)) {
-                // Keep the first lines up to the stall point, then half of the next one.
-                std::size_t keep = 0;
-                std::size_t offset = 0;
-                const std::size_t wanted = static_cast<std::size_t>(stallAfter) - dataLines;
-                while (keep < wanted) {
-                    const std::size_t nl = lines.find('\n', offset);
-                    offset = nl + 1;
-                    ++keep;
-                }
-                const std::size_t nl = lines.find('\n', offset);
-                const std::size_t half = offset + (nl - offset) / 2;
-                sent.resize(keep);
-                pending += lines.substr(0, half);
-                dataLines += keep;
-                stalled = true;
-            } else {
-                pending += lines;
-                dataLines += sent.size();
-            }
-            log.write(sent);
-        } else {
-            dropped += sent.size();
-        }
-        if (hostOpen) {
-            writeSome(master, pending);
-        }
-        if (board.nextPollUs() >= durationUs) {
-            break;
-        }
-    }
+    Output out = serve(master, board, o, log);
     // Let the host read what is still queued, for at most two seconds.
     const auto drainUntil = Clock::now() + std::chrono::seconds(2);
-    while (!pending.empty() && hostOpen && Clock::now() < drainUntil) {
-        writeSome(master, pending);
+    while (!out.pending.empty() && out.hostOpen && Clock::now() < drainUntil) {
+        writeSome(master, out.pending);
         std::this_thread::sleep_for(std::chrono::milliseconds(1));
     }
-    if (hostOpen) {
+    if (out.hostOpen) {
         // Closing the master discards what the host has not read yet: give it a moment.
         std::this_thread::sleep_for(std::chrono::milliseconds(300));
     }
-    std::cerr << "imutester-sim: " << dataLines << " data lines sent, " << dropped
+    std::cerr << "imutester-sim: " << out.dataLines << " data lines sent, " << out.dropped
               << " not sent (no host or output buffer full)\n";
-    if (!link.empty()) {
-        ::unlink(link.c_str());
+    if (!o.link.empty()) {
+        ::unlink(o.link.c_str());
     }
     ::close(master);
     return 0;

@@ -171,6 +171,324 @@ std::string axisOf(const std::string& name) {
     return {};
 }
 
+// One read of a timestamped CSV (readTimestampCsv): its lines, its header and its rows, with the
+// rows' exact times kept for the unit decided at the end.
+class TimestampCsv {
+public:
+    TimestampCsv(ByteSource& source, const ReadOptions* stream)
+        : source_(source)
+        , stream_(stream)
+        , sink_(stream != nullptr ? stream->rows : nullptr)
+        , size_(source.size()) {
+        table_.source = source.name();
+        table_.format = LogFormat::TimestampCsv;
+        table_.topic = "csv";
+        table_.type = "csv";
+    }
+
+    // Reads every line: the header, then the rows, up to the end or a last line cut short.
+    void readLines() {
+        while (nextLine()) {
+            const std::string_view line = io::trimBlanks(carry_);
+            if (line.empty()) {
+                continue;
+            }
+            if (names_.empty()) {
+                if (!readHeader(line) || header_) {
+                    continue;
+                }
+            } else if (line.starts_with("#")) {
+                continue;
+            }
+            if (!readRow(line)) {
+                break; // the last line, cut short, dropped
+            }
+        }
+    }
+
+    [[nodiscard]] LogTable& table() noexcept { return table_; }
+    [[nodiscard]] const std::vector<Decimal>& times() const noexcept { return times_; }
+    [[nodiscard]] const std::string& timeName() const noexcept { return timeName_; }
+    // The unit the time column's name gives ("[ns]", "_ms", ...), if any.
+    [[nodiscard]] std::optional<TimeUnit> unitFromHeader() const noexcept { return fromHeader_; }
+
+private:
+    // One line, possibly across windows, into carry_; false at the end of the file.
+    bool nextLine() {
+        if (pos_ >= size_) {
+            return false;
+        }
+        carry_.clear();
+        terminated_ = false;
+        while (pos_ < size_) {
+            const std::size_t n =
+                static_cast<std::size_t>(std::min<std::uint64_t>(size_ - pos_, 1 << 16));
+            const auto bytes = source_.view(pos_, n);
+            const auto* begin = reinterpret_cast<const char*>(bytes.data());
+            const auto* nl = static_cast<const char*>(std::memchr(begin, '\n', n));
+            const std::size_t take = nl ? static_cast<std::size_t>(nl - begin) : n;
+            carry_.append(begin, take);
+            pos_ += take + (nl ? 1 : 0);
+            if (carry_.size() > kMaxLine) {
+                throw io::InputError(source_.name(), lineNo_ + 1, 0, io::lineTooLong(kMaxLine));
+            }
+            if (nl) {
+                terminated_ = true;
+                break;
+            }
+        }
+        ++lineNo_;
+        return true;
+    }
+
+    // The first content line: the delimiter, the column names (col1, col2, ... when it is
+    // already a row), the time column and the columns kept. false: a bare '#', no header there.
+    bool readHeader(std::string_view line) {
+        std::string_view h = line;
+        if (h.starts_with("#")) {
+            h.remove_prefix(1);
+        }
+        delimiter_ = io::detectDelimiter(h);
+        io::splitCells(h, delimiter_, io::CellRules::Log, cells_);
+        if (cells_.empty()) {
+            return false;
+        }
+        Decimal probe;
+        header_ = !parseDecimal(cells_.front().text, probe);
+        for (std::size_t k = 0; k < cells_.size(); ++k) {
+            names_.push_back(header_ ? std::string(cells_[k].text) : "col" + std::to_string(k + 1));
+        }
+        for (std::size_t k = 0; header_ && k < names_.size(); ++k) {
+            const std::string l = lower(names_[k]);
+            if (l.find("time") != std::string::npos || l.find("stamp") != std::string::npos) {
+                timeColumn_ = k;
+                break;
+            }
+        }
+        timeName_ = names_[timeColumn_];
+        fromHeader_ = header_ ? unitInName(timeName_) : std::nullopt;
+        for (std::size_t k = 0; k < names_.size(); ++k) {
+            if (k == timeColumn_) {
+                continue;
+            }
+            auto [name, u] = nameAndUnit(names_[k]);
+            table_.info.push_back({name, u, axisOf(name)});
+        }
+        if (stream_ != nullptr) {
+            selectColumns();
+        } else {
+            table_.columns.assign(table_.info.size(), {});
+        }
+        return true;
+    }
+
+    // A streamed read: the columns stream_ selects, handed to the sink or kept in the table.
+    void selectColumns() {
+        LogTable selected;
+        selected.info = table_.info;
+        for (const std::string& selector : stream_->columns) {
+            const auto k = selected.find(selector);
+            if (!k) {
+                std::string have;
+                for (const LogColumn& c : table_.info) {
+                    have += (have.empty() ? "" : ", ") + c.name;
+                }
+                throw io::InputError(source_.name(), 0, 0,
+                                     "no column or axis '" + selector + "'; columns: " + have);
+            }
+            picked_.push_back(*k);
+        }
+        for (std::size_t k = 0; stream_->columns.empty() && k < table_.info.size(); ++k) {
+            picked_.push_back(k);
+        }
+        std::vector<LogColumn> info;
+        for (const std::size_t k : picked_) {
+            info.push_back(table_.info[k]);
+        }
+        table_.info = std::move(info);
+        all_.resize(names_.size());
+        out_.resize(picked_.size());
+        if (sink_ != nullptr) {
+            sink_->columns(table_.info);
+        } else {
+            table_.columns.assign(table_.info.size(), {});
+        }
+    }
+
+    // The last line, unterminated: cut short by a truncated file rather than malformed.
+    [[nodiscard]] bool cutShort() const noexcept { return !terminated_ && pos_ >= size_; }
+
+    // One data row: its time and values kept; false when it is the last line, cut short, and
+    // dropped with a warning (the values of a cell-by-cell read already kept are cut by the
+    // caller to the rows with a time).
+    bool readRow(std::string_view line) {
+        io::splitCells(line, delimiter_, io::CellRules::Log, cells_);
+        if (cells_.size() != names_.size()) {
+            if (cutShort()) {
+                table_.warnings.push_back("line " + std::to_string(lineNo_) +
+                                          ": last line cut short (" +
+                                          std::to_string(cells_.size()) + " of " +
+                                          std::to_string(names_.size()) + " cells); dropped");
+                return false;
+            }
+            throw io::InputError(source_.name(), lineNo_, 0,
+                                 "has " + std::to_string(cells_.size()) + " cells, the header " +
+                                     std::to_string(names_.size()));
+        }
+        Decimal t;
+        if (!parseDecimal(cells_[timeColumn_].text, t)) {
+            throw io::InputError(source_.name(), lineNo_, timeColumn_ + 1,
+                                 "timestamp '" + printable(cells_[timeColumn_].text.substr(0, 40)) +
+                                     "' is not a number");
+        }
+        std::size_t c = 0;
+        for (std::size_t k = 0; k < cells_.size(); ++k) {
+            if (k == timeColumn_) {
+                continue;
+            }
+            double v = 0.0;
+            std::string_view cell = cells_[k].text;
+            if (!cell.empty() && cell.front() == '+') {
+                cell.remove_prefix(1);
+            }
+            const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
+            if (cell.empty() || ec != std::errc() || p != cell.data() + cell.size() ||
+                !std::isfinite(v)) {
+                if (cutShort()) {
+                    table_.warnings.push_back("line " + std::to_string(lineNo_) +
+                                              ": last line cut short; dropped");
+                    return false;
+                }
+                throw io::InputError(source_.name(), lineNo_, k + 1,
+                                     "'" + printable(cells_[k].text.substr(0, 40)) +
+                                         "' is not a finite number");
+            }
+            if (stream_ != nullptr) {
+                all_[c++] = v;
+            } else {
+                table_.columns[c++].push_back(v);
+            }
+        }
+        if (stream_ != nullptr) {
+            for (std::size_t k = 0; k < picked_.size(); ++k) {
+                out_[k] = all_[picked_[k]];
+            }
+            if (sink_ != nullptr) {
+                sink_->row(0, out_);
+            } else {
+                for (std::size_t k = 0; k < picked_.size(); ++k) {
+                    table_.columns[k].push_back(out_[k]);
+                }
+            }
+        }
+        times_.push_back(t);
+        return true;
+    }
+
+    ByteSource& source_;
+    const ReadOptions* stream_;
+    RowSink* sink_;
+    std::uint64_t size_;
+    LogTable table_;
+    std::vector<std::size_t> picked_; // with a selection: the columns kept, in its order
+    std::vector<double> all_;         // streaming: one row's values
+    std::vector<double> out_;
+    std::vector<std::string> names_;
+    std::size_t timeColumn_ = 0;
+    char delimiter_ = ',';
+    bool header_ = false;
+    std::vector<Decimal> times_;
+    std::uint64_t pos_ = 0;
+    std::size_t lineNo_ = 0;
+    std::string carry_;
+    bool terminated_ = false;
+    std::vector<io::Cell> cells_; // the line's, reused
+    std::optional<TimeUnit> fromHeader_;
+    std::string timeName_;
+};
+
+double asDouble(const Decimal& d) {
+    return static_cast<double>(d.whole) + static_cast<double>(d.nano) * 1e-9;
+}
+
+// The unit: given, else the header's, else the magnitude of epoch times, else the spacing; a
+// warning when none of them tells.
+CsvTimeUnit decideUnit(std::optional<TimeUnit> unit, const TimestampCsv& csv,
+                       std::vector<std::string>& warnings) {
+    const std::vector<Decimal>& times = csv.times();
+    if (unit) {
+        return {*unit, "given"};
+    }
+    if (const auto fromHeader = csv.unitFromHeader()) {
+        return {*fromHeader, "header '" + csv.timeName() + "'"};
+    }
+    const double first = std::fabs(asDouble(times.front()));
+    std::vector<double> steps;
+    for (std::size_t k = 1; k < times.size() && steps.size() < 10001; ++k) {
+        const double d = asDouble(times[k]) - asDouble(times[k - 1]);
+        if (d > 0.0) {
+            steps.push_back(d);
+        }
+    }
+    double median = 0.0;
+    if (!steps.empty()) {
+        std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2),
+                         steps.end());
+        median = steps[steps.size() / 2];
+    }
+    if (first > 1e17) {
+        return {TimeUnit::Nanoseconds, "magnitude (epoch time in ns)"};
+    }
+    if (first > 1e14) {
+        return {TimeUnit::Microseconds, "magnitude (epoch time in us)"};
+    }
+    if (first > 1e11) {
+        return {TimeUnit::Milliseconds, "magnitude (epoch time in ms)"};
+    }
+    if (first > 1e8) {
+        return {TimeUnit::Seconds, "magnitude (epoch time in s)"};
+    }
+    for (const TimeUnit u : {TimeUnit::Nanoseconds, TimeUnit::Microseconds, TimeUnit::Milliseconds,
+                             TimeUnit::Seconds}) {
+        const double rate = median > 0.0 ? 1e9 / (median * static_cast<double>(unitNs(u))) : 0.0;
+        if (rate >= 5.0 && rate < 5000.0) {
+            return {u, "spacing (median step " + std::to_string(median) + " gives " +
+                           std::to_string(rate) + " Hz)"};
+        }
+    }
+    warnings.push_back("timestamp unit not recognised; seconds assumed "
+                       "(give the unit to override)");
+    return {TimeUnit::Seconds, "default (no spacing between 5 Hz and 5 kHz in any unit)"};
+}
+
+// The rows' times in s from the first (table.time, table.originNs), exact in ns; throws when a
+// time does not fit int64 ns.
+void setTimes(LogTable& table, const std::vector<Decimal>& times, TimeUnit unit,
+              const std::string& source) {
+    const std::int64_t scale = unitNs(unit);
+    std::vector<std::int64_t> ns(times.size());
+    for (std::size_t k = 0; k < times.size(); ++k) {
+        std::int64_t whole = 0;
+        if (__builtin_mul_overflow(times[k].whole, scale, &whole)) {
+            throw io::InputError(source, 0, 0,
+                                 "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
+        }
+        if (__builtin_add_overflow(whole, times[k].nano * scale / 1'000'000'000, &ns[k])) {
+            throw io::InputError(source, 0, 0,
+                                 "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
+        }
+    }
+    table.originNs = ns.front();
+    table.time.resize(ns.size());
+    for (std::size_t k = 0; k < ns.size(); ++k) {
+        std::int64_t d = 0;
+        table.time[k] =
+            __builtin_sub_overflow(ns[k], table.originNs, &d)
+                ? (static_cast<double>(ns[k]) - static_cast<double>(table.originNs)) * 1e-9
+                : static_cast<double>(d) * 1e-9;
+    }
+}
+
 } // namespace
 
 bool looksLikeTimestampCsv(std::string_view head) noexcept {
@@ -190,271 +508,25 @@ bool looksLikeTimestampCsv(std::string_view head) noexcept {
 
 LogTable readTimestampCsv(ByteSource& source, std::optional<TimeUnit> unit, CsvTimeUnit* decided,
                           const ReadOptions* stream) {
-    RowSink* const sink = stream != nullptr ? stream->rows : nullptr;
-    std::vector<std::size_t> picked; // with a selection: the columns kept, in its order
-    std::vector<double> all;         // streaming: one row's values
-    std::vector<double> out;
-    LogTable table;
-    table.source = source.name();
-    table.format = LogFormat::TimestampCsv;
-    table.topic = "csv";
-    table.type = "csv";
-    std::vector<std::string> names;
-    std::size_t timeColumn = 0;
-    char delimiter = ',';
-    bool header = false;
-    std::vector<Decimal> times;
-    std::uint64_t pos = 0;
-    std::size_t lineNo = 0;
-    std::string carry;
-    std::optional<TimeUnit> fromHeader;
-    std::string timeName;
-    std::vector<io::Cell> cells; // the line's, reused
-    const std::uint64_t size = source.size();
-    while (pos < size) {
-        // One line, possibly across windows.
-        carry.clear();
-        bool terminated = false;
-        while (pos < size) {
-            const std::size_t n =
-                static_cast<std::size_t>(std::min<std::uint64_t>(size - pos, 1 << 16));
-            const auto bytes = source.view(pos, n);
-            const auto* begin = reinterpret_cast<const char*>(bytes.data());
-            const auto* nl = static_cast<const char*>(std::memchr(begin, '\n', n));
-            const std::size_t take = nl ? static_cast<std::size_t>(nl - begin) : n;
-            carry.append(begin, take);
-            pos += take + (nl ? 1 : 0);
-            if (carry.size() > kMaxLine) {
-                throw io::InputError(source.name(), lineNo + 1, 0, io::lineTooLong(kMaxLine));
-            }
-            if (nl) {
-                terminated = true;
-                break;
-            }
-        }
-        ++lineNo;
-        std::string_view line = io::trimBlanks(carry);
-        if (line.empty()) {
-            continue;
-        }
-        if (names.empty()) {
-            std::string_view h = line;
-            if (h.starts_with("#")) {
-                h.remove_prefix(1);
-            }
-            delimiter = io::detectDelimiter(h);
-            io::splitCells(h, delimiter, io::CellRules::Log, cells);
-            if (cells.empty()) {
-                continue; // a bare '#' line: no header there
-            }
-            Decimal probe;
-            header = !parseDecimal(cells.front().text, probe);
-            for (std::size_t k = 0; k < cells.size(); ++k) {
-                names.push_back(header ? std::string(cells[k].text)
-                                       : "col" + std::to_string(k + 1));
-            }
-            for (std::size_t k = 0; header && k < names.size(); ++k) {
-                const std::string l = lower(names[k]);
-                if (l.find("time") != std::string::npos || l.find("stamp") != std::string::npos) {
-                    timeColumn = k;
-                    break;
-                }
-            }
-            timeName = names[timeColumn];
-            fromHeader = header ? unitInName(timeName) : std::nullopt;
-            for (std::size_t k = 0; k < names.size(); ++k) {
-                if (k == timeColumn) {
-                    continue;
-                }
-                auto [name, u] = nameAndUnit(names[k]);
-                table.info.push_back({name, u, axisOf(name)});
-            }
-            if (stream != nullptr) {
-                LogTable selected;
-                selected.info = table.info;
-                for (const std::string& selector : stream->columns) {
-                    const auto k = selected.find(selector);
-                    if (!k) {
-                        std::string have;
-                        for (const LogColumn& c : table.info) {
-                            have += (have.empty() ? "" : ", ") + c.name;
-                        }
-                        throw io::InputError(source.name(), 0, 0,
-                                             "no column or axis '" + selector +
-                                                 "'; columns: " + have);
-                    }
-                    picked.push_back(*k);
-                }
-                for (std::size_t k = 0; stream->columns.empty() && k < table.info.size(); ++k) {
-                    picked.push_back(k);
-                }
-                std::vector<LogColumn> info;
-                for (const std::size_t k : picked) {
-                    info.push_back(table.info[k]);
-                }
-                table.info = std::move(info);
-                all.resize(names.size());
-                out.resize(picked.size());
-                if (sink != nullptr) {
-                    sink->columns(table.info);
-                } else {
-                    table.columns.assign(table.info.size(), {});
-                }
-            } else {
-                table.columns.assign(table.info.size(), {});
-            }
-            if (header) {
-                continue;
-            }
-        } else if (line.starts_with("#")) {
-            continue;
-        }
-        io::splitCells(line, delimiter, io::CellRules::Log, cells);
-        if (cells.size() != names.size()) {
-            if (!terminated && pos >= size) {
-                table.warnings.push_back("line " + std::to_string(lineNo) +
-                                         ": last line cut short (" + std::to_string(cells.size()) +
-                                         " of " + std::to_string(names.size()) +
-                                         " cells); dropped");
-                break;
-            }
-            throw io::InputError(source.name(), lineNo, 0,
-                                 "has " + std::to_string(cells.size()) + " cells, the header " +
-                                     std::to_string(names.size()));
-        }
-        Decimal t;
-        if (!parseDecimal(cells[timeColumn].text, t)) {
-            throw io::InputError(source.name(), lineNo, timeColumn + 1,
-                                 "timestamp '" + printable(cells[timeColumn].text.substr(0, 40)) +
-                                     "' is not a number");
-        }
-        std::size_t c = 0;
-        for (std::size_t k = 0; k < cells.size(); ++k) {
-            if (k == timeColumn) {
-                continue;
-            }
-            double v = 0.0;
-            std::string_view cell = cells[k].text;
-            if (!cell.empty() && cell.front() == '+') {
-                cell.remove_prefix(1);
-            }
-            const auto [p, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), v);
-            if (cell.empty() || ec != std::errc() || p != cell.data() + cell.size() ||
-                !std::isfinite(v)) {
-                if (!terminated && pos >= size) {
-                    table.warnings.push_back("line " + std::to_string(lineNo) +
-                                             ": last line cut short; dropped");
-                    goto done;
-                }
-                throw io::InputError(source.name(), lineNo, k + 1,
-                                     "'" + printable(cells[k].text.substr(0, 40)) +
-                                         "' is not a finite number");
-            }
-            if (stream != nullptr) {
-                all[c++] = v;
-            } else {
-                table.columns[c++].push_back(v);
-            }
-        }
-        if (stream != nullptr) {
-            for (std::size_t k = 0; k < picked.size(); ++k) {
-                out[k] = all[picked[k]];
-            }
-            if (sink != nullptr) {
-                sink->row(0, out);
-            } else {
-                for (std::size_t k = 0; k < picked.size(); ++k) {
-                    table.columns[k].push_back(out[k]);
-                }
-            }
-        }
-        times.push_back(t);
-    }
-done:
+    TimestampCsv csv(source, stream);
+    csv.readLines();
+    LogTable& table = csv.table();
+    const std::vector<Decimal>& times = csv.times();
     if (times.empty()) {
         throw io::InputError(source.name(), 0, 0, "no data rows");
     }
+    // A last line cut short leaves the values of the cells before its bad one.
     for (auto& column : table.columns) {
         column.resize(times.size());
     }
-    // The unit: given, else the header's, else the magnitude of epoch times, else the spacing.
-    CsvTimeUnit how;
-    auto asDouble = [](const Decimal& d) {
-        return static_cast<double>(d.whole) + static_cast<double>(d.nano) * 1e-9;
-    };
-    if (unit) {
-        how = {*unit, "given"};
-    } else if (fromHeader) {
-        how = {*fromHeader, "header '" + timeName + "'"};
-    } else {
-        const double first = std::fabs(asDouble(times.front()));
-        std::vector<double> steps;
-        for (std::size_t k = 1; k < times.size() && steps.size() < 10001; ++k) {
-            const double d = asDouble(times[k]) - asDouble(times[k - 1]);
-            if (d > 0.0) {
-                steps.push_back(d);
-            }
-        }
-        double median = 0.0;
-        if (!steps.empty()) {
-            std::nth_element(steps.begin(), steps.begin() + static_cast<long>(steps.size() / 2),
-                             steps.end());
-            median = steps[steps.size() / 2];
-        }
-        if (first > 1e17) {
-            how = {TimeUnit::Nanoseconds, "magnitude (epoch time in ns)"};
-        } else if (first > 1e14) {
-            how = {TimeUnit::Microseconds, "magnitude (epoch time in us)"};
-        } else if (first > 1e11) {
-            how = {TimeUnit::Milliseconds, "magnitude (epoch time in ms)"};
-        } else if (first > 1e8) {
-            how = {TimeUnit::Seconds, "magnitude (epoch time in s)"};
-        } else {
-            how = {TimeUnit::Seconds, "default (no spacing between 5 Hz and 5 kHz in any unit)"};
-            for (const TimeUnit u : {TimeUnit::Nanoseconds, TimeUnit::Microseconds,
-                                     TimeUnit::Milliseconds, TimeUnit::Seconds}) {
-                const double rate =
-                    median > 0.0 ? 1e9 / (median * static_cast<double>(unitNs(u))) : 0.0;
-                if (rate >= 5.0 && rate < 5000.0) {
-                    how = {u, "spacing (median step " + std::to_string(median) + " gives " +
-                                  std::to_string(rate) + " Hz)"};
-                    break;
-                }
-            }
-            if (how.how.starts_with("default")) {
-                table.warnings.push_back("timestamp unit not recognised; seconds assumed "
-                                         "(give the unit to override)");
-            }
-        }
-    }
+    const CsvTimeUnit how = decideUnit(unit, csv, table.warnings);
     if (decided) {
         *decided = how;
     }
-    const std::int64_t scale = unitNs(how.unit);
-    std::vector<std::int64_t> ns(times.size());
-    for (std::size_t k = 0; k < times.size(); ++k) {
-        std::int64_t whole = 0;
-        if (__builtin_mul_overflow(times[k].whole, scale, &whole)) {
-            throw io::InputError(source.name(), 0, 0,
-                                 "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
-        }
-        if (__builtin_add_overflow(whole, times[k].nano * scale / 1'000'000'000, &ns[k])) {
-            throw io::InputError(source.name(), 0, 0,
-                                 "timestamp of row " + std::to_string(k + 1) + " overflows in ns");
-        }
-    }
-    table.timeSource = "column '" + timeName + "' in " + std::string(timeUnitName(how.unit)) +
+    setTimes(table, times, how.unit, source.name());
+    table.timeSource = "column '" + csv.timeName() + "' in " + std::string(timeUnitName(how.unit)) +
                        " (unit from " + how.how + ")";
-    table.originNs = ns.front();
-    table.time.resize(ns.size());
-    for (std::size_t k = 0; k < ns.size(); ++k) {
-        std::int64_t d = 0;
-        table.time[k] =
-            __builtin_sub_overflow(ns[k], table.originNs, &d)
-                ? (static_cast<double>(ns[k]) - static_cast<double>(table.originNs)) * 1e-9
-                : static_cast<double>(d) * 1e-9;
-    }
-    return table;
+    return std::move(table);
 }
 
 } // namespace imutester::logs

@@ -232,112 +232,113 @@ NoiseModelFit fitNoiseModel(std::span<const allan::VariancePoint> oadev, std::si
 
 namespace {
 
-NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::size_t samples,
-                          double tau0, const NoiseFitOptions& options) {
+// What the fit works on: the factors and the measured variances at them (y), the enabled terms
+// and their basis (one row per factor, one column per term). Throws io::InputError for data or
+// options the fit cannot take.
+struct FitDesign {
     std::vector<std::int64_t> factors;
+    VectorXd y;
+    std::vector<NoiseTerm> terms;
+    MatrixXd basis;
+};
+
+FitDesign fitDesign(std::span<const allan::VariancePoint> measured, double tau0,
+                    const NoiseFitOptions& options) {
+    FitDesign d;
     for (const allan::VariancePoint& v : measured) {
-        factors.push_back(v.m);
+        d.factors.push_back(v.m);
     }
-    const Index p = static_cast<Index>(factors.size());
-    VectorXd y(p);
+    const Index p = static_cast<Index>(d.factors.size());
+    d.y.resize(p);
     for (Index i = 0; i < p; ++i) {
-        y[i] = measured[static_cast<std::size_t>(i)].variance;
+        d.y[i] = measured[static_cast<std::size_t>(i)].variance;
     }
-    if ((y.array() <= 0.0).all()) {
+    if ((d.y.array() <= 0.0).all()) {
         throw io::InputError("the Allan variance is 0 at every tau: the data are constant");
     }
-    std::vector<NoiseTerm> terms;
     for (NoiseTerm term : kNoiseTerms) {
         if (options.enabled[termIndex(term)]) {
-            terms.push_back(term);
+            d.terms.push_back(term);
         }
     }
-    if (terms.empty()) {
+    if (d.terms.empty()) {
         throw io::InputError("the fit needs at least one enabled term");
     }
-    const Index k = static_cast<Index>(terms.size());
+    const Index k = static_cast<Index>(d.terms.size());
     if (p <= k) {
         throw io::InputError("the fit of " + std::to_string(k) + " terms needs more than " +
                              std::to_string(k) + " octave-spaced tau, got " + std::to_string(p) +
                              ": record longer or widen --tau-min/--tau-max");
     }
-    MatrixXd basis(p, k);
+    d.basis.resize(p, k);
     for (Index i = 0; i < p; ++i) {
-        const double tau = static_cast<double>(factors[static_cast<std::size_t>(i)]) * tau0;
+        const double tau = static_cast<double>(d.factors[static_cast<std::size_t>(i)]) * tau0;
         for (Index j = 0; j < k; ++j) {
-            basis(i, j) = termBasis(terms[static_cast<std::size_t>(j)], tau);
+            d.basis(i, j) = termBasis(d.terms[static_cast<std::size_t>(j)], tau);
         }
     }
+    return d;
+}
 
-    const AllanCovariance model(samples, tau0, factors);
+// The coefficients (c) of the iteratively reweighted fit, its iterations, and the system
+// whitened by the converged model's covariance.
+struct IteratedFit {
+    VectorXd c;
+    int iterations = 0;
+    Whitened w;
+};
 
+IteratedFit iterateFit(const FitDesign& d, std::span<const allan::VariancePoint> measured,
+                       const AllanCovariance& model, const NoiseFitOptions& options) {
+    const Index p = d.y.size();
+    const Index k = static_cast<Index>(d.terms.size());
     // Start: independent points with the white-noise EDF n/m, which only sets the order of
     // magnitude of the weights; the iterations replace it by the model covariance.
     MatrixXd start = MatrixXd::Zero(p, p);
-    const double yMax = y.maxCoeff();
+    const double yMax = d.y.maxCoeff();
     for (Index i = 0; i < p; ++i) {
-        const double v = std::max(y[i], 1e-12 * yMax);
+        const double v = std::max(d.y[i], 1e-12 * yMax);
         const auto& pt = measured[static_cast<std::size_t>(i)];
         start(i, i) = 2.0 * v * v * static_cast<double>(pt.m) / static_cast<double>(pt.n);
     }
-    Whitened w = whiten(start, basis, y);
-    VectorXd c = nonNegativeLeastSquares(w.a, w.b);
-    int iterations = 0;
+    IteratedFit r;
+    r.w = whiten(start, d.basis, d.y);
+    r.c = nonNegativeLeastSquares(r.w.a, r.w.b);
     for (int it = 0; it < options.maxIterations; ++it) {
-        ++iterations;
-        w = whiten(model.covariance(toCoefficients(c, terms)), basis, y);
-        const VectorXd next = nonNegativeLeastSquares(w.a, w.b);
-        const double change = (next - c).cwiseAbs().maxCoeff();
-        const double size = std::max(next.cwiseAbs().maxCoeff(), c.cwiseAbs().maxCoeff());
+        ++r.iterations;
+        r.w = whiten(model.covariance(toCoefficients(r.c, d.terms)), d.basis, d.y);
+        const VectorXd next = nonNegativeLeastSquares(r.w.a, r.w.b);
+        const double change = (next - r.c).cwiseAbs().maxCoeff();
+        const double size = std::max(next.cwiseAbs().maxCoeff(), r.c.cwiseAbs().maxCoeff());
         bool converged = true;
         for (Index j = 0; j < k; ++j) {
-            if (std::abs(next[j] - c[j]) > 1e-6 * std::max(next[j], c[j])) {
+            if (std::abs(next[j] - r.c[j]) > 1e-6 * std::max(next[j], r.c[j])) {
                 converged = false;
             }
         }
-        c = next;
+        r.c = next;
         if (converged || change <= 1e-12 * size) {
             break;
         }
     }
     // The final weights come from the converged model.
-    w = whiten(model.covariance(toCoefficients(c, terms)), basis, y);
+    r.w = whiten(model.covariance(toCoefficients(r.c, d.terms)), d.basis, d.y);
+    return r;
+}
 
-    NoiseModelFit fit;
-    fit.tau0 = tau0;
-    fit.samples = samples;
-    fit.iterations = iterations;
-    fit.coefficients = toCoefficients(c, terms);
-    fit.tauMin = static_cast<double>(factors.front()) * tau0;
-    fit.tauMax = static_cast<double>(factors.back()) * tau0;
-
-    std::vector<Index> free;
+// Uncertainties. The covariance of the points under the fitted model would call a term that
+// sits at zero absent and so make the points it would disturb look too precise: a ramp next to
+// a random walk fitted as 0 came out with a third of its true uncertainty. The noise model for
+// the uncertainties therefore gives every term at least its own 1-sigma level (two rounds
+// settle it), and each term's variance is marginal over every enabled term, not only the
+// non-zero ones. Fills the enabled terms of fit.terms (fit.uncertaintyScale set).
+void estimateTerms(NoiseModelFit& fit, const FitDesign& d, const IteratedFit& r,
+                   const AllanCovariance& model, const NoiseFitOptions& options) {
+    const Index k = static_cast<Index>(d.terms.size());
     std::vector<Index> all;
     for (Index j = 0; j < k; ++j) {
         all.push_back(j);
-        if (c[j] > 0.0) {
-            free.push_back(j);
-        }
     }
-    fit.chiSquare = (w.b - w.a * c).squaredNorm();
-    fit.degreesOfFreedom = static_cast<int>(p) - static_cast<int>(free.size());
-    if (fit.degreesOfFreedom > 0) {
-        // Birge ratio: a misfit beyond what the covariance allows (a term outside the model, a
-        // filtered sensor) widens every uncertainty rather than being ignored.
-        fit.uncertaintyScale =
-            std::max(1.0, std::sqrt(fit.chiSquare / static_cast<double>(fit.degreesOfFreedom)));
-    }
-
-    for (NoiseTerm term : kNoiseTerms) {
-        TermEstimate& e = fit.terms[termIndex(term)];
-        e.term = term;
-    }
-    // Uncertainties. The covariance of the points under the fitted model would call a term that
-    // sits at zero absent and so make the points it would disturb look too precise: a ramp next to
-    // a random walk fitted as 0 came out with a third of its true uncertainty. The noise model for
-    // the uncertainties therefore gives every term at least its own 1-sigma level (two rounds
-    // settle it), and each term's variance is marginal over every enabled term, not only the
-    // non-zero ones.
     const auto coefficientSigmas = [&](const Whitened& wu) {
         VectorXd sigma(k);
         for (Index j = 0; j < k; ++j) {
@@ -349,15 +350,16 @@ NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::s
         }
         return sigma;
     };
-    VectorXd sigmas = coefficientSigmas(w);
+    VectorXd sigmas = coefficientSigmas(r.w);
     for (int round = 0; round < 2; ++round) {
-        const VectorXd floored = c.cwiseMax(sigmas.cwiseMin(1e3 * y.maxCoeff() / basis.maxCoeff()));
-        sigmas =
-            coefficientSigmas(whiten(model.covariance(toCoefficients(floored, terms)), basis, y));
+        const VectorXd floored =
+            r.c.cwiseMax(sigmas.cwiseMin(1e3 * d.y.maxCoeff() / d.basis.maxCoeff()));
+        sigmas = coefficientSigmas(
+            whiten(model.covariance(toCoefficients(floored, d.terms)), d.basis, d.y));
     }
     for (Index j = 0; j < k; ++j) {
-        TermEstimate& e = fit.terms[termIndex(terms[static_cast<std::size_t>(j)])];
-        const double cj = c[j];
+        TermEstimate& e = fit.terms[termIndex(d.terms[static_cast<std::size_t>(j)])];
+        const double cj = r.c[j];
         const double sigmaC = sigmas[j];
         e.coefficient = cj;
         e.coefficientSigma = sigmaC;
@@ -373,13 +375,51 @@ NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::s
             e.sigma = 0.5 * (std::sqrt(cj + sigmaC) - std::sqrt(std::max(0.0, cj - sigmaC)));
         }
     }
+}
+
+NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::size_t samples,
+                          double tau0, const NoiseFitOptions& options) {
+    const FitDesign d = fitDesign(measured, tau0, options);
+    const Index p = d.y.size();
+    const Index k = static_cast<Index>(d.terms.size());
+    const AllanCovariance model(samples, tau0, d.factors);
+    const IteratedFit r = iterateFit(d, measured, model, options);
+
+    NoiseModelFit fit;
+    fit.tau0 = tau0;
+    fit.samples = samples;
+    fit.iterations = r.iterations;
+    fit.coefficients = toCoefficients(r.c, d.terms);
+    fit.tauMin = static_cast<double>(d.factors.front()) * tau0;
+    fit.tauMax = static_cast<double>(d.factors.back()) * tau0;
+
+    int free = 0;
+    for (Index j = 0; j < k; ++j) {
+        if (r.c[j] > 0.0) {
+            ++free;
+        }
+    }
+    fit.chiSquare = (r.w.b - r.w.a * r.c).squaredNorm();
+    fit.degreesOfFreedom = static_cast<int>(p) - free;
+    if (fit.degreesOfFreedom > 0) {
+        // Birge ratio: a misfit beyond what the covariance allows (a term outside the model, a
+        // filtered sensor) widens every uncertainty rather than being ignored.
+        fit.uncertaintyScale =
+            std::max(1.0, std::sqrt(fit.chiSquare / static_cast<double>(fit.degreesOfFreedom)));
+    }
+
+    for (NoiseTerm term : kNoiseTerms) {
+        TermEstimate& e = fit.terms[termIndex(term)];
+        e.term = term;
+    }
+    estimateTerms(fit, d, r, model, options);
 
     const Eigen::MatrixXd cov = model.covariance(fit.coefficients);
     for (Index i = 0; i < p; ++i) {
         FitPoint pt;
-        pt.m = factors[static_cast<std::size_t>(i)];
+        pt.m = d.factors[static_cast<std::size_t>(i)];
         pt.tau = static_cast<double>(pt.m) * tau0;
-        pt.variance = y[i];
+        pt.variance = d.y[i];
         pt.model = modelAllanVariance(fit.coefficients, pt.tau);
         pt.sigma = std::sqrt(std::max(0.0, cov(i, i)));
         pt.edf = pt.sigma > 0.0 ? 2.0 * pt.model * pt.model / (pt.sigma * pt.sigma) : 0.0;

@@ -178,27 +178,14 @@ SpreadSum averagedSpread(const std::vector<MagneticSeries>& poses, std::int64_t 
     return sum;
 }
 
-ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordings,
-                                 const AnalysisSettings& settings) {
-    if (recordings.empty()) {
-        throw io::InputError("the procedure needs at least one sample frequency");
-    }
-    if (!(settings.predictionConfidence > 0.0 && settings.predictionConfidence < 1.0) ||
-        !(settings.allanConfidence > 0.0 && settings.allanConfidence < 1.0)) {
-        throw io::InputError("confidence levels must lie strictly between 0 and 1");
-    }
-    ProcedureResult result;
-    result.factors = columnFactors(settings.dm, settings.columns);
-    const std::size_t rows = recordings.size();
-    const std::size_t cols = result.factors.size() + 1; // + the curve's maximum
-    const std::size_t poses = recordings.front().poses.size();
-    result.poses = poses;
-    if (poses < 2) {
-        throw io::InputError("the procedure needs at least two poses, got " +
-                             std::to_string(poses));
-    }
+namespace {
 
-    // Inputs first, so that bad data fail before any work.
+// Inputs first, so that bad data fail before any work: every recording of every frequency,
+// against result.factors and the first frequency's number of poses; result.frequenciesHz.
+void checkRecordings(const std::vector<FrequencyRecordings>& recordings,
+                     const AnalysisSettings& settings, ProcedureResult& result) {
+    const std::size_t rows = recordings.size();
+    const std::size_t poses = result.poses;
     for (std::size_t i = 0; i < rows; ++i) {
         const FrequencyRecordings& r = recordings[i];
         if (!(r.rateHz > 0.0) || !std::isfinite(r.rateHz)) {
@@ -224,8 +211,15 @@ ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordi
         }
         result.frequenciesHz.push_back(r.rateHz);
     }
+}
 
-    // Step 2: the matrices AllanDeviationsX, -Y, -Z.
+// Step 2: the matrices AllanDeviationsX, -Y, -Z (result.allan) and each frequency's static
+// curve (result.curves); returns the oversampling analysis of each static recording.
+std::vector<oversampling::OversamplingAnalysis>
+allanMatrices(const std::vector<FrequencyRecordings>& recordings, const AnalysisSettings& settings,
+              ProcedureResult& result) {
+    const std::size_t rows = recordings.size();
+    const std::size_t cols = result.factors.size() + 1; // + the curve's maximum
     for (auto& matrix : result.allan) {
         matrix.assign(rows, std::vector<AllanCell>(cols));
     }
@@ -288,11 +282,17 @@ ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordi
         clock.counter = r.still.counter;
         repeats[i] = oversampling::analyseOversampling(channels, clock);
     }
+    return repeats;
+}
 
-    // Steps 6-7: Results. A pose's mean field B_p is one physical field whatever the sample
-    // frequency, so it pools the pose's recordings at every frequency: every row then subtracts
-    // its Allan values from the same B_p, and rows differ only through the values under test
-    // (docs/procedure.md, "reading of step 6").
+// Steps 6-7: Results (result.results) and the best cell (result.best); returns its value. A
+// pose's mean field B_p is one physical field whatever the sample frequency, so it pools the
+// pose's recordings at every frequency: every row then subtracts its Allan values from the same
+// B_p, and rows differ only through the values under test (docs/procedure.md, "reading of
+// step 6").
+double resultsMatrix(const std::vector<FrequencyRecordings>& recordings, ProcedureResult& result) {
+    const std::size_t rows = recordings.size();
+    const std::size_t cols = result.factors.size() + 1; // + the curve's maximum
     const std::vector<std::array<double, 3>> means = poseMeans(recordings);
     result.results.assign(rows, std::vector<double>(cols));
     double bestValue = std::numeric_limits<double>::infinity();
@@ -308,8 +308,15 @@ ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordi
             }
         }
     }
+    return bestValue;
+}
 
-    // The direct check: observed spread of m-averages over the Allan prediction.
+// The direct check (result.prediction): observed spread of m-averages over the Allan
+// prediction.
+void predictionCheck(const std::vector<FrequencyRecordings>& recordings,
+                     const AnalysisSettings& settings, ProcedureResult& result) {
+    const std::size_t rows = recordings.size();
+    const std::size_t cols = result.factors.size() + 1; // + the curve's maximum
     result.prediction.assign(rows, std::vector<PredictionCell>(cols - 1));
     const double alpha = (1.0 - settings.predictionConfidence) / static_cast<double>(cols - 1);
     for (std::size_t i = 0; i < rows; ++i) {
@@ -350,8 +357,13 @@ ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordi
             cell.within = cell.low <= 1.0 && 1.0 <= cell.high;
         }
     }
+}
 
-    // Step 8 and the verdicts.
+// Step 8 and the verdicts (result.verdicts), from the oversampling analyses and the Results.
+void verdicts(const std::vector<oversampling::OversamplingAnalysis>& repeats, double bestValue,
+              ProcedureResult& result) {
+    const std::size_t rows = repeats.size();
+    const std::size_t cols = result.factors.size() + 1; // + the curve's maximum
     double bestRowMinimum = bestValue;
     for (std::size_t i = 0; i < rows; ++i) {
         RowVerdict& v = result.verdicts.emplace_back();
@@ -402,6 +414,34 @@ ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordi
         }
         v.reason = reason;
     }
+}
+
+} // namespace
+
+ProcedureResult analyseProcedure(const std::vector<FrequencyRecordings>& recordings,
+                                 const AnalysisSettings& settings) {
+    if (recordings.empty()) {
+        throw io::InputError("the procedure needs at least one sample frequency");
+    }
+    if (!(settings.predictionConfidence > 0.0 && settings.predictionConfidence < 1.0) ||
+        !(settings.allanConfidence > 0.0 && settings.allanConfidence < 1.0)) {
+        throw io::InputError("confidence levels must lie strictly between 0 and 1");
+    }
+    ProcedureResult result;
+    result.factors = columnFactors(settings.dm, settings.columns);
+    const std::size_t poses = recordings.front().poses.size();
+    result.poses = poses;
+    if (poses < 2) {
+        throw io::InputError("the procedure needs at least two poses, got " +
+                             std::to_string(poses));
+    }
+
+    checkRecordings(recordings, settings, result);
+    const std::vector<oversampling::OversamplingAnalysis> repeats =
+        allanMatrices(recordings, settings, result);
+    const double bestValue = resultsMatrix(recordings, result);
+    predictionCheck(recordings, settings, result);
+    verdicts(repeats, bestValue, result);
     return result;
 }
 

@@ -335,7 +335,7 @@ void ProcedureDriver::pump() {
     timeoutArmed_ = timeoutArmed_ || acknowledgedBefore;
 }
 
-void ProcedureDriver::process(const protocol::Sample& sample) {
+bool ProcedureDriver::trackCounter(const protocol::Sample& sample) {
     // Rate and continuity from the device's counter and time, never the host's clock.
     bool lost = false;
     if (previous_ && sample.seq > previous_->seq && sample.tUs > previous_->tUs) {
@@ -349,6 +349,63 @@ void ProcedureDriver::process(const protocol::Sample& sample) {
         firstWall_ = std::chrono::steady_clock::now();
     }
     lastUs_ = sample.tUs;
+    return lost;
+}
+
+void ProcedureDriver::recordSample(const protocol::Sample& sample, const Task& t,
+                                   const double (&g)[3], bool moving, bool lost, double stillFor,
+                                   double f) {
+    if (t.step == DriverStep::RecordingStill && t.frequency == 0 && !haveRest_) {
+        for (std::size_t a = 0; a < 3; ++a) {
+            restSum_[a] += g[a];
+        }
+        if (++restCount_ == kRestSamples) {
+            for (std::size_t a = 0; a < 3; ++a) {
+                restGyro_[a] = restSum_[a] / static_cast<double>(kRestSamples);
+            }
+            haveRest_ = true;
+        }
+    }
+    if (moving) {
+        // One restart per disturbance: while it lasts, the recording waits for stillness.
+        if (!unsettled_) {
+            restartRecording("The device moved: keep it still; the recording restarts.");
+        }
+        return;
+    }
+    if (lost && !currentSeries().axes[0].empty()) {
+        restartRecording("Samples were lost on the link; the recording restarts.");
+        return;
+    }
+    if (unsettled_) {
+        if (stillFor < settings_.stillSeconds) {
+            return;
+        }
+        unsettled_ = false;
+        const Task& again = tasks_[task_];
+        prompt_ = again.step == DriverStep::RecordingStill
+                      ? "Keep the magnetometer still: recording at " + hzText(f) + " Hz."
+                      : "Keep still: recording pose " + std::to_string(again.pose + 1) + " at " +
+                            hzText(f) + " Hz.";
+    }
+    MagneticSeries& s = currentSeries();
+    for (std::size_t a = 0; a < 3; ++a) {
+        s.axes[a].push_back(sample.axes[6 + a] * scale_.magGaussPerLsb);
+    }
+    s.times.push_back(static_cast<double>(sample.tUs) * 1e-6);
+    s.counter.push_back(static_cast<double>(sample.seq));
+    if (recorder_) {
+        recorder_->append(sample);
+    }
+    const std::size_t needed =
+        t.step == DriverStep::RecordingStill ? settings_.staticPoints : settings_.posePoints;
+    if (s.size() >= needed) {
+        nextTask();
+    }
+}
+
+void ProcedureDriver::process(const protocol::Sample& sample) {
+    const bool lost = trackCounter(sample);
 
     // Motion from the gyroscope against its reading at rest.
     const double g[3] = {sample.axes[3] * scale_.gyroDpsPerLsb,
@@ -391,56 +448,9 @@ void ProcedureDriver::process(const protocol::Sample& sample) {
         }
         break;
     case DriverStep::RecordingStill:
-    case DriverStep::RecordingPose: {
-        if (t.step == DriverStep::RecordingStill && t.frequency == 0 && !haveRest_) {
-            for (std::size_t a = 0; a < 3; ++a) {
-                restSum_[a] += g[a];
-            }
-            if (++restCount_ == kRestSamples) {
-                for (std::size_t a = 0; a < 3; ++a) {
-                    restGyro_[a] = restSum_[a] / static_cast<double>(kRestSamples);
-                }
-                haveRest_ = true;
-            }
-        }
-        if (moving) {
-            // One restart per disturbance: while it lasts, the recording waits for stillness.
-            if (!unsettled_) {
-                restartRecording("The device moved: keep it still; the recording restarts.");
-            }
-            break;
-        }
-        if (lost && !currentSeries().axes[0].empty()) {
-            restartRecording("Samples were lost on the link; the recording restarts.");
-            break;
-        }
-        if (unsettled_) {
-            if (stillFor < settings_.stillSeconds) {
-                break;
-            }
-            unsettled_ = false;
-            const Task& again = tasks_[task_];
-            prompt_ = again.step == DriverStep::RecordingStill
-                          ? "Keep the magnetometer still: recording at " + hzText(f) + " Hz."
-                          : "Keep still: recording pose " + std::to_string(again.pose + 1) +
-                                " at " + hzText(f) + " Hz.";
-        }
-        MagneticSeries& s = currentSeries();
-        for (std::size_t a = 0; a < 3; ++a) {
-            s.axes[a].push_back(sample.axes[6 + a] * scale_.magGaussPerLsb);
-        }
-        s.times.push_back(static_cast<double>(sample.tUs) * 1e-6);
-        s.counter.push_back(static_cast<double>(sample.seq));
-        if (recorder_) {
-            recorder_->append(sample);
-        }
-        const std::size_t needed =
-            t.step == DriverStep::RecordingStill ? settings_.staticPoints : settings_.posePoints;
-        if (s.size() >= needed) {
-            nextTask();
-        }
+    case DriverStep::RecordingPose:
+        recordSample(sample, t, g, moving, lost, stillFor, f);
         break;
-    }
     case DriverStep::Rotating:
         if (moving) {
             nextTask();

@@ -118,6 +118,13 @@ private:
         std::size_t pose = 0;
     };
     void process(const protocol::Sample& sample);
+    // The counter's rate and continuity (measuredRateHz_); true when samples were lost before
+    // this one.
+    bool trackCounter(const protocol::Sample& sample);
+    // A sample of the recording steps: the gyroscope's rest, a restart on motion or loss, else
+    // the series (and the recorder) take it.
+    void recordSample(const protocol::Sample& sample, const Task& t, const double (&g)[3],
+                      bool moving, bool lost, double stillFor, double f);
     void enterTask();
     void nextTask();
     void restartRecording(const std::string& why);

@@ -143,7 +143,9 @@ inline void ulogMessage(Out& o, char type, const Bytes& body) {
     o.raw(body);
 }
 
-inline Bytes ulog(const std::vector<ImuSample>& samples, const ULogOptions& opt = {}) {
+// The definitions section: header, flag bits (their offset in *flagsAt), formats, an info
+// message and the subscriptions.
+inline Out ulogDefinitions(const ULogOptions& opt, std::size_t* flagsAt) {
     Out o;
     o.raw(std::string("ULog", 4));
     o.u8(0x01);
@@ -152,7 +154,7 @@ inline Bytes ulog(const std::vector<ImuSample>& samples, const ULogOptions& opt 
     o.u8(1); // version
     o.u64(1000);
     // Flag bits: compat[8], incompat[8] (bit 0: data appended), appended_offsets[3].
-    const std::size_t flagsAt = o.size();
+    *flagsAt = o.size();
     {
         Out f;
         for (int k = 0; k < 8; ++k) {
@@ -205,7 +207,98 @@ inline Bytes ulog(const std::vector<ImuSample>& samples, const ULogOptions& opt 
     }
     subscribe(0, 3, "sensor_mag");
     subscribe(0, 4, "debug_nested");
-    auto us = [](const ImuSample& s) { return static_cast<std::uint64_t>(s.ns / 1000); };
+    return o;
+}
+
+// A sample's time in the log: microseconds.
+inline std::uint64_t ulogMicros(const ImuSample& s) {
+    return static_cast<std::uint64_t>(s.ns / 1000);
+}
+
+// Sample k of count: sensor_combined, the gyroscope(s), every fourth the magnetometer, with the
+// first a nested message, a logged string and a sync; a dropout in the middle when asked.
+inline void ulogSampleMessages(Out& o, const ImuSample& s, std::size_t k, std::size_t count,
+                               const ULogOptions& opt) {
+    Out d;
+    d.u16(0);
+    d.u64(ulogMicros(s));
+    for (int i = 0; i < 3; ++i) {
+        d.f32(static_cast<float>(s.g[i]));
+    }
+    d.u32(4000);
+    d.i32(0);
+    for (int i = 0; i < 3; ++i) {
+        d.f32(static_cast<float>(s.a[i]));
+    }
+    d.u32(4000);
+    d.u8(0);
+    d.u8(0);
+    // _padding0 at the end left out, as PX4 does
+    ulogMessage(o, 'D', d.b);
+    for (std::uint16_t id = 1; id <= (opt.secondGyro ? 2 : 1); ++id) {
+        Out g;
+        g.u16(id);
+        g.u64(ulogMicros(s));
+        g.u64(ulogMicros(s));
+        g.u32(id);
+        for (int i = 0; i < 3; ++i) {
+            g.f32(static_cast<float>(s.g[i] * id));
+        }
+        g.f32(25.0F);
+        g.u32(0);
+        g.u8(0);
+        g.u8(0);
+        g.u8(0);
+        g.u8(1);
+        ulogMessage(o, 'D', g.b);
+    }
+    if (k % 4 == 0) {
+        Out m;
+        m.u16(3);
+        m.u64(ulogMicros(s));
+        m.u64(ulogMicros(s));
+        m.u32(7);
+        for (int i = 0; i < 3; ++i) {
+            m.f32(static_cast<float>(s.m[i]));
+        }
+        m.f32(25.0F);
+        m.u32(0);
+        m.u8(0);
+        for (int i = 0; i < 7; ++i) {
+            m.u8(0);
+        }
+        ulogMessage(o, 'D', m.b);
+    }
+    if (k == 0) {
+        Out n;
+        n.u16(4);
+        n.u64(ulogMicros(s));
+        for (int i = 0; i < 6; ++i) {
+            n.f32(static_cast<float>(i + 1));
+        }
+        n.raw(std::string("abcd"));
+        ulogMessage(o, 'D', n.b);
+        Out l; // a logged string
+        l.u8('6');
+        l.u64(ulogMicros(s));
+        l.raw(std::string("armed"));
+        ulogMessage(o, 'L', l.b);
+        Out sync;
+        for (const std::uint8_t b : {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12}) {
+            sync.u8(b);
+        }
+        ulogMessage(o, 'S', sync.b);
+    }
+    if (opt.dropout && k == count / 2) {
+        Out drop;
+        drop.u16(150);
+        ulogMessage(o, 'O', drop.b);
+    }
+}
+
+inline Bytes ulog(const std::vector<ImuSample>& samples, const ULogOptions& opt = {}) {
+    std::size_t flagsAt = 0;
+    Out o = ulogDefinitions(opt, &flagsAt);
     std::size_t appendedAt = 0;
     for (std::size_t k = 0; k < samples.size(); ++k) {
         const ImuSample& s = samples[k];
@@ -214,84 +307,10 @@ inline Bytes ulog(const std::vector<ImuSample>& samples, const ULogOptions& opt 
             o.u16(60);
             o.u8('D');
             o.u16(0);
-            o.u64(us(s));
+            o.u64(ulogMicros(s));
             appendedAt = o.size();
         }
-        Out d;
-        d.u16(0);
-        d.u64(us(s));
-        for (int i = 0; i < 3; ++i) {
-            d.f32(static_cast<float>(s.g[i]));
-        }
-        d.u32(4000);
-        d.i32(0);
-        for (int i = 0; i < 3; ++i) {
-            d.f32(static_cast<float>(s.a[i]));
-        }
-        d.u32(4000);
-        d.u8(0);
-        d.u8(0);
-        // _padding0 at the end left out, as PX4 does
-        ulogMessage(o, 'D', d.b);
-        for (std::uint16_t id = 1; id <= (opt.secondGyro ? 2 : 1); ++id) {
-            Out g;
-            g.u16(id);
-            g.u64(us(s));
-            g.u64(us(s));
-            g.u32(id);
-            for (int i = 0; i < 3; ++i) {
-                g.f32(static_cast<float>(s.g[i] * id));
-            }
-            g.f32(25.0F);
-            g.u32(0);
-            g.u8(0);
-            g.u8(0);
-            g.u8(0);
-            g.u8(1);
-            ulogMessage(o, 'D', g.b);
-        }
-        if (k % 4 == 0) {
-            Out m;
-            m.u16(3);
-            m.u64(us(s));
-            m.u64(us(s));
-            m.u32(7);
-            for (int i = 0; i < 3; ++i) {
-                m.f32(static_cast<float>(s.m[i]));
-            }
-            m.f32(25.0F);
-            m.u32(0);
-            m.u8(0);
-            for (int i = 0; i < 7; ++i) {
-                m.u8(0);
-            }
-            ulogMessage(o, 'D', m.b);
-        }
-        if (k == 0) {
-            Out n;
-            n.u16(4);
-            n.u64(us(s));
-            for (int i = 0; i < 6; ++i) {
-                n.f32(static_cast<float>(i + 1));
-            }
-            n.raw(std::string("abcd"));
-            ulogMessage(o, 'D', n.b);
-            Out l; // a logged string
-            l.u8('6');
-            l.u64(us(s));
-            l.raw(std::string("armed"));
-            ulogMessage(o, 'L', l.b);
-            Out sync;
-            for (const std::uint8_t b : {0x2F, 0x73, 0x13, 0x20, 0x25, 0x0C, 0xBB, 0x12}) {
-                sync.u8(b);
-            }
-            ulogMessage(o, 'S', sync.b);
-        }
-        if (opt.dropout && k == samples.size() / 2) {
-            Out drop;
-            drop.u16(150);
-            ulogMessage(o, 'O', drop.b);
-        }
+        ulogSampleMessages(o, s, k, samples.size(), opt);
     }
     if (opt.appended) {
         // appended_offsets[0] (after 3 header bytes, 8 compat and 8 incompat flags)
@@ -509,46 +528,50 @@ inline Bytes bagTime(std::int64_t ns) {
     return o.b;
 }
 
+// The bag header record, padded to 4096 bytes (written again at the end, with the index).
+inline Bytes bagHeaderRecord(std::uint64_t indexPos, std::uint32_t conns, std::uint32_t chunks) {
+    Out h;
+    bagField(h, "op", {0x03});
+    bagField(h, "index_pos", bytesOf(indexPos));
+    bagField(h, "conn_count", bytesOf(conns));
+    bagField(h, "chunk_count", bytesOf(chunks));
+    Out r;
+    r.u32(static_cast<std::uint32_t>(h.size()));
+    r.raw(h.b);
+    const std::size_t pad = 4096 - 4 - h.size() - 4;
+    r.u32(static_cast<std::uint32_t>(pad));
+    r.raw(std::string(pad, ' '));
+    return r.b;
+}
+
+// A connection of the bag: its topic and its message type.
+struct BagConnection {
+    std::uint32_t id;
+    std::string topic, type, md5, definition;
+};
+
+inline void bagConnectionRecord(Out& out, const BagConnection& c) {
+    Out data;
+    bagField(data, "topic", bytesOf(c.topic));
+    bagField(data, "type", bytesOf(c.type));
+    bagField(data, "md5sum", bytesOf(c.md5));
+    bagField(data, "message_definition", bytesOf(c.definition));
+    bagRecord(out, {{"op", {0x07}}, {"conn", bytesOf(c.id)}, {"topic", bytesOf(c.topic)}}, data.b);
+}
+
 // compression: "none", "bz2" or "lz4"; messagesPerChunk messages per chunk.
 inline Bytes rosbag(const std::vector<ImuSample>& samples, const std::string& compression,
                     std::size_t messagesPerChunk = 500) {
     Out o;
     o.raw(std::string("#ROSBAG V2.0\n"));
     const std::size_t bagHeaderAt = o.size();
-    auto bagHeader = [&](std::uint64_t indexPos, std::uint32_t conns, std::uint32_t chunks) {
-        Out h;
-        bagField(h, "op", {0x03});
-        bagField(h, "index_pos", bytesOf(indexPos));
-        bagField(h, "conn_count", bytesOf(conns));
-        bagField(h, "chunk_count", bytesOf(chunks));
-        Out r;
-        r.u32(static_cast<std::uint32_t>(h.size()));
-        r.raw(h.b);
-        const std::size_t pad = 4096 - 4 - h.size() - 4;
-        r.u32(static_cast<std::uint32_t>(pad));
-        r.raw(std::string(pad, ' '));
-        return r.b;
-    };
-    o.raw(bagHeader(0, 0, 0));
-    struct Conn {
-        std::uint32_t id;
-        std::string topic, type, md5, definition;
-    };
-    const std::vector<Conn> conns = {
+    o.raw(bagHeaderRecord(0, 0, 0));
+    const std::vector<BagConnection> conns = {
         {0, "/imu/data", "sensor_msgs/Imu", "6a62c6daae103f4ff57a132d6f95cec2", kRos1ImuDefinition},
         {1, "/imu/mag", "sensor_msgs/MagneticField", "2f3b0b43eed0c9501de0fa3ff89a45aa",
          kRos1MagDefinition},
         {2, "/rosout_text", "std_msgs/String", "992ce8a1687cec8c8bd883ec73ca41d1",
          "string data\n"}};
-    auto connectionRecord = [&](Out& out, const Conn& c) {
-        Out data;
-        bagField(data, "topic", bytesOf(c.topic));
-        bagField(data, "type", bytesOf(c.type));
-        bagField(data, "md5sum", bytesOf(c.md5));
-        bagField(data, "message_definition", bytesOf(c.definition));
-        bagRecord(out, {{"op", {0x07}}, {"conn", bytesOf(c.id)}, {"topic", bytesOf(c.topic)}},
-                  data.b);
-    };
     struct ChunkInfo {
         std::uint64_t pos;
         std::int64_t start, end;
@@ -561,8 +584,8 @@ inline Bytes rosbag(const std::vector<ImuSample>& samples, const std::string& co
         ChunkInfo info{o.size(), samples[first].ns, samples[last - 1].ns, {0, 0, 0}};
         std::vector<std::pair<std::int64_t, std::uint32_t>> index[3];
         if (first == 0) {
-            for (const Conn& c : conns) {
-                connectionRecord(inner, c);
+            for (const BagConnection& c : conns) {
+                bagConnectionRecord(inner, c);
             }
         }
         for (std::size_t k = first; k < last; ++k) {
@@ -618,8 +641,8 @@ inline Bytes rosbag(const std::vector<ImuSample>& samples, const std::string& co
         infos.push_back(info);
     }
     const std::uint64_t indexPos = o.size();
-    for (const Conn& c : conns) {
-        connectionRecord(o, c);
+    for (const BagConnection& c : conns) {
+        bagConnectionRecord(o, c);
     }
     for (const ChunkInfo& info : infos) {
         Out d;
@@ -636,7 +659,7 @@ inline Bytes rosbag(const std::vector<ImuSample>& samples, const std::string& co
                    {"count", bytesOf(std::uint32_t{3})}},
                   d.b);
     }
-    const Bytes header = bagHeader(indexPos, 3, static_cast<std::uint32_t>(infos.size()));
+    const Bytes header = bagHeaderRecord(indexPos, 3, static_cast<std::uint32_t>(infos.size()));
     std::copy(header.begin(), header.end(), o.b.begin() + static_cast<long>(bagHeaderAt));
     return o.b;
 }
@@ -652,58 +675,46 @@ inline void mcapString(Out& o, const std::string& s) {
     o.raw(s);
 }
 
-// compression: "", "zstd" or "lz4"; summary: write the summary section (schemas, channels,
-// statistics, chunk indexes) and a footer pointing at it, else a footer of zeros.
-inline Bytes mcap(const std::vector<ImuSample>& samples, const std::string& compression,
-                  bool summary, std::size_t messagesPerChunk = 400) {
-    Out o;
-    const std::uint8_t magic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-    for (const std::uint8_t c : magic) {
-        o.u8(c);
-    }
-    {
-        Out h;
-        mcapString(h, "ros2");
-        mcapString(h, "imutester-test-writer");
-        mcapRecord(o, 0x01, h.b);
-    }
-    auto schema = [](std::uint16_t id, const std::string& name, const std::string& text) {
-        Out s;
-        s.u16(id);
-        mcapString(s, name);
-        mcapString(s, "ros2msg");
-        mcapString(s, text);
-        return s.b;
-    };
-    auto channel = [](std::uint16_t id, std::uint16_t schemaId, const std::string& topic) {
-        Out c;
-        c.u16(id);
-        c.u16(schemaId);
-        mcapString(c, topic);
-        mcapString(c, "cdr");
-        Out meta;
-        mcapString(meta, "offered_qos_profiles");
-        mcapString(meta, "");
-        c.u32(static_cast<std::uint32_t>(meta.size()));
-        c.raw(meta.b);
-        return c.b;
-    };
-    const Bytes schemas[3] = {
-        schema(1, "sensor_msgs/msg/Imu", kRos2ImuDefinition),
-        schema(2, "sensor_msgs/msg/MagneticField",
-               "std_msgs/Header header\ngeometry_msgs/Vector3 magnetic_field\nfloat64[9] "
-               "magnetic_field_covariance\n=====\nMSG: std_msgs/Header\nbuiltin_interfaces/Time "
-               "stamp\nstring frame_id\n=====\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 "
-               "nanosec\n=====\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"),
-        schema(3, "std_msgs/msg/String", "string data\n")};
-    const Bytes channels[3] = {channel(1, 1, "/imu"), channel(2, 2, "/mag"),
-                               channel(3, 3, "/chatter")};
-    std::uint64_t counts[4] = {0, 0, 0, 0};
-    struct ChunkIndex {
-        std::int64_t start, end;
-        std::uint64_t pos, length, uncompressed, compressedSize;
-    };
-    std::vector<ChunkIndex> chunkIndexes;
+// An MCAP Schema record's content (ros2msg encoding).
+inline Bytes mcapSchema(std::uint16_t id, const std::string& name, const std::string& text) {
+    Out s;
+    s.u16(id);
+    mcapString(s, name);
+    mcapString(s, "ros2msg");
+    mcapString(s, text);
+    return s.b;
+}
+
+// An MCAP Channel record's content (cdr messages, ROS 2's empty QoS metadata).
+inline Bytes mcapChannel(std::uint16_t id, std::uint16_t schemaId, const std::string& topic) {
+    Out c;
+    c.u16(id);
+    c.u16(schemaId);
+    mcapString(c, topic);
+    mcapString(c, "cdr");
+    Out meta;
+    mcapString(meta, "offered_qos_profiles");
+    mcapString(meta, "");
+    c.u32(static_cast<std::uint32_t>(meta.size()));
+    c.raw(meta.b);
+    return c.b;
+}
+
+// Where a chunk is and what it spans, for the summary's Chunk Index records.
+struct McapChunkIndex {
+    std::int64_t start, end;
+    std::uint64_t pos, length, uncompressed, compressedSize;
+};
+
+// The data section: the samples on /imu (every fourth also on /mag, the first of each chunk's
+// also a /chatter string), messagesPerChunk to a chunk, the schemas and channels in the first,
+// each chunk followed by its message indexes. counts[channel]: the messages written.
+inline std::vector<McapChunkIndex> mcapChunks(Out& o, const std::vector<ImuSample>& samples,
+                                              const std::string& compression,
+                                              std::size_t messagesPerChunk,
+                                              const Bytes (&schemas)[3], const Bytes (&channels)[3],
+                                              std::uint64_t (&counts)[4]) {
+    std::vector<McapChunkIndex> chunkIndexes;
     std::uint32_t sequence = 0;
     for (std::size_t first = 0; first < samples.size(); first += messagesPerChunk) {
         const std::size_t last = std::min(samples.size(), first + messagesPerChunk);
@@ -761,6 +772,79 @@ inline Bytes mcap(const std::vector<ImuSample>& samples, const std::string& comp
             mcapRecord(o, 0x07, mi.b);
         }
     }
+    return chunkIndexes;
+}
+
+// The summary section: schemas, channels, statistics and chunk indexes.
+inline void mcapSummary(Out& o, const std::vector<ImuSample>& samples,
+                        const std::string& compression, const Bytes (&schemas)[3],
+                        const Bytes (&channels)[3], const std::uint64_t (&counts)[4],
+                        const std::vector<McapChunkIndex>& chunkIndexes) {
+    for (int k = 0; k < 3; ++k) {
+        mcapRecord(o, 0x03, schemas[k]);
+    }
+    for (int k = 0; k < 3; ++k) {
+        mcapRecord(o, 0x04, channels[k]);
+    }
+    Out st;
+    st.u64(counts[1] + counts[2] + counts[3]);
+    st.u16(3);
+    st.u32(3);
+    st.u32(0);
+    st.u32(0);
+    st.u32(static_cast<std::uint32_t>(chunkIndexes.size()));
+    st.u64(static_cast<std::uint64_t>(samples.front().ns));
+    st.u64(static_cast<std::uint64_t>(samples.back().ns));
+    st.u32(3 * 10);
+    for (std::uint16_t ch = 1; ch <= 3; ++ch) {
+        st.u16(ch);
+        st.u64(counts[ch]);
+    }
+    mcapRecord(o, 0x0B, st.b);
+    for (const McapChunkIndex& ci : chunkIndexes) {
+        Out c;
+        c.u64(static_cast<std::uint64_t>(ci.start));
+        c.u64(static_cast<std::uint64_t>(ci.end));
+        c.u64(ci.pos);
+        c.u64(ci.length);
+        c.u32(0); // message index offsets: none listed
+        c.u64(0);
+        mcapString(c, compression);
+        c.u64(ci.compressedSize);
+        c.u64(ci.uncompressed);
+        mcapRecord(o, 0x08, c.b);
+    }
+}
+
+// compression: "", "zstd" or "lz4"; summary: write the summary section (schemas, channels,
+// statistics, chunk indexes) and a footer pointing at it, else a footer of zeros.
+inline Bytes mcap(const std::vector<ImuSample>& samples, const std::string& compression,
+                  bool summary, std::size_t messagesPerChunk = 400) {
+    Out o;
+    const std::uint8_t magic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+    for (const std::uint8_t c : magic) {
+        o.u8(c);
+    }
+    {
+        Out h;
+        mcapString(h, "ros2");
+        mcapString(h, "imutester-test-writer");
+        mcapRecord(o, 0x01, h.b);
+    }
+    const Bytes schemas[3] = {
+        mcapSchema(1, "sensor_msgs/msg/Imu", kRos2ImuDefinition),
+        mcapSchema(
+            2, "sensor_msgs/msg/MagneticField",
+            "std_msgs/Header header\ngeometry_msgs/Vector3 magnetic_field\nfloat64[9] "
+            "magnetic_field_covariance\n=====\nMSG: std_msgs/Header\nbuiltin_interfaces/Time "
+            "stamp\nstring frame_id\n=====\nMSG: builtin_interfaces/Time\nint32 sec\nuint32 "
+            "nanosec\n=====\nMSG: geometry_msgs/Vector3\nfloat64 x\nfloat64 y\nfloat64 z\n"),
+        mcapSchema(3, "std_msgs/msg/String", "string data\n")};
+    const Bytes channels[3] = {mcapChannel(1, 1, "/imu"), mcapChannel(2, 2, "/mag"),
+                               mcapChannel(3, 3, "/chatter")};
+    std::uint64_t counts[4] = {0, 0, 0, 0};
+    const std::vector<McapChunkIndex> chunkIndexes =
+        mcapChunks(o, samples, compression, messagesPerChunk, schemas, channels, counts);
     {
         Out end;
         end.u32(0);
@@ -769,40 +853,7 @@ inline Bytes mcap(const std::vector<ImuSample>& samples, const std::string& comp
     std::uint64_t summaryStart = 0;
     if (summary) {
         summaryStart = o.size();
-        for (int k = 0; k < 3; ++k) {
-            mcapRecord(o, 0x03, schemas[k]);
-        }
-        for (int k = 0; k < 3; ++k) {
-            mcapRecord(o, 0x04, channels[k]);
-        }
-        Out st;
-        st.u64(counts[1] + counts[2] + counts[3]);
-        st.u16(3);
-        st.u32(3);
-        st.u32(0);
-        st.u32(0);
-        st.u32(static_cast<std::uint32_t>(chunkIndexes.size()));
-        st.u64(static_cast<std::uint64_t>(samples.front().ns));
-        st.u64(static_cast<std::uint64_t>(samples.back().ns));
-        st.u32(3 * 10);
-        for (std::uint16_t ch = 1; ch <= 3; ++ch) {
-            st.u16(ch);
-            st.u64(counts[ch]);
-        }
-        mcapRecord(o, 0x0B, st.b);
-        for (const ChunkIndex& ci : chunkIndexes) {
-            Out c;
-            c.u64(static_cast<std::uint64_t>(ci.start));
-            c.u64(static_cast<std::uint64_t>(ci.end));
-            c.u64(ci.pos);
-            c.u64(ci.length);
-            c.u32(0); // message index offsets: none listed
-            c.u64(0);
-            mcapString(c, compression);
-            c.u64(ci.compressedSize);
-            c.u64(ci.uncompressed);
-            mcapRecord(o, 0x08, c.b);
-        }
+        mcapSummary(o, samples, compression, schemas, channels, counts, chunkIndexes);
     }
     Out f;
     f.u64(summaryStart);

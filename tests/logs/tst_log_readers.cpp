@@ -87,6 +87,159 @@ const logs::TopicInfo* topicNamed(const logs::LogContents& c, const std::string&
     return nullptr;
 }
 
+// The bytes as a QByteArray, for a test row.
+QByteArray qtBytes(const Bytes& b) {
+    return QByteArray(reinterpret_cast<const char*>(b.data()), static_cast<int>(b.size()));
+}
+
+// hostile_data rows: MCAP records and chunks that declare more than there is.
+void hostileMcapRows() {
+    const std::uint8_t magic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+    {
+        Out o; // an MCAP record claiming 2^62 bytes
+        o.b.assign(magic, magic + 8);
+        o.u8(0x06);
+        o.u64(std::uint64_t{1} << 62);
+        o.raw(std::string(64, 'x'));
+        QTest::newRow("mcap record length 2^62")
+            << "a.mcap" << qtBytes(o.b)
+            << "byte 8: a record declares 4611686018427387904 bytes past the end";
+    }
+    {
+        Out o; // an MCAP chunk declaring 512 MiB uncompressed from 20 bytes of zstd
+        o.b.assign(magic, magic + 8);
+        const Bytes small = zstd(Bytes(100, 7));
+        Out c;
+        c.u64(0);
+        c.u64(0);
+        c.u64(std::uint64_t{512} << 20);
+        c.u32(0);
+        mcapString(c, "zstd");
+        c.u64(small.size());
+        c.raw(small);
+        mcapRecord(o, 0x06, c.b);
+        QTest::newRow("mcap chunk size lie")
+            << "b.mcap" << qtBytes(o.b)
+            << "byte 8: chunk: decompressed to 100 bytes, the record declares 536870912";
+    }
+    {
+        Out o; // an MCAP chunk declaring 2^40 bytes
+        o.b.assign(magic, magic + 8);
+        Out c;
+        c.u64(0);
+        c.u64(0);
+        c.u64(std::uint64_t{1} << 40);
+        c.u32(0);
+        mcapString(c, "lz4");
+        c.u64(4);
+        c.raw(std::string("abcd"));
+        mcapRecord(o, 0x06, c.b);
+        QTest::newRow("mcap chunk 2^40") << "c.mcap" << qtBytes(o.b) << "more than 1 GiB; skipped";
+    }
+}
+
+// hostile_data rows: ROS 1 bags with lying lengths and a definition that contains itself.
+void hostileBagRows() {
+    {
+        Out o; // a ROS 1 record header length of 4 GiB
+        o.raw(std::string("#ROSBAG V2.0\n"));
+        o.u32(0xFFFFFFF0U);
+        o.raw(std::string(32, 'z'));
+        QTest::newRow("bag header length")
+            << "d.bag" << qtBytes(o.b)
+            << "byte 13: file ends inside a record header of 4294967280 bytes";
+    }
+    {
+        Out o; // a ROS 1 lz4 chunk declaring 4 GiB
+        o.raw(std::string("#ROSBAG V2.0\n"));
+        bagRecord(o,
+                  {{"op", {0x05}},
+                   {"compression", bytesOf(std::string("lz4"))},
+                   {"size", bytesOf(std::uint32_t{0xFFFFFFFFU})}},
+                  Bytes(16, 1));
+        QTest::newRow("bag chunk 4 GiB")
+            << "e.bag" << qtBytes(o.b)
+            << "byte 13: chunk declares 4294967295 bytes, more than 1 GiB; skipped";
+    }
+    {
+        Out o; // a ROS 1 definition that contains itself
+        o.raw(std::string("#ROSBAG V2.0\n"));
+        Out data;
+        bagField(data, "topic", bytesOf(std::string("/loop")));
+        bagField(data, "type", bytesOf(std::string("a/Loop")));
+        bagField(data, "message_definition", bytesOf(std::string("a/Loop next\nfloat64 x\n")));
+        bagRecord(o,
+                  {{"op", {0x07}},
+                   {"conn", bytesOf(std::uint32_t{0})},
+                   {"topic", bytesOf(std::string("/loop"))}},
+                  data.b);
+        QTest::newRow("recursive definition")
+            << "f.bag" << qtBytes(o.b) << "nests deeper than 16 levels";
+    }
+}
+
+// hostile_data rows: ULog formats and flags this reader must refuse.
+void hostileULogRows() {
+    {
+        Out o; // a ULog format of 65535 floats, and a subscription to a format never defined
+        o.raw(std::string("ULog\x01\x12\x35\x01", 8));
+        o.u64(0);
+        const std::string f = "huge:uint64_t timestamp;float[65535] v;";
+        ulogMessage(o, 'F', Bytes(f.begin(), f.end()));
+        Out a;
+        a.u8(0);
+        a.u16(0);
+        a.raw(std::string("huge"));
+        ulogMessage(o, 'A', a.b);
+        QTest::newRow("ulog huge format")
+            << "g.ulg" << qtBytes(o.b)
+            << "byte 58: subscription huge: format huge is larger than a message";
+    }
+    {
+        Out o; // ULog incompatible flag bits this reader cannot know
+        o.raw(std::string("ULog\x01\x12\x35\x01", 8));
+        o.u64(0);
+        Bytes flags(40, 0);
+        flags[8] = 0x02;
+        ulogMessage(o, 'B', flags);
+        QTest::newRow("ulog incompatible")
+            << "h.ulg" << qtBytes(o.b) << "h.ulg: byte 16: the log uses incompatible ULog features";
+    }
+}
+
+// hostile_data rows: an MCAP file whose only message does not decode.
+void hostileCdrRows() {
+    const std::uint8_t magic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
+    {
+        // CDR with a frame_id length of 4 GiB: the message does not decode.
+        Out o;
+        o.b.assign(magic, magic + 8);
+        Out s;
+        s.u16(1);
+        mcapString(s, "sensor_msgs/msg/Imu");
+        mcapString(s, "ros2msg");
+        mcapString(s, kRos2ImuDefinition);
+        mcapRecord(o, 0x03, s.b);
+        Out c;
+        c.u16(1);
+        c.u16(1);
+        mcapString(c, "/imu");
+        mcapString(c, "cdr");
+        c.u32(0);
+        mcapRecord(o, 0x04, c.b);
+        Out m;
+        m.u16(1);
+        m.u32(0);
+        m.u64(1);
+        m.u64(1);
+        Bytes cdr = {0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF};
+        m.raw(cdr);
+        mcapRecord(o, 0x05, m.b);
+        QTest::newRow("cdr string length")
+            << "i.mcap" << qtBytes(o.b) << "topic /imu has no message that decodes (1 did not)";
+    }
+}
+
 } // namespace
 
 class TestLogReaders : public QObject {
@@ -544,138 +697,10 @@ void TestLogReaders::hostile_data() {
     QTest::addColumn<QString>("file");
     QTest::addColumn<QByteArray>("bytes");
     QTest::addColumn<QString>("expected"); // in the error or a warning
-    auto q = [](const Bytes& b) {
-        return QByteArray(reinterpret_cast<const char*>(b.data()), static_cast<int>(b.size()));
-    };
-    const std::uint8_t magic[8] = {0x89, 'M', 'C', 'A', 'P', '0', '\r', '\n'};
-    {
-        Out o; // an MCAP record claiming 2^62 bytes
-        o.b.assign(magic, magic + 8);
-        o.u8(0x06);
-        o.u64(std::uint64_t{1} << 62);
-        o.raw(std::string(64, 'x'));
-        QTest::newRow("mcap record length 2^62")
-            << "a.mcap" << q(o.b)
-            << "byte 8: a record declares 4611686018427387904 bytes past the end";
-    }
-    {
-        Out o; // an MCAP chunk declaring 512 MiB uncompressed from 20 bytes of zstd
-        o.b.assign(magic, magic + 8);
-        const Bytes small = zstd(Bytes(100, 7));
-        Out c;
-        c.u64(0);
-        c.u64(0);
-        c.u64(std::uint64_t{512} << 20);
-        c.u32(0);
-        mcapString(c, "zstd");
-        c.u64(small.size());
-        c.raw(small);
-        mcapRecord(o, 0x06, c.b);
-        QTest::newRow("mcap chunk size lie")
-            << "b.mcap" << q(o.b)
-            << "byte 8: chunk: decompressed to 100 bytes, the record declares 536870912";
-    }
-    {
-        Out o; // an MCAP chunk declaring 2^40 bytes
-        o.b.assign(magic, magic + 8);
-        Out c;
-        c.u64(0);
-        c.u64(0);
-        c.u64(std::uint64_t{1} << 40);
-        c.u32(0);
-        mcapString(c, "lz4");
-        c.u64(4);
-        c.raw(std::string("abcd"));
-        mcapRecord(o, 0x06, c.b);
-        QTest::newRow("mcap chunk 2^40") << "c.mcap" << q(o.b) << "more than 1 GiB; skipped";
-    }
-    {
-        Out o; // a ROS 1 record header length of 4 GiB
-        o.raw(std::string("#ROSBAG V2.0\n"));
-        o.u32(0xFFFFFFF0U);
-        o.raw(std::string(32, 'z'));
-        QTest::newRow("bag header length")
-            << "d.bag" << q(o.b) << "byte 13: file ends inside a record header of 4294967280 bytes";
-    }
-    {
-        Out o; // a ROS 1 lz4 chunk declaring 4 GiB
-        o.raw(std::string("#ROSBAG V2.0\n"));
-        bagRecord(o,
-                  {{"op", {0x05}},
-                   {"compression", bytesOf(std::string("lz4"))},
-                   {"size", bytesOf(std::uint32_t{0xFFFFFFFFU})}},
-                  Bytes(16, 1));
-        QTest::newRow("bag chunk 4 GiB")
-            << "e.bag" << q(o.b)
-            << "byte 13: chunk declares 4294967295 bytes, more than 1 GiB; skipped";
-    }
-    {
-        Out o; // a ROS 1 definition that contains itself
-        o.raw(std::string("#ROSBAG V2.0\n"));
-        Out data;
-        bagField(data, "topic", bytesOf(std::string("/loop")));
-        bagField(data, "type", bytesOf(std::string("a/Loop")));
-        bagField(data, "message_definition", bytesOf(std::string("a/Loop next\nfloat64 x\n")));
-        bagRecord(o,
-                  {{"op", {0x07}},
-                   {"conn", bytesOf(std::uint32_t{0})},
-                   {"topic", bytesOf(std::string("/loop"))}},
-                  data.b);
-        QTest::newRow("recursive definition") << "f.bag" << q(o.b) << "nests deeper than 16 levels";
-    }
-    {
-        Out o; // a ULog format of 65535 floats, and a subscription to a format never defined
-        o.raw(std::string("ULog\x01\x12\x35\x01", 8));
-        o.u64(0);
-        const std::string f = "huge:uint64_t timestamp;float[65535] v;";
-        ulogMessage(o, 'F', Bytes(f.begin(), f.end()));
-        Out a;
-        a.u8(0);
-        a.u16(0);
-        a.raw(std::string("huge"));
-        ulogMessage(o, 'A', a.b);
-        QTest::newRow("ulog huge format")
-            << "g.ulg" << q(o.b)
-            << "byte 58: subscription huge: format huge is larger than a message";
-    }
-    {
-        Out o; // ULog incompatible flag bits this reader cannot know
-        o.raw(std::string("ULog\x01\x12\x35\x01", 8));
-        o.u64(0);
-        Bytes flags(40, 0);
-        flags[8] = 0x02;
-        ulogMessage(o, 'B', flags);
-        QTest::newRow("ulog incompatible")
-            << "h.ulg" << q(o.b) << "h.ulg: byte 16: the log uses incompatible ULog features";
-    }
-    {
-        // CDR with a frame_id length of 4 GiB: the message does not decode.
-        Out o;
-        o.b.assign(magic, magic + 8);
-        Out s;
-        s.u16(1);
-        mcapString(s, "sensor_msgs/msg/Imu");
-        mcapString(s, "ros2msg");
-        mcapString(s, kRos2ImuDefinition);
-        mcapRecord(o, 0x03, s.b);
-        Out c;
-        c.u16(1);
-        c.u16(1);
-        mcapString(c, "/imu");
-        mcapString(c, "cdr");
-        c.u32(0);
-        mcapRecord(o, 0x04, c.b);
-        Out m;
-        m.u16(1);
-        m.u32(0);
-        m.u64(1);
-        m.u64(1);
-        Bytes cdr = {0, 1, 0, 0, 1, 0, 0, 0, 2, 0, 0, 0, 0xFF, 0xFF, 0xFF, 0xFF};
-        m.raw(cdr);
-        mcapRecord(o, 0x05, m.b);
-        QTest::newRow("cdr string length")
-            << "i.mcap" << q(o.b) << "topic /imu has no message that decodes (1 did not)";
-    }
+    hostileMcapRows();
+    hostileBagRows();
+    hostileULogRows();
+    hostileCdrRows();
     QTest::newRow("not a log") << "j.bag" << QByteArray("#ROSBAG V1.2\nxxxxxx")
                                << "j.bag: byte 0: a ROS bag of another version than 2.0";
 }
