@@ -24,7 +24,7 @@ constexpr std::uint64_t kPowersOf10[9] = {1,      10,      100,      1000,     1
                                           100000, 1000000, 10000000, 100000000};
 
 // The value of the first n (1..8) characters of word, all digits.
-std::uint64_t digitsValue(std::uint64_t word, std::size_t n) noexcept {
+inline std::uint64_t digitsValue(std::uint64_t word, std::size_t n) noexcept {
     std::uint64_t t = (word ^ 0x3030303030303030ULL) << (8 * (8 - n)); // leading zeros
     t = (t * 10) + (t >> 8);
     t = (((t & 0x000000ff000000ffULL) * 0x000f424000000064ULL) +
@@ -41,7 +41,7 @@ struct RowMasks {
     std::uint64_t minus = 0;
     std::uint64_t other = 0;
 };
-[[nodiscard]] RowMasks rowMasks(const char* p, char delimiter) noexcept {
+[[nodiscard]] inline RowMasks rowMasks(const char* p, char delimiter) noexcept {
     const __m128i delimiters = _mm_set1_epi8(delimiter);
     const __m128i newline = _mm_set1_epi8('\n');
     const __m128i minus = _mm_set1_epi8('-');
@@ -72,6 +72,10 @@ struct RowMasks {
 
 } // namespace
 
+// The private members below are defined inline, as they were in the class body when the parser
+// lived in TableImport.cpp: the library is compiled position-independent, where a member with
+// external linkage that is not inline may be interposed and is never inlined, and the row
+// functions must inline into parseLines (a call per row cost the import speed).
 CsvBodyParser::CsvBodyParser(const std::string& path, const InputFile& file, const Head& head,
                              std::vector<ValueType> types, std::size_t pieceBytes,
                              std::size_t readBytes)
@@ -112,7 +116,7 @@ void CsvBodyParser::parse(std::size_t piece, Slot& slot) const {
     }
 }
 
-void CsvBodyParser::reserve(Slot& slot, std::size_t rows) const {
+inline void CsvBodyParser::reserve(Slot& slot, std::size_t rows) const {
     if (rows <= slot.capacity && slot.columns.size() == width_) {
         return;
     }
@@ -129,7 +133,7 @@ void CsvBodyParser::reserve(Slot& slot, std::size_t rows) const {
     slot.capacity = capacity;
 }
 
-void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
+inline void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
     const std::uint64_t size = file_.size();
     const std::uint64_t begin = head_.end + static_cast<std::uint64_t>(piece) * pieceBytes_;
     const std::uint64_t end = std::min<std::uint64_t>(size, begin + pieceBytes_);
@@ -206,7 +210,7 @@ void CsvBodyParser::parseLines(std::size_t piece, Slot& slot) const {
 }
 
 // One line that the fast path did not take; false when the piece stops at it (an error).
-bool CsvBodyParser::generalLine(std::string_view line, bool terminated, Slot& slot) const {
+inline bool CsvBodyParser::generalLine(std::string_view line, bool terminated, Slot& slot) const {
     if (line.size() <= io::kMaxLineBytes) {
         const std::string_view content = io::trimBlanks(line);
         if (content.empty()) {
@@ -242,7 +246,7 @@ bool CsvBodyParser::generalLine(std::string_view line, bool terminated, Slot& sl
     return true;
 }
 
-void CsvBodyParser::store(Slot& slot, std::size_t k, double v) const {
+inline void CsvBodyParser::store(Slot& slot, std::size_t k, double v) const {
     std::byte* out = slot.columns[k].get();
     switch (types_[k]) {
     case ValueType::Int32: {
@@ -269,7 +273,7 @@ void CsvBodyParser::store(Slot& slot, std::size_t k, double v) const {
 
 // A parsed row of integers into the slot's next row; false (nothing stored) when a value
 // does not fit its int32 column.
-bool CsvBodyParser::storeIntegers(const std::int64_t* values, Slot& slot) const {
+inline bool CsvBodyParser::storeIntegers(const std::int64_t* values, Slot& slot) const {
     for (std::size_t k = 0; k < width_; ++k) {
         if (types_[k] == ValueType::Int32 &&
             (values[k] < std::numeric_limits<std::int32_t>::min() ||
@@ -294,7 +298,7 @@ bool CsvBodyParser::storeIntegers(const std::int64_t* values, Slot& slot) const 
 // delimiter, nothing else; the same contract as fastRow. Cells are read without a bound
 // check per character while the window has 64 bytes left (a cell is cut at 18 digits),
 // and stored once the whole row has parsed.
-const char* CsvBodyParser::integerRow(const char* p, const char* end, Slot& slot) const {
+inline const char* CsvBodyParser::integerRow(const char* p, const char* end, Slot& slot) const {
     std::int64_t values[kMaxIntegerWidth];
     // The row's delimiters and newline found at once (SSE2, 64 bytes), and every byte up to
     // the newline checked to be a digit, a minus or a separator: each cell's bounds are then
@@ -354,7 +358,8 @@ const char* CsvBodyParser::integerRow(const char* p, const char* end, Slot& slot
     return storeIntegers(values, slot) ? p : nullptr;
 }
 
-const char* CsvBodyParser::integerRowScalar(const char* p, const char* end, Slot& slot) const {
+inline const char* CsvBodyParser::integerRowScalar(const char* p, const char* end,
+                                                   Slot& slot) const {
     std::int64_t values[kMaxIntegerWidth];
     for (std::size_t k = 0; k < width_; ++k) {
         if (end - p < 64) {
@@ -386,7 +391,7 @@ const char* CsvBodyParser::integerRowScalar(const char* p, const char* end, Slot
 // The fast path: one terminated row of plain numbers (integers into integer columns), with
 // the loader's cell rules; the position after its newline, or nullptr for anything else
 // (the general path then decides, with the loader's own code).
-const char* CsvBodyParser::fastRow(const char* p, const char* end, Slot& slot) const {
+inline const char* CsvBodyParser::fastRow(const char* p, const char* end, Slot& slot) const {
     for (std::size_t k = 0; k < width_; ++k) {
         while (p < end && (*p == ' ' || *p == '\t')) {
             ++p;
