@@ -15,7 +15,7 @@ class QCustomPlot;
 class QTableWidget;
 class QTimer;
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 class AcquisitionSession;
 }
 
@@ -99,7 +99,7 @@ private:
     bool createdRunFolder_ = false;
     bool closing_ = false; // done() is cleaning the pages up: not a Back
 
-    std::unique_ptr<serial::AcquisitionSession> session_;
+    std::unique_ptr<acquisition::AcquisitionSession> session_;
     std::unique_ptr<procedure::ProcedureDriver> driver_;
     QTimer* timer_ = nullptr;
     struct Outcome {

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-namespace imutester::serial {
+namespace imutester::acquisition {
 class AcquisitionSession;
 }
 namespace imutester::recording {
@@ -87,7 +87,7 @@ struct DriverStatus {
 // single consumer). The session must be started and outlive the driver.
 class ProcedureDriver {
 public:
-    ProcedureDriver(serial::AcquisitionSession& session, DriverSettings settings);
+    ProcedureDriver(acquisition::AcquisitionSession& session, DriverSettings settings);
     ~ProcedureDriver();
     ProcedureDriver(const ProcedureDriver&) = delete;
     ProcedureDriver& operator=(const ProcedureDriver&) = delete;
@@ -118,6 +118,13 @@ private:
         std::size_t pose = 0;
     };
     void process(const protocol::Sample& sample);
+    // The counter's rate and continuity (measuredRateHz_); true when samples were lost before
+    // this one.
+    bool trackCounter(const protocol::Sample& sample);
+    // A sample of the recording steps: the gyroscope's rest, a restart on motion or loss, else
+    // the series (and the recorder) take it.
+    void recordSample(const protocol::Sample& sample, const Task& t, const double (&g)[3],
+                      bool moving, bool lost, double stillFor, double f);
     void enterTask();
     void nextTask();
     void restartRecording(const std::string& why);
@@ -127,7 +134,7 @@ private:
     [[nodiscard]] double taskDeviceSeconds(const Task& task) const;
     [[nodiscard]] MagneticSeries& currentSeries();
 
-    serial::AcquisitionSession& session_;
+    acquisition::AcquisitionSession& session_;
     DriverSettings settings_;
     std::vector<Task> tasks_;
     std::size_t task_ = 0;
