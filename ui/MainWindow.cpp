@@ -106,8 +106,10 @@ void MainWindow::buildControllers() {
     connect(timing_.get(), &TimingController::shown, this, &MainWindow::timingShown);
 
     // The status bar's permanent widgets in this order: opening, exporting, recording.
-    opener_ = std::make_unique<FileOpener>(
-        *this, [this](std::shared_ptr<const analysis::DataSet> data) { showDataSet(data); });
+    opener_ =
+        std::make_unique<FileOpener>(*this, [this](std::shared_ptr<const analysis::DataSet> data) {
+            showDataSet(std::move(data));
+        });
     connect(opener_.get(), &FileOpener::opening, error_, &QWidget::hide);
     connect(opener_.get(), &FileOpener::failed, this, &MainWindow::showError);
     connect(opener_.get(), &FileOpener::logTimingRead, timing_.get(),

@@ -138,8 +138,9 @@ private:
     std::shared_ptr<const analysis::DataSet> data_;
     TimeSeriesBuffer buffer_;
 
-    // Declared in this order so that they go in the reverse one, before the views: the
-    // session's threads and the live analysis first, then the loading and timing workers.
+    // They hold references to the views and buffer_ above, so they are declared after them and
+    // go first, in the reverse order: the session's threads and the live analysis stop first,
+    // then the export, the loading and the timing workers.
     std::unique_ptr<TimingController> timing_;
     std::unique_ptr<FileOpener> opener_;
     std::unique_ptr<TimeSeriesExportController> exports_;
