@@ -2,6 +2,7 @@
 
 #include "CliSupport.h"
 #include "LogImport.h"
+#include "analysis/SourceHeader.h"
 
 #include "io/InputError.h"
 #include "logs/LogReader.h"
@@ -95,22 +96,14 @@ SensorTable loadSensorTable(const std::string& path, const ArgParser& args) {
         s.periodSource = "timestamps";
         return s;
     }
-    // Recordings name their polling rate poll_hz; other files may use the keys of samplePeriod.
-    const std::string poll = t.headerValue("poll_hz");
-    if (!poll.empty()) {
-        const double hz = parseFiniteNumber(poll, t.source + ": header poll_hz");
-        if (hz > 0.0) {
-            s.pollingPeriod = 1.0 / hz;
-            s.periodSource = "header";
-            return s;
-        }
+    // The rate the file states, read as every command and the window read it.
+    if (const std::optional<analysis::SourceRate> rate = analysis::headerRate(t)) {
+        s.pollingPeriod = 1.0 / rate->hz;
+        s.periodSource = "header";
+        return s;
     }
-    s.pollingPeriod = samplePeriod(args, &t, 0.0);
-    s.periodSource = "header";
-    if (s.pollingPeriod == 0.0) {
-        s.pollingPeriod = 1.0;
-        s.periodSource = "default";
-    }
+    s.pollingPeriod = 1.0;
+    s.periodSource = "default";
     return s;
 }
 
