@@ -3,6 +3,7 @@
 #include "Banner.h"
 
 #include <QAbstractButton>
+#include <QSignalBlocker>
 #include <QVBoxLayout>
 
 namespace imutester::ui {
@@ -68,12 +69,22 @@ Banner* OversamplingBanners::addBanner(const QString& text, bool showRepaired, b
     banner->setText(text);
     QAbstractButton* repaired = banner->addAction(
         tr("Show repaired curve"), [this](bool on) { emit showRepairedToggled(on); }, true);
-    repaired->setChecked(showRepaired);
+    // The state the view already has: set without the toggle that would tell the view so. The
+    // view redraws on every toggle and its redraw rebuilds these banners, so an echoed toggle
+    // rebuilt them without end (a stack overflow when the number of oversampled sensors changed
+    // with an overlay shown).
+    {
+        const QSignalBlocker quiet(repaired);
+        repaired->setChecked(showRepaired);
+    }
     repaired->setToolTip(tr("Overlay the curve with the repeated readings removed (each run "
                             "of equal readings kept once, at the longer sample period)"));
     QAbstractButton* model = banner->addAction(
         tr("Show model"), [this](bool on) { emit showModelToggled(on); }, true);
-    model->setChecked(showModel);
+    {
+        const QSignalBlocker quiet(model);
+        model->setChecked(showModel);
+    }
     model->setToolTip(tr("Overlay the expected Allan deviation of white noise held for the "
                          "detected refresh ratio"));
     banner->setDetails(
