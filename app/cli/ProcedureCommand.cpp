@@ -18,6 +18,7 @@
 #include <ostream>
 #include <stdexcept>
 #include <thread>
+#include <utility>
 
 namespace imutester::cli {
 namespace {
@@ -44,6 +45,83 @@ std::string progressLine(const procedure::ProcedureDriver& driver) {
         line += " (" + std::to_string(s.points) + "/" + std::to_string(s.pointsNeeded) + ")";
     }
     return line;
+}
+
+// The stepping and the analysis the options ask for (their ranges checked).
+std::pair<procedure::DriverSettings, procedure::AnalysisSettings>
+procedureSettings(const ArgParser& args, const std::string& port) {
+    const auto f1 = args.number("f1");
+    if (!f1) {
+        throw io::InputError("--f1 is required (the first sample frequency in Hz)");
+    }
+    procedure::DriverSettings driver;
+    driver.f1Hz = *f1;
+    driver.steps = countOption(args, "steps", 3, 1, 20);
+    if (!(driver.f1Hz >= 0.1) || driver.f1Hz * static_cast<double>(driver.steps) > 10000.0) {
+        throw io::InputError("--f1: the rates f1 .. steps f1 must lie within 0.1..10000 Hz");
+    }
+    driver.poses = countOption(args, "poses", 6, 2, 1000);
+    driver.staticPoints = countOption(args, "points", 16000, 16000, 100'000'000);
+    driver.posePoints = countOption(args, "pose-points", 300, 32, 10'000'000);
+    driver.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
+    driver.port = port;
+    driver.appVersion = kVersion;
+    procedure::AnalysisSettings analysis;
+    analysis.dm = static_cast<std::int64_t>(countOption(args, "dm", 1, 1, 1'000'000));
+    analysis.columns = countOption(args, "columns", 8, 1, 1000);
+    const std::int64_t largest = 1 + static_cast<std::int64_t>(analysis.columns - 1) * analysis.dm;
+    if (static_cast<std::int64_t>(driver.posePoints) < 2 * largest) {
+        throw io::InputError("--pose-points: " + std::to_string(driver.posePoints) +
+                             " points give fewer than two averages of the largest factor m = " +
+                             std::to_string(largest));
+    }
+    return {driver, analysis};
+}
+
+// Steps the procedure until it ends (or is interrupted, or the board goes), with a progress
+// line on standard error every 10 s.
+void pumpProcedure(procedure::ProcedureDriver& run, acquisition::AcquisitionSession& session,
+                   std::chrono::steady_clock::time_point wallStart, std::ostream& err) {
+    auto lastReport = wallStart;
+    while (!run.finished()) {
+        if (interrupted()) {
+            run.abort("interrupted");
+            break;
+        }
+        if (session.finished() && session.state() != acquisition::SessionState::Failed) {
+            run.abort("the session ended: " + session.lastError());
+            break;
+        }
+        run.pump();
+        const auto now = std::chrono::steady_clock::now();
+        if (now - lastReport > std::chrono::seconds(10)) {
+            err << "imutester-cli procedure: " << progressLine(run) << '\n';
+            lastReport = now;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+}
+
+// The verdicts on standard output: text, or procedureJson.
+void writeVerdicts(std::ostream& out, const std::string& format,
+                   const procedure::ProcedureResult& result, const std::string& folder,
+                   std::size_t recordings, std::size_t restarts) {
+    if (format == "json") {
+        out << procedure::procedureJson(result) << '\n';
+    } else {
+        char line[160];
+        for (std::size_t i = 0; i < result.frequenciesHz.size(); ++i) {
+            std::snprintf(line, sizeof line, "f%zu = %g Hz: %s: ", i + 1, result.frequenciesHz[i],
+                          result.verdicts[i].applicable ? "applicable" : "not applicable");
+            out << line << result.verdicts[i].reason << '\n';
+        }
+        const std::size_t col = result.best.col;
+        out << "best cell: f" << result.best.row + 1 << ", "
+            << (col < result.factors.size() ? "m = " + std::to_string(result.factors[col])
+                                            : std::string("the curve's maximum"))
+            << "\nreport: " << folder << " (" << recordings << " recordings, " << restarts
+            << " restarted)\n";
+    }
 }
 
 int runProcedure(CommandContext& context) {
@@ -78,31 +156,7 @@ int runProcedure(CommandContext& context) {
     acquisition::SessionSettings settings;
     readBoardLink(args, settings);
     const std::string output = requiredValue(args, "output", "the report folder");
-    const auto f1 = args.number("f1");
-    if (!f1) {
-        throw io::InputError("--f1 is required (the first sample frequency in Hz)");
-    }
-    procedure::DriverSettings driver;
-    driver.f1Hz = *f1;
-    driver.steps = countOption(args, "steps", 3, 1, 20);
-    if (!(driver.f1Hz >= 0.1) || driver.f1Hz * static_cast<double>(driver.steps) > 10000.0) {
-        throw io::InputError("--f1: the rates f1 .. steps f1 must lie within 0.1..10000 Hz");
-    }
-    driver.poses = countOption(args, "poses", 6, 2, 1000);
-    driver.staticPoints = countOption(args, "points", 16000, 16000, 100'000'000);
-    driver.posePoints = countOption(args, "pose-points", 300, 32, 10'000'000);
-    driver.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
-    driver.port = settings.port.port;
-    driver.appVersion = kVersion;
-    procedure::AnalysisSettings analysis;
-    analysis.dm = static_cast<std::int64_t>(countOption(args, "dm", 1, 1, 1'000'000));
-    analysis.columns = countOption(args, "columns", 8, 1, 1000);
-    const std::int64_t largest = 1 + static_cast<std::int64_t>(analysis.columns - 1) * analysis.dm;
-    if (static_cast<std::int64_t>(driver.posePoints) < 2 * largest) {
-        throw io::InputError("--pose-points: " + std::to_string(driver.posePoints) +
-                             " points give fewer than two averages of the largest factor m = " +
-                             std::to_string(largest));
-    }
+    auto [driver, analysis] = procedureSettings(args, settings.port.port);
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
 
     std::error_code error;
@@ -129,24 +183,7 @@ int runProcedure(CommandContext& context) {
         return kExitFailure;
     }
     procedure::ProcedureDriver run(session, driver);
-    auto lastReport = wallStart;
-    while (!run.finished()) {
-        if (interrupted()) {
-            run.abort("interrupted");
-            break;
-        }
-        if (session.finished() && session.state() != acquisition::SessionState::Failed) {
-            run.abort("the session ended: " + session.lastError());
-            break;
-        }
-        run.pump();
-        const auto now = std::chrono::steady_clock::now();
-        if (now - lastReport > std::chrono::seconds(10)) {
-            context.err << "imutester-cli procedure: " << progressLine(run) << '\n';
-            lastReport = now;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
+    pumpProcedure(run, session, wallStart, context.err);
     session.stop();
     const procedure::DriverStatus status = run.status();
     if (status.step == procedure::DriverStep::Failed) {
@@ -164,22 +201,8 @@ int runProcedure(CommandContext& context) {
     }
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
-    if (format == "json") {
-        context.out << procedure::procedureJson(result) << '\n';
-    } else {
-        char line[160];
-        for (std::size_t i = 0; i < result.frequenciesHz.size(); ++i) {
-            std::snprintf(line, sizeof line, "f%zu = %g Hz: %s: ", i + 1, result.frequenciesHz[i],
-                          result.verdicts[i].applicable ? "applicable" : "not applicable");
-            context.out << line << result.verdicts[i].reason << '\n';
-        }
-        const std::size_t col = result.best.col;
-        context.out << "best cell: f" << result.best.row + 1 << ", "
-                    << (col < result.factors.size() ? "m = " + std::to_string(result.factors[col])
-                                                    : std::string("the curve's maximum"))
-                    << "\nreport: " << folder.string() << " (" << run.recordingFiles().size()
-                    << " recordings, " << status.restarts << " restarted)\n";
-    }
+    writeVerdicts(context.out, format, result, folder.string(), run.recordingFiles().size(),
+                  status.restarts);
     context.err << "imutester-cli procedure: done in " << std::lround(wall) << " s wall\n";
     return kExitOk;
 }

@@ -66,6 +66,106 @@ protocol::GenericConfig genericConfig(const ArgParser& args) {
     return config;
 }
 
+// The session the options ask for: the link, the recording and its store, the duration, the
+// protocol and the startup commands.
+acquisition::SessionSettings sessionSettings(const ArgParser& args) {
+    acquisition::SessionSettings settings;
+    readBoardLink(args, settings);
+    settings.recordingPath = requiredValue(args, "output", "the CSV recording to write");
+    settings.appVersion = kVersion;
+    // The store beside the recording, as the window writes it: finished as the CSV's cache when
+    // the session ends, so that opening the recording reads it instead of parsing the text.
+    if (!args.has("no-store")) {
+        settings.storePath = store::storeFolderBeside(settings.recordingPath);
+    }
+    settings.stopAfterDeviceSeconds = args.numberOr("duration", 0.0);
+    if (settings.stopAfterDeviceSeconds < 0.0) {
+        throw io::InputError("--duration must not be negative");
+    }
+    if (args.choiceOr("protocol", {"v1", "generic"}, "v1") == "generic") {
+        settings.format = protocol::StreamFormat::Generic;
+        settings.generic = genericConfig(args);
+        settings.storePath.clear(); // a generic board's store could not stand for its CSV
+    }
+    if (const auto commands = args.value("commands")) {
+        std::size_t start = 0;
+        while (start <= commands->size()) {
+            const std::size_t end = commands->find(';', start);
+            const std::string one = commands->substr(start, end - start);
+            if (!one.empty()) {
+                settings.startupCommands.push_back(one);
+            }
+            if (end == std::string::npos) {
+                break;
+            }
+            start = end + 1;
+        }
+    }
+
+    return settings;
+}
+
+// The summary on standard output: text, or one JSON object.
+void writeSummary(std::ostream& out, const std::string& format,
+                  const acquisition::SessionCounters& c, double cpuPercent,
+                  const std::string& output) {
+    if (format == "json") {
+        io::JsonWriter json;
+        json.beginObject();
+        json.field("rows", static_cast<std::int64_t>(c.recordedRows));
+        json.key("malformed").beginObject();
+        for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
+            json.field(protocol::malformedKindName(static_cast<protocol::MalformedKind>(k)),
+                       static_cast<std::int64_t>(c.decoder.malformed.byKind[k]));
+        }
+        json.endObject();
+        json.field("gaps", static_cast<std::int64_t>(c.decoder.gaps));
+        json.field("rate_hz", c.decoder.rateHz());
+        json.field("missing", static_cast<std::int64_t>(c.decoder.missing));
+        json.field("overflow_bytes", static_cast<std::int64_t>(c.overflowBytes));
+        json.field("connects", static_cast<std::int64_t>(c.connects));
+        json.field("config_changes", static_cast<std::int64_t>(c.configurationChanges));
+        json.field("cpu_percent", cpuPercent);
+        json.endObject();
+        out << json.str() << '\n';
+    } else {
+        out << "rows " << c.recordedRows << " to " << output << "\nmalformed lines "
+            << c.decoder.malformed.total();
+        for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
+            if (c.decoder.malformed.byKind[k] != 0) {
+                out << "  " << protocol::malformedKindName(static_cast<protocol::MalformedKind>(k))
+                    << ' ' << c.decoder.malformed.byKind[k];
+            }
+        }
+        out << "\ngaps " << c.decoder.gaps << " (" << c.decoder.missing
+            << " samples missing)\nrate " << c.decoder.rateHz()
+            << " Hz (device counter and timestamp)\ncpu " << cpuPercent << " %\n";
+    }
+}
+
+// What the recording's reader should know, on standard error: missing chips, a store that
+// stopped, configuration changes.
+void reportSessionWarnings(std::ostream& err, const acquisition::AcquisitionSession& session,
+                           const acquisition::SessionCounters& c, const std::string& output) {
+    if (const auto board = session.board()) {
+        for (const std::string& problem : protocol::missingSensors(*board)) {
+            err << "imutester-cli record: warning: the board reports its " << problem << '\n';
+        }
+    }
+    if (!c.storeError.empty()) {
+        err << "imutester-cli record: warning: the sample store beside the recording "
+               "stopped ("
+            << c.storeError << "); the recording is complete, opening it parses it\n";
+    }
+    if (c.configurationChanges > 0) {
+        err << "imutester-cli record: warning: the board's configuration changed "
+            << c.configurationChanges
+            << " time(s) during the recording; each change is marked by a '# config:' "
+               "line in "
+            << output << '\n';
+    }
+}
+
 int runRecord(CommandContext& context) {
     ArgParser args(
         "record",
@@ -95,40 +195,9 @@ int runRecord(CommandContext& context) {
         return kExitOk;
     }
     rejectPositional(args);
-    acquisition::SessionSettings settings;
-    readBoardLink(args, settings);
-    const std::string output = requiredValue(args, "output", "the CSV recording to write");
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
-    settings.recordingPath = output;
-    settings.appVersion = kVersion;
-    // The store beside the recording, as the window writes it: finished as the CSV's cache when
-    // the session ends, so that opening the recording reads it instead of parsing the text.
-    if (!args.has("no-store")) {
-        settings.storePath = store::storeFolderBeside(output);
-    }
-    settings.stopAfterDeviceSeconds = args.numberOr("duration", 0.0);
-    if (settings.stopAfterDeviceSeconds < 0.0) {
-        throw io::InputError("--duration must not be negative");
-    }
-    if (args.choiceOr("protocol", {"v1", "generic"}, "v1") == "generic") {
-        settings.format = protocol::StreamFormat::Generic;
-        settings.generic = genericConfig(args);
-        settings.storePath.clear(); // a generic board's store could not stand for its CSV
-    }
-    if (const auto commands = args.value("commands")) {
-        std::size_t start = 0;
-        while (start <= commands->size()) {
-            const std::size_t end = commands->find(';', start);
-            const std::string one = commands->substr(start, end - start);
-            if (!one.empty()) {
-                settings.startupCommands.push_back(one);
-            }
-            if (end == std::string::npos) {
-                break;
-            }
-            start = end + 1;
-        }
-    }
+    const acquisition::SessionSettings settings = sessionSettings(args);
+    const std::string& output = settings.recordingPath;
 
     catchInterrupts();
     const double cpuStart = cpuSeconds();
@@ -150,57 +219,8 @@ int runRecord(CommandContext& context) {
         return kExitFailure;
     }
     const acquisition::SessionCounters c = session.counters();
-    if (format == "json") {
-        io::JsonWriter json;
-        json.beginObject();
-        json.field("rows", static_cast<std::int64_t>(c.recordedRows));
-        json.key("malformed").beginObject();
-        for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
-            json.field(protocol::malformedKindName(static_cast<protocol::MalformedKind>(k)),
-                       static_cast<std::int64_t>(c.decoder.malformed.byKind[k]));
-        }
-        json.endObject();
-        json.field("gaps", static_cast<std::int64_t>(c.decoder.gaps));
-        json.field("rate_hz", c.decoder.rateHz());
-        json.field("missing", static_cast<std::int64_t>(c.decoder.missing));
-        json.field("overflow_bytes", static_cast<std::int64_t>(c.overflowBytes));
-        json.field("connects", static_cast<std::int64_t>(c.connects));
-        json.field("config_changes", static_cast<std::int64_t>(c.configurationChanges));
-        json.field("cpu_percent", cpuPercent);
-        json.endObject();
-        context.out << json.str() << '\n';
-    } else {
-        context.out << "rows " << c.recordedRows << " to " << output << "\nmalformed lines "
-                    << c.decoder.malformed.total();
-        for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
-            if (c.decoder.malformed.byKind[k] != 0) {
-                context.out << "  "
-                            << protocol::malformedKindName(static_cast<protocol::MalformedKind>(k))
-                            << ' ' << c.decoder.malformed.byKind[k];
-            }
-        }
-        context.out << "\ngaps " << c.decoder.gaps << " (" << c.decoder.missing
-                    << " samples missing)\nrate " << c.decoder.rateHz()
-                    << " Hz (device counter and timestamp)\ncpu " << cpuPercent << " %\n";
-    }
-    if (const auto board = session.board()) {
-        for (const std::string& problem : protocol::missingSensors(*board)) {
-            context.err << "imutester-cli record: warning: the board reports its " << problem
-                        << '\n';
-        }
-    }
-    if (!c.storeError.empty()) {
-        context.err << "imutester-cli record: warning: the sample store beside the recording "
-                       "stopped ("
-                    << c.storeError << "); the recording is complete, opening it parses it\n";
-    }
-    if (c.configurationChanges > 0) {
-        context.err << "imutester-cli record: warning: the board's configuration changed "
-                    << c.configurationChanges
-                    << " time(s) during the recording; each change is marked by a '# config:' "
-                       "line in "
-                    << output << '\n';
-    }
+    writeSummary(context.out, format, c, cpuPercent, output);
+    reportSessionWarnings(context.err, session, c, output);
     if (reason == acquisition::StopReason::GaveUp) {
         context.err << "imutester-cli record: stopped: " << session.lastError() << '\n';
         // Asked for a duration that was not reached: the acquisition failed.

@@ -36,96 +36,15 @@ std::size_t LiveAnalysis::memoryBytes() const noexcept {
     return bytes;
 }
 
-AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
-    AllanJobResult out;
-    out.generation = request.generation;
-    out.settings = request.settings;
-    if (!request.store) {
-        return out;
-    }
-    const store::SampleStore& history = *request.store;
-    const std::size_t total = std::min(request.rows, history.rows());
-    rows_ = total;
+namespace {
 
-    // 1. Engines: rebuilt (and fed from the store) when what they compute changed.
-    std::vector<std::string> current;
-    for (const Engine& e : engines_) {
-        current.push_back(e.channel);
-    }
-    const bool rebuild = !haveEngines_ || engineStore_ != request.store.get() ||
-                         !sameSettings(engineSettings_, request.settings) ||
-                         current != request.channels;
-    if (rebuild) {
-        engines_.clear();
-        const allan::AveragingGrid grid = allan::parseAveragingGrid(request.settings.grid);
-        for (const std::string& name : request.channels) {
-            const int column = history.columnIndex(name);
-            if (column < 0) {
-                continue; // |B| and unknown names have no column of their own
-            }
-            Engine e;
-            e.channel = name;
-            e.column = column;
-            e.deviation = std::make_unique<streaming::RunningDeviation>(
-                request.settings.statistic, grid, request.settings.tau0, request.store,
-                static_cast<std::size_t>(column));
-            if (!displayServesFit(request.settings)) {
-                e.fitVariances = std::make_unique<streaming::RunningDeviation>(
-                    allan::Statistic::Oadev, allan::parseAveragingGrid("octave"),
-                    request.settings.tau0, request.store, static_cast<std::size_t>(column));
-            }
-            engines_.push_back(std::move(e));
-        }
-        engineSettings_ = request.settings;
-        engineStore_ = request.store.get();
-        haveEngines_ = true;
-    }
-
-    // 2. Curves with their intervals, scaled to physical units (every statistic is linear in
-    // the data, and so are the interval bounds), and the noise terms from the running OAVAR.
-    for (Engine& e : engines_) {
-        e.deviation->advanceTo(total);
-        AllanChannelResult r;
-        r.name = e.channel;
-        const Sensor sensor = sensorOf(e.channel);
-        r.unit = unitOf(sensor, request.physicalUnits);
-        r.deviation = e.deviation->result();
-        const std::size_t phasePoints = r.deviation.samples + 1;
-        streaming::addConfidence(r.deviation, request.settings.confidence, phasePoints);
-        const double scale = request.physicalUnits ? countScale(sensor, request.scale) : 1.0;
-        for (allan::DeviationPoint& p : r.deviation.points) {
-            p.dev *= scale;
-            p.devLow *= scale;
-            p.devHigh *= scale;
-        }
-        if (r.deviation.points.empty()) {
-            r.error = "not enough samples yet";
-        }
-        // The fit's OAVAR in the curve's units: its own engine (counts, scaled here) or the
-        // displayed curve (scaled above).
-        std::vector<allan::VariancePoint> oavar;
-        if (e.fitVariances) {
-            e.fitVariances->advanceTo(total);
-            oavar = e.fitVariances->variances();
-            for (allan::VariancePoint& v : oavar) {
-                v.variance *= scale * scale;
-            }
-        } else {
-            for (const allan::DeviationPoint& p : r.deviation.points) {
-                oavar.push_back({p.m, p.n, p.dev * p.dev});
-            }
-        }
-        try {
-            r.fit = noise::fitNoiseModel(oavar, total, request.settings.tau0);
-        } catch (const std::exception& ex) {
-            r.fit.reset();
-            r.fitError = ex.what();
-        }
-        out.channels.push_back(std::move(r));
-    }
-
-    // 3. Oversampling verdicts over the most recent window.
-    const std::size_t begin = total > kRepeatWindow ? total - kRepeatWindow : 0;
+// The oversampling verdicts over the most recent kRepeatWindow rows.
+std::vector<SensorOversampling> recentVerdicts(const store::SampleStore& history,
+                                               const LiveAnalysisRequest& request,
+                                               std::size_t total) {
+    std::vector<SensorOversampling> out;
+    const std::size_t begin =
+        total > LiveAnalysis::kRepeatWindow ? total - LiveAnalysis::kRepeatWindow : 0;
     const std::size_t n = total - begin;
     const int tColumn = history.columnIndex("t_us");
     if (n >= 64 && tColumn >= 0) {
@@ -163,11 +82,112 @@ AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
                 units.emplace_back(unitOf(sensor, request.physicalUnits));
             }
             if (complete) {
-                out.sensors.push_back(analyseSensor(
-                    sensor, spans, names, units, request.settings.tau0, times, request.settings));
+                out.push_back(analyseSensor(sensor, spans, names, units, request.settings.tau0,
+                                            times, request.settings));
             }
         }
     }
+    return out;
+}
+
+} // namespace
+
+// Rebuilds the engines (fed from the store) when what they compute changed.
+void LiveAnalysis::updateEngines(const LiveAnalysisRequest& request) {
+    const store::SampleStore& history = *request.store;
+    std::vector<std::string> current;
+    for (const Engine& e : engines_) {
+        current.push_back(e.channel);
+    }
+    const bool rebuild = !haveEngines_ || engineStore_ != request.store.get() ||
+                         !sameSettings(engineSettings_, request.settings) ||
+                         current != request.channels;
+    if (!rebuild) {
+        return;
+    }
+    engines_.clear();
+    const allan::AveragingGrid grid = allan::parseAveragingGrid(request.settings.grid);
+    for (const std::string& name : request.channels) {
+        const int column = history.columnIndex(name);
+        if (column < 0) {
+            continue; // |B| and unknown names have no column of their own
+        }
+        Engine e;
+        e.channel = name;
+        e.column = column;
+        e.deviation = std::make_unique<streaming::RunningDeviation>(
+            request.settings.statistic, grid, request.settings.tau0, request.store,
+            static_cast<std::size_t>(column));
+        if (!displayServesFit(request.settings)) {
+            e.fitVariances = std::make_unique<streaming::RunningDeviation>(
+                allan::Statistic::Oadev, allan::parseAveragingGrid("octave"), request.settings.tau0,
+                request.store, static_cast<std::size_t>(column));
+        }
+        engines_.push_back(std::move(e));
+    }
+    engineSettings_ = request.settings;
+    engineStore_ = request.store.get();
+    haveEngines_ = true;
+}
+
+// One engine's curve with its intervals, scaled to physical units (every statistic is linear in
+// the data, and so are the interval bounds), and the noise terms from the running OAVAR.
+AllanChannelResult LiveAnalysis::channelResult(Engine& e, const LiveAnalysisRequest& request,
+                                               std::size_t total) {
+    e.deviation->advanceTo(total);
+    AllanChannelResult r;
+    r.name = e.channel;
+    const Sensor sensor = sensorOf(e.channel);
+    r.unit = unitOf(sensor, request.physicalUnits);
+    r.deviation = e.deviation->result();
+    const std::size_t phasePoints = r.deviation.samples + 1;
+    streaming::addConfidence(r.deviation, request.settings.confidence, phasePoints);
+    const double scale = request.physicalUnits ? countScale(sensor, request.scale) : 1.0;
+    for (allan::DeviationPoint& p : r.deviation.points) {
+        p.dev *= scale;
+        p.devLow *= scale;
+        p.devHigh *= scale;
+    }
+    if (r.deviation.points.empty()) {
+        r.error = "not enough samples yet";
+    }
+    // The fit's OAVAR in the curve's units: its own engine (counts, scaled here) or the
+    // displayed curve (scaled above).
+    std::vector<allan::VariancePoint> oavar;
+    if (e.fitVariances) {
+        e.fitVariances->advanceTo(total);
+        oavar = e.fitVariances->variances();
+        for (allan::VariancePoint& v : oavar) {
+            v.variance *= scale * scale;
+        }
+    } else {
+        for (const allan::DeviationPoint& p : r.deviation.points) {
+            oavar.push_back({p.m, p.n, p.dev * p.dev});
+        }
+    }
+    try {
+        r.fit = noise::fitNoiseModel(oavar, total, request.settings.tau0);
+    } catch (const std::exception& ex) {
+        r.fit.reset();
+        r.fitError = ex.what();
+    }
+    return r;
+}
+
+AllanJobResult LiveAnalysis::run(const LiveAnalysisRequest& request) {
+    AllanJobResult out;
+    out.generation = request.generation;
+    out.settings = request.settings;
+    if (!request.store) {
+        return out;
+    }
+    const std::size_t total = std::min(request.rows, request.store->rows());
+    rows_ = total;
+    updateEngines(request);
+    for (Engine& e : engines_) {
+        out.channels.push_back(channelResult(e, request, total));
+    }
+    out.sensors = recentVerdicts(*request.store, request, total);
     return out;
 }
 

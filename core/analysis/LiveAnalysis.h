@@ -55,6 +55,10 @@ private:
         std::unique_ptr<streaming::RunningDeviation> fitVariances;
     };
 
+    void updateEngines(const LiveAnalysisRequest& request);
+    [[nodiscard]] static AllanChannelResult
+    channelResult(Engine& e, const LiveAnalysisRequest& request, std::size_t total);
+
     std::vector<Engine> engines_;
     AllanSettings engineSettings_;
     const store::SampleStore* engineStore_ = nullptr;
