@@ -21,14 +21,17 @@ elapsed() { echo "$(($(date +%s) - start)) s"; }
 echo "== formatting (clang-format --dry-run -Werror)"
 git ls-files '*.cpp' '*.h' '*.c' | xargs clang-format --dry-run -Werror
 
-# A background step runs niced in its own process group; an early exit stops it whole.
+# A background step runs at the lowest priority in a process group of its own (job control), so
+# that an early exit stops it whole. It stays in this session: with the kernel's autogroups, a
+# new session (setsid) would compete with the release build as an equal, whatever its nice.
+set -m
 background=()
 trap 'for pid in "${background[@]}"; do kill -- "-$pid" 2>/dev/null || true; done' EXIT
 # in_background LOG COMMAND...: starts COMMAND, its output in LOG; sets $last_pid.
 in_background() {
   local log="$1"
   shift
-  setsid --wait nice -n 19 "$@" >"$log" 2>&1 &
+  nice -n 19 "$@" >"$log" 2>&1 &
   last_pid=$!
   background+=("$last_pid")
 }
