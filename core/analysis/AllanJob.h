@@ -81,10 +81,10 @@ struct AllanJobResult {
     bool cancelled = false;
 };
 
-// The one analysis of a channel set that the window, its live view's file twin and every command
-// run: the deviation of every channel marked analyse with allan::computeDeviation, its noise fit
-// and slope readings (as the settings ask), and the oversampling verdict of each sensor. A store
-// column's result is kept in the store's derived cache and read back for the same settings.
+// The one analysis of a channel set that the window's file view, every command and the
+// procedure run: the deviation of every channel marked analyse with allan::computeDeviation, its
+// noise fit and slope readings (as the settings ask), and the oversampling verdict of each sensor.
+// A store column's result is kept in the store's derived cache and read back for the same settings.
 // Runs on worker threads; touches no Qt object. cancel (may be null) is polled between channels.
 // curvesReady (may be empty) is called once, on a worker thread, with the channels' results as
 // soon as the last of them is done (no oversampling verdicts yet): the curves can be shown while

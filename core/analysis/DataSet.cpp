@@ -76,12 +76,7 @@ double describeChannel(const io::TextTable& table, const ColumnMapping& mapping,
     const auto given = std::find_if(mapping.kinds.begin(), mapping.kinds.end(),
                                     [&](const auto& kind) { return kind.column == c.name; });
     const double headerFactor = headerScale(table, c.name);
-    const std::string headerKey =
-        table.headerValue("scale_" + c.name).empty()
-            ? std::string(c.sensor == Sensor::Accelerometer ? "accel_scale_g_per_lsb"
-                          : c.sensor == Sensor::Gyroscope   ? "gyro_scale_dps_per_lsb"
-                                                            : "mag_scale_gauss_per_lsb")
-            : "scale_" + c.name;
+    const std::string headerKey = headerScaleKey(table, c.name);
     if (given != mapping.kinds.end() && (given->scale > 0.0 || headerFactor <= 0.0)) {
         c.unit = given->unit;
         c.sensor = given->sensor;

@@ -217,25 +217,26 @@ SourceGaps annotatedGaps(const io::TextTable& table) {
     return out;
 }
 
-double headerScale(const io::TextTable& table, const std::string& column) {
-    if (const std::optional<double> own = positiveHeaderNumber(table, "scale_" + column)) {
-        return *own;
+std::string headerScaleKey(const io::TextTable& table, const std::string& column) {
+    if (!table.headerValue("scale_" + column).empty()) {
+        return "scale_" + column;
     }
-    const char* key = nullptr;
     switch (sensorOf(column)) {
     case Sensor::Accelerometer:
-        key = "accel_scale_g_per_lsb";
-        break;
+        return "accel_scale_g_per_lsb";
     case Sensor::Gyroscope:
-        key = "gyro_scale_dps_per_lsb";
-        break;
+        return "gyro_scale_dps_per_lsb";
     case Sensor::Magnetometer:
-        key = "mag_scale_gauss_per_lsb";
-        break;
+        return "mag_scale_gauss_per_lsb";
     case Sensor::Other:
-        return 0.0;
+        break;
     }
-    return positiveHeaderNumber(table, key).value_or(0.0);
+    return {};
+}
+
+double headerScale(const io::TextTable& table, const std::string& column) {
+    const std::string key = headerScaleKey(table, column);
+    return key.empty() ? 0.0 : positiveHeaderNumber(table, key).value_or(0.0);
 }
 
 Sensor sensorOf(const std::string& column) noexcept {

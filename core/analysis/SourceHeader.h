@@ -62,6 +62,9 @@ timeColumnTiming(const io::TextTable& table, const store::SampleStore& store, Ti
 // Physical value of one raw count of a column (per-column scale_<name>, else the sensor's LSB
 // size for a board axis, from the header); 0 when the header gives none.
 [[nodiscard]] double headerScale(const io::TextTable& table, const std::string& column);
+// The header key that headerScale reads for a column: scale_<name> when the header has it, else
+// the sensor's (gyro_scale_dps_per_lsb, ...); "" for a column of no board sensor.
+[[nodiscard]] std::string headerScaleKey(const io::TextTable& table, const std::string& column);
 // The sensor and physical unit a recording column name stands for (ax..mz).
 [[nodiscard]] Sensor sensorOf(const std::string& column) noexcept;
 // A unit as written in files ("rad s^-1", "°/s", "m/s^2", "µT", "dps") in the noise module's

@@ -1,1 +1,1 @@
-imutester_core_module(procedure DEPS imutester_allan imutester_analysis imutester_oversampling imutester_acquisition imutester_recording imutester_random imutester_io)
+imutester_core_module(procedure DEPS imutester_allan imutester_oversampling imutester_acquisition imutester_recording imutester_random imutester_io)

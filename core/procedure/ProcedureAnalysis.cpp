@@ -2,7 +2,6 @@
 
 #include "allan/Confidence.h"
 #include "allan/Deviation.h"
-#include "analysis/AllanJob.h"
 #include "io/InputError.h"
 #include "oversampling/OversamplingAnalysis.h"
 
@@ -11,7 +10,6 @@
 #include <cstdio>
 #include <limits>
 #include <span>
-#include <stdexcept>
 
 namespace imutester::procedure {
 namespace {
@@ -84,45 +82,6 @@ std::vector<std::int64_t> curveFactors(std::size_t samples, std::int64_t largest
         }
     }
     return m;
-}
-
-// The OADEV of the still recording's three axes at the curve's factors, by the one analysis the
-// window and the commands run (analysis::runAllanJob: the axes side by side).
-std::vector<allan::DeviationResult> stillDeviations(const MagneticSeries& still, double tau0,
-                                                    const std::vector<std::int64_t>& factors,
-                                                    double confidence) {
-    analysis::AllanSettings settings;
-    settings.statistic = allan::Statistic::Oadev;
-    settings.grid = "list:";
-    for (std::size_t k = 0; k < factors.size(); ++k) {
-        if (k > 0) {
-            settings.grid += ',';
-        }
-        settings.grid += std::to_string(factors[k]);
-    }
-    settings.tau0 = tau0;
-    settings.confidence = confidence;
-    settings.noiseFit = false;
-    settings.oversampling = false;
-    std::vector<analysis::AllanChannelInput> inputs;
-    for (std::size_t a = 0; a < 3; ++a) {
-        analysis::AllanChannelInput input;
-        input.name = kAxisLetters[a];
-        input.samples = std::make_shared<const std::vector<double>>(still.axes[a]);
-        inputs.push_back(std::move(input));
-    }
-    const analysis::AllanJobResult job = analysis::runAllanJob(0, settings, inputs, nullptr);
-    std::vector<allan::DeviationResult> out;
-    for (const analysis::AllanChannelResult& r : job.channels) {
-        if (!r.error.empty()) { // as the engine threw it
-            if (r.inputError) {
-                throw io::InputError(r.error);
-            }
-            throw std::runtime_error(r.error);
-        }
-        out.push_back(r.deviation);
-    }
-    return out;
 }
 
 std::string formatNumber(double value, int digits = 3) {
@@ -270,11 +229,15 @@ allanMatrices(const std::vector<FrequencyRecordings>& recordings, const Analysis
         const FrequencyRecordings& r = recordings[i];
         const double tau0 = 1.0 / r.rateHz;
         AllanCurve& curve = result.curves[i];
-        const std::vector<allan::DeviationResult> devs =
-            stillDeviations(r.still, tau0, curveFactors(r.still.size(), result.factors.back()),
-                            settings.allanConfidence);
+        allan::AveragingGrid grid;
+        grid.kind = allan::AveragingGrid::Kind::List;
+        grid.factors = curveFactors(r.still.size(), result.factors.back());
+        allan::DeviationOptions options;
+        options.statistic = allan::Statistic::Oadev;
+        options.confidence = settings.allanConfidence;
         for (std::size_t a = 0; a < 3; ++a) {
-            const allan::DeviationResult& dev = devs[a];
+            const allan::DeviationResult dev = allan::computeDeviation(
+                r.still.axes[a], allan::DataKind::Rate, tau0, grid, options);
             if (a == 0) {
                 for (const auto& point : dev.points) {
                     curve.m.push_back(point.m);
