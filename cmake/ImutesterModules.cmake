@@ -82,7 +82,7 @@ function(imutester_add_test name)
     imutester_test_pch(_pch FALSE)
   endif()
   target_precompile_headers(${name} REUSE_FROM ${_pch})
-  # AUTOMOC's mocs_compilation.cpp is an empty stub for a suite (its .moc is included by the
+  # AUTOMOC's mocs_compilation.cpp holds nothing for a suite (its .moc is included by the
   # suite's own file): loading the precompiled header for it took a second per suite.
   set_source_files_properties(${CMAKE_CURRENT_BINARY_DIR}/${name}_autogen/mocs_compilation.cpp
                               PROPERTIES SKIP_PRECOMPILE_HEADERS ON)
