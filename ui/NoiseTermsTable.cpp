@@ -13,6 +13,34 @@
 #include <algorithm>
 
 namespace imutester::ui {
+namespace {
+
+// The item at (row, column) showing text, its colour, tooltip and accessible text back to the
+// defaults. Updated in place, never replaced nor its row removed: a screen reader (AT-SPI) holds
+// the accessible interfaces of the cells it walked, and a cell deleted under it crashed the
+// window a few seconds after connecting (issue 23 item 1, "QAccessibleTable::child: Invalid
+// index"). Only a change of the row count removes or inserts rows, with the accessibility
+// events QTableWidget sends for them.
+QTableWidgetItem* updateCell(QTableWidget& table, int row, int column, const QString& text) {
+    QTableWidgetItem* item = table.item(row, column);
+    if (item == nullptr) {
+        item = new QTableWidgetItem(text);
+        table.setItem(row, column, item);
+        return item;
+    }
+    if (item->text() != text) {
+        item->setText(text);
+    }
+    for (const int role :
+         {int(Qt::ForegroundRole), int(Qt::ToolTipRole), int(Qt::AccessibleTextRole)}) {
+        if (item->data(role).isValid()) {
+            item->setData(role, QVariant());
+        }
+    }
+    return item;
+}
+
+} // namespace
 
 // The readouts are made before the tab widget (the argument is evaluated before the delegated
 // constructor runs): the keyboard's tab order follows the order widgets are made in, and it
@@ -76,7 +104,7 @@ int NoiseTermsTable::termsHeight() const {
 }
 
 void NoiseTermsTable::showTerms(const analysis::AllanJobResult& result) {
-    terms_->setRowCount(0);
+    terms_->setRowCount(static_cast<int>(result.channels.size()));
     // Channels whose sensor repeats readings: their terms describe the poller, not the sensor.
     QStringList oversampled;
     for (const analysis::SensorOversampling& s : result.sensors) {
@@ -86,11 +114,10 @@ void NoiseTermsTable::showTerms(const analysis::AllanJobResult& result) {
             }
         }
     }
+    int row = 0;
     for (const analysis::AllanChannelResult& ch : result.channels) {
-        const int row = terms_->rowCount();
-        terms_->insertRow(row);
         const QString name = QString::fromStdString(ch.name);
-        auto* nameItem = new QTableWidgetItem(name);
+        QTableWidgetItem* nameItem = updateCell(*terms_, row, 0, name);
         if (oversampled.contains(name)) {
             // Short, so the five terms keep the width; the tooltip and the banner say why.
             nameItem->setText(tr("%1 \u26a0").arg(name));
@@ -100,9 +127,12 @@ void NoiseTermsTable::showTerms(const analysis::AllanJobResult& result) {
                                     "these terms describe the polling, not the sensor.")
                                      .arg(name));
         }
-        terms_->setItem(row, 0, nameItem);
         if (!ch.fit) {
-            terms_->setItem(row, 1, new QTableWidgetItem(QString::fromStdString(ch.fitError)));
+            updateCell(*terms_, row, 1, QString::fromStdString(ch.fitError));
+            for (int column = 2; column < terms_->columnCount(); ++column) {
+                updateCell(*terms_, row, column, QString());
+            }
+            ++row;
             continue;
         }
         // Units: the datasheet form for a known sensor unit, else the rate unit's own form.
@@ -129,24 +159,23 @@ void NoiseTermsTable::showTerms(const analysis::AllanJobResult& result) {
             } else {
                 text = tr("below %1 %2").arg(formatValue3(t.upperLimit * factor), unitText);
             }
-            auto* item = new QTableWidgetItem(text);
+            QTableWidgetItem* item = updateCell(*terms_, row, column++, text);
             if (!t.resolved) {
                 item->setForeground(palette().color(QPalette::PlaceholderText));
                 item->setToolTip(tr("Not resolved: below two standard errors; the 97.7 % upper "
                                     "limit is shown"));
             }
-            terms_->setItem(row, column++, item);
         }
+        ++row;
     }
 }
 
 void NoiseTermsTable::showReadouts(const analysis::AllanJobResult& result) {
-    readouts_->setRowCount(0);
+    readouts_->setRowCount(static_cast<int>(result.channels.size()));
+    int row = 0;
     for (const analysis::AllanChannelResult& ch : result.channels) {
-        const int row = readouts_->rowCount();
-        readouts_->insertRow(row);
         auto set = [&](int column, const QString& text) {
-            readouts_->setItem(row, column, new QTableWidgetItem(text));
+            (void)updateCell(*readouts_, row, column, text);
         };
         set(0, QString::fromStdString(ch.name));
         set(1, QString::number(static_cast<qulonglong>(ch.deviation.samples)));
@@ -154,6 +183,10 @@ void NoiseTermsTable::showReadouts(const analysis::AllanJobResult& result) {
         const auto& pts = ch.deviation.points;
         if (!ch.error.empty() || pts.empty()) {
             set(2, tr("(not enough samples)"));
+            for (const int column : {3, 4, 5}) {
+                set(column, QString());
+            }
+            ++row;
             continue;
         }
         const auto minIt = std::min_element(
@@ -162,6 +195,7 @@ void NoiseTermsTable::showReadouts(const analysis::AllanJobResult& result) {
         set(3, formatValue4(pts.front().dev));
         set(4, formatValue4(minIt->dev));
         set(5, formatValue4(minIt->tau));
+        ++row;
     }
 }
 

@@ -138,14 +138,18 @@ void TimingPanel::setQuality(const QString& source, const logs::TimingQuality& q
         {tr("Samples missing in gaps"), QString::number(q.missingSamples, 'f', 0)},
         {tr("Bursts (under 0.5 interval)"), QString::number(static_cast<qulonglong>(q.bursts))},
     };
-    while (figures_->rowCount() > 0) {
-        figures_->removeRow(0);
-    }
+    // The same rows every time: their labels are made once and updated in place, so a screen
+    // reader holding them is never left with deleted ones (issue 23 item 1).
     rows_.clear();
-    for (const auto& [name, value] : rows) {
-        auto* label = new QLabel(value);
-        label->setTextInteractionFlags(Qt::TextSelectableByMouse);
-        figures_->addRow(name + QLatin1Char(':'), label);
+    for (qsizetype i = 0; i < rows.size(); ++i) {
+        const auto& [name, value] = rows[i];
+        if (i == values_.size()) {
+            auto* label = new QLabel;
+            label->setTextInteractionFlags(Qt::TextSelectableByMouse);
+            figures_->addRow(name + QLatin1Char(':'), label);
+            values_ << label;
+        }
+        values_[i]->setText(value);
         rows_ << name + QStringLiteral(": ") + value;
     }
     QStringList done;

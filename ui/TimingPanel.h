@@ -27,6 +27,7 @@ public:
 private:
     QLabel* verdict_ = nullptr;
     QFormLayout* figures_ = nullptr;
+    QList<QLabel*> values_; // the figures' values, a label a row, updated in place
     QStringList rows_;
     QLabel* actions_ = nullptr;
     QCustomPlot* plot_ = nullptr;

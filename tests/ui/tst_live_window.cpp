@@ -1,17 +1,32 @@
 // The real window on the simulated board: samples arrive, pause loses no rows, the statistic
 // switches, and the oversampling banner appears for a magnetometer polled faster than its ODR.
+// Issue 23 (a technician's second day): a screen reader walking the tables while live refreshes
+// fill them, the simulated board never under a real port's name, and a file opened while the
+// board records.
 #include "AllanView.h"
 #include "Banner.h"
 #include "ConnectionBar.h"
+#include "ElidedLabel.h"
 #include "MainWindow.h"
 #include "TimeSeriesView.h"
 
 #include "serial/SimulatedTransport.h"
 
+#include <QAccessible>
+#include <QComboBox>
+#include <QGuiApplication>
+#include <QPointer>
+#include <QProcess>
+#include <QScreen>
+#include <QSettings>
 #include <QSignalSpy>
 #include <QStandardPaths>
+#include <QTabWidget>
+#include <QTableWidget>
 #include <QTemporaryDir>
 #include <QTest>
+
+#include <vector>
 
 #include <qcustomplot.h>
 
@@ -28,6 +43,7 @@ private slots:
     void oversamplingBanner_data();
     void oversamplingBanner();
     void portErrorShownOnce();
+    void screenReaderWalksTablesDuringRefreshes();
 
 private:
     QTemporaryDir dir_;
@@ -45,6 +61,113 @@ sim::BoardConfig board(double pollHz, double magOdrHz) {
     c.seed = 6;
     return c;
 }
+// A cell a screen reader holds: its accessible id and where it was.
+struct HeldCell {
+    QAccessible::Id id = 0;
+    QPointer<QTableWidget> table;
+    int row = 0;
+    int column = 0;
+};
+
+// Qt's warnings of a walk over cells that are not there ("QAccessibleTable::child: Invalid
+// index at: 0 0", the log before the crash), kept for the test to fail on.
+QStringList invalidIndexWarnings;
+QtMessageHandler previousHandler = nullptr;
+
+void recordInvalidIndex(QtMsgType type, const QMessageLogContext& context, const QString& text) {
+    if (text.contains(QLatin1String("invalid index"), Qt::CaseInsensitive)) {
+        invalidIndexWarnings << text;
+    }
+    if (previousHandler != nullptr) {
+        previousHandler(type, context, text);
+    }
+}
+
+// Walks the accessibility tree under root as a screen reader does: every child and its name,
+// every table's cells by cellAt and their text; adds the table cells met to held. Returns the
+// number of nodes read.
+int walkAccessibleTree(QObject* root, std::vector<HeldCell>& held) {
+    int nodes = 0;
+    std::vector<QAccessibleInterface*> stack{QAccessible::queryAccessibleInterface(root)};
+    while (!stack.empty()) {
+        QAccessibleInterface* i = stack.back();
+        stack.pop_back();
+        if (i == nullptr || !i->isValid()) {
+            continue;
+        }
+        ++nodes;
+        (void)i->text(QAccessible::Name);
+        if (QAccessibleTableInterface* t = i->tableInterface()) {
+            auto* table = qobject_cast<QTableWidget*>(i->object());
+            for (int r = 0; r < t->rowCount(); ++r) {
+                for (int c = 0; c < t->columnCount(); ++c) {
+                    if (QAccessibleInterface* cell = t->cellAt(r, c)) {
+                        (void)cell->text(QAccessible::Name);
+                        if (table != nullptr) {
+                            held.push_back({QAccessible::uniqueId(cell), table, r, c});
+                        }
+                    }
+                }
+            }
+        }
+        for (int c = 0; c < i->childCount(); ++c) {
+            if (QAccessibleInterface* child = i->child(c)) {
+                stack.push_back(child);
+            }
+        }
+    }
+    return nodes;
+}
+
+// The held cells that a refresh broke: deleted, no longer valid, moved, or reading another
+// text than their item's (a screen reader that kept them would read freed or stale cells).
+QStringList brokenCells(const std::vector<HeldCell>& held) {
+    QStringList broken;
+    for (const HeldCell& h : held) {
+        if (!h.table || h.row >= h.table->rowCount()) {
+            continue; // the row went with its own accessibility event
+        }
+        const QTableWidgetItem* item = h.table->item(h.row, h.column);
+        QString expected;
+        if (item != nullptr) {
+            const QString spoken = item->data(Qt::AccessibleTextRole).toString();
+            expected = spoken.isEmpty() ? item->text() : spoken;
+        }
+        const QString where =
+            QStringLiteral("%1 (%2, %3)").arg(h.table->objectName()).arg(h.row).arg(h.column);
+        QAccessibleInterface* cell = QAccessible::accessibleInterface(h.id);
+        if (cell == nullptr || !cell->isValid()) {
+            broken << where + QStringLiteral(": deleted or invalid");
+            continue;
+        }
+        const QAccessibleTableCellInterface* c = cell->tableCellInterface();
+        if (c == nullptr || c->rowIndex() != h.row || c->columnIndex() != h.column) {
+            broken << where + QStringLiteral(": moved");
+        } else if (cell->text(QAccessible::Name) != expected) {
+            broken << where + QStringLiteral(": reads '%1', the cell shows '%2'")
+                                  .arg(cell->text(QAccessible::Name), expected);
+        }
+    }
+    return broken;
+}
+
+// Under Xvfb (QT_QPA_PLATFORM=xcb, as scripts/screenshot.sh runs the app) with
+// IMUTESTER_SCREENSHOTS=<folder>: the screen as the test leaves it, in
+// <folder>/<name>-<width>x<height>.png (ImageMagick's import); nothing otherwise.
+void screenshot(const QWidget& window, const QString& name) {
+    const QString folder = qEnvironmentVariable("IMUTESTER_SCREENSHOTS");
+    if (folder.isEmpty() || QGuiApplication::platformName() != QLatin1String("xcb")) {
+        return;
+    }
+    QTest::qWait(500); // the queued replots and repaints
+    const QSize screen = window.screen()->size();
+    QProcess::execute(QStringLiteral("import"), {QStringLiteral("-window"), QStringLiteral("root"),
+                                                 QStringLiteral("%1/%2-%3x%4.png")
+                                                     .arg(folder, name)
+                                                     .arg(screen.width())
+                                                     .arg(screen.height())});
+}
+
 } // namespace
 
 void TestLiveWindow::initTestCase() {
@@ -262,6 +385,58 @@ void TestLiveWindow::portErrorShownOnce() {
     QCOMPARE(errors.count(), 1);
     QVERIFY(window.errorText().contains(QStringLiteral("/dev/imutester-no-such-port")));
     window.disconnectFromPort();
+}
+
+// Issue 23 item 1: with the noise terms open and a screen reader walking the window, the live
+// refresh rebuilt every table (setRowCount(0), new items): the cells the reader held were
+// deleted under it, and the window died with "QAccessibleTable::child: Invalid index". Here a
+// reader walks the whole tree, holds every cell, lets a refresh come, and reads what it holds,
+// many times over.
+void TestLiveWindow::screenReaderWalksTablesDuringRefreshes() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    window.setSimulatorConfig(board(100.0, 75.0), 20.0);
+    window.setAnalysisInterval(150);
+    window.show();
+    auto* tabs = window.allanView()->findChild<QTabWidget*>(QStringLiteral("allanTables"));
+    auto* terms = window.allanView()->findChild<QTableWidget*>(QStringLiteral("noiseTerms"));
+    QVERIFY(tabs != nullptr && terms != nullptr);
+    tabs->setCurrentWidget(terms);
+    invalidIndexWarnings.clear();
+    previousHandler = qInstallMessageHandler(recordInvalidIndex);
+    window.connectToPort(kSim, 115200);
+    QSignalSpy shown(window.allanView(), &ui::AllanView::resultShown);
+    QVERIFY(QTest::qWaitFor([&] { return terms->rowCount() > 0; }, 15000));
+
+    constexpr int kRefreshes = 12;
+    QStringList broken;
+    int nodes = 0;
+    int heldCells = 0;
+    for (int k = 0; k < kRefreshes && broken.isEmpty(); ++k) {
+        std::vector<HeldCell> held;
+        nodes = walkAccessibleTree(&window, held);
+        heldCells = static_cast<int>(held.size());
+        const qsizetype before = shown.count();
+        if (!QTest::qWaitFor([&] { return shown.count() > before; }, 15000)) {
+            break; // asserted below
+        }
+        broken = brokenCells(held);
+    }
+    const qsizetype refreshes = shown.count();
+    qInstallMessageHandler(previousHandler);
+    qInfo("%d refreshes; the last walk read %d nodes and held %d cells", int(refreshes), nodes,
+          heldCells);
+    screenshot(window, QStringLiteral("crash-noise-terms-live"));
+    window.disconnectFromPort();
+    QVERIFY2(broken.isEmpty(), qPrintable(broken.mid(0, 5).join(QLatin1Char('\n'))));
+    QVERIFY2(invalidIndexWarnings.isEmpty(), qPrintable(invalidIndexWarnings.join('\n')));
+    QVERIFY(refreshes >= kRefreshes);
+    // The walk read the tables: a row a channel, the cells of both tables held.
+    const auto channels = static_cast<int>(window.allanView()->result().channels.size());
+    QCOMPARE(terms->rowCount(), channels);
+    QVERIFY2(heldCells >= 2 * channels * 6, qPrintable(QString::number(heldCells)));
+    QVERIFY(nodes > heldCells);
+    QCOMPARE(window.allanView()->termText(0, 0).left(2), QStringLiteral("ax"));
 }
 
 QTEST_MAIN(TestLiveWindow)
