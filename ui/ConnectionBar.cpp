@@ -7,6 +7,7 @@
 #include "serial/SimulatedTransport.h"
 
 #include <QComboBox>
+#include <QFileInfo>
 #include <QHBoxLayout>
 #include <QIntValidator>
 #include <QLabel>
@@ -68,8 +69,10 @@ ConnectionBar::ConnectionBar(QWidget* parent)
 void ConnectionBar::refreshPorts() {
     const QString current = port();
     port_->clear();
-    port_->addItem(QString::fromLatin1(serial::kSimulatedPortName),
-                   QString::fromLatin1(serial::kSimulatedPortName));
+    // Named as a simulation, so that its data are never taken for a board's.
+    port_->addItem(
+        tr("%1 (simulated, no device)").arg(QString::fromLatin1(serial::kSimulatedPortName)),
+        QString::fromLatin1(serial::kSimulatedPortName));
     port_->setItemData(0, tr("A board simulated inside the application"), Qt::ToolTipRole);
     try {
         for (const serial::PortInfo& p : serial::listPorts()) {
@@ -82,6 +85,17 @@ void ConnectionBar::refreshPorts() {
         }
     } catch (const std::exception&) {
         // No port list (no libserialport permission): the simulated board and typing remain.
+    }
+    if (!absentPort_.isEmpty()) {
+        if (port_->findData(absentPort_) >= 0 || QFileInfo::exists(absentPort_)) {
+            absentPort_.clear(); // it is back
+        } else {
+            port_->addItem(tr("%1 (not found; last used)").arg(absentPort_), absentPort_);
+            port_->setItemData(port_->count() - 1,
+                               tr("The port of the last session is not there now: plug the "
+                                  "board in, then look for ports again"),
+                               Qt::ToolTipRole);
+        }
     }
     if (!current.isEmpty()) {
         setPort(current);
@@ -103,6 +117,17 @@ void ConnectionBar::setPort(const QString& port) {
     } else {
         port_->setEditText(port);
     }
+}
+
+void ConnectionBar::setRememberedPort(const QString& port) {
+    // A pseudo-terminal (an emulator's, a simulator's) is not listed, but its path exists.
+    if (port.isEmpty() || port_->findData(port) >= 0 || QFileInfo::exists(port)) {
+        setPort(port.isEmpty() ? QString::fromLatin1(serial::kSimulatedPortName) : port);
+        return;
+    }
+    absentPort_ = port;
+    refreshPorts();
+    port_->setCurrentIndex(0); // the simulated board, named as such
 }
 
 int ConnectionBar::baud() const {

@@ -25,7 +25,12 @@ public:
     explicit ConnectionBar(QWidget* parent = nullptr);
 
     [[nodiscard]] QString port() const;
+    // Shows port as the one chosen (a listed port, or a typed path).
     void setPort(const QString& port);
+    // The port of the last session, at start: chosen when it is there; else offered in the list
+    // as not found, with the simulated board chosen, so the box never names a port that is
+    // not there (issue 23 item 2).
+    void setRememberedPort(const QString& port);
     [[nodiscard]] int baud() const;
     void setBaud(int baud);
     [[nodiscard]] State state() const noexcept { return state_; }
@@ -52,7 +57,8 @@ private:
     QPushButton* connect_ = nullptr;
     QLabel* indicator_ = nullptr;
     ElidedLabel* counters_ = nullptr;
-    QString board_; // "fw imutester-fw-1.0, magnetometer missing: ..." or empty
+    QString board_;      // "fw imutester-fw-1.0, magnetometer missing: ..." or empty
+    QString absentPort_; // the remembered port that was not found, offered in the list
     State state_ = State::Disconnected;
 };
 

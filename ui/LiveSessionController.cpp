@@ -87,18 +87,25 @@ void LiveSessionController::setRecordingIndicator(bool recording) {
         recordingIndicator_->setMinimumWidth(30 * window_.fontMetrics().averageCharWidth());
         window_.statusBar()->addPermanentWidget(recordingIndicator_);
     }
-    recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(recordingPath_)
-                                           : tr("Not recording (last: %1)").arg(recordingPath_));
+    // The simulated board is named where the recording is, so that nobody records fake data
+    // believing it is the board (issue 23 item 2).
+    const QString path =
+        simulated_ ? tr("%1 (simulated board)").arg(recordingPath_) : recordingPath_;
+    recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(path)
+                                           : tr("Not recording (last: %1)").arg(path));
     recordingIndicator_->setVisible(true);
 }
 
 acquisition::SessionSettings LiveSessionController::settingsForNewRecording(const QString& port,
                                                                             int baud) {
     QDir().mkpath(recordingFolder_);
+    const bool simulated = port == QLatin1String(serial::kSimulatedPortName);
+    // A recording of the simulated board says so in its name and its header.
     recordingPath_ = QDir(recordingFolder_)
-                         .filePath(QStringLiteral("imutester-%1.csv")
-                                       .arg(QDateTime::currentDateTime().toString(
-                                           QStringLiteral("yyyyMMdd-HHmmss-zzz"))));
+                         .filePath(QStringLiteral("imutester-%1%2.csv")
+                                       .arg(simulated ? QStringLiteral("sim-") : QString(),
+                                            QDateTime::currentDateTime().toString(
+                                                QStringLiteral("yyyyMMdd-HHmmss-zzz"))));
     acquisition::SessionSettings settings;
     settings.port.port = port.toStdString();
     settings.port.baud = baud;
@@ -108,6 +115,9 @@ acquisition::SessionSettings LiveSessionController::settingsForNewRecording(cons
     // of it is kept in memory (issue 12), so no samples are handed over.
     settings.storePath = store::storeFolderBeside(recordingPath_.toStdString());
     settings.keepSamples = false;
+    settings.recordingNotes.emplace_back(
+        "device", simulated ? "simulated board (the application's built-in simulator, no sensor)"
+                            : "serial port " + port.toStdString());
     return settings;
 }
 
@@ -122,6 +132,11 @@ void LiveSessionController::connectToPort(const QString& port, int baud) {
     const acquisition::SessionSettings settings = settingsForNewRecording(port, baud);
     serial::TransportFactory factory;
     const bool simulated = port == QLatin1String(serial::kSimulatedPortName);
+    port_ = port;
+    simulated_ = simulated;
+    // The port box shows the port read, whoever asked for it (the start's auto-connection to
+    // the simulator came with a remembered device port in the box).
+    bar_.setPort(port);
     if (simulated) {
         factory = serial::simulatedTransportFactory(simConfig_, simSpeed_);
     }
@@ -139,7 +154,8 @@ void LiveSessionController::connectToPort(const QString& port, int baud) {
         session_->start();
     } catch (const std::exception& e) {
         session_.reset();
-        emit failed(tr("Cannot record %1: %2").arg(port, QString::fromStdString(e.what())));
+        emit failed(
+            tr("Cannot record %1: %2").arg(displayName(port), QString::fromStdString(e.what())));
         bar_.setState(ConnectionBar::State::Disconnected);
         return;
     }
@@ -151,8 +167,19 @@ void LiveSessionController::connectToPort(const QString& port, int baud) {
     QSettings().setValue(QStringLiteral("connection/port"), port);
     QSettings().setValue(QStringLiteral("connection/baud"), baud);
     emit sessionChanged();
-    window_.statusBar()->showMessage(tr("Recording to %1").arg(recordingPath_));
+    window_.statusBar()->showMessage(
+        tr("Recording to %1 from %2").arg(recordingPath_, displayName(port)));
     setRecordingIndicator(true);
+}
+
+bool LiveSessionController::acquiring() const {
+    return session_ && bar_.state() != ConnectionBar::State::Disconnected;
+}
+
+QString LiveSessionController::displayName(const QString& port) {
+    return port == QLatin1String(serial::kSimulatedPortName)
+               ? tr("Simulated board (built-in simulator, no device)")
+               : port;
 }
 
 void LiveSessionController::showSession() {
@@ -206,7 +233,7 @@ void LiveSessionController::sessionStateChanged(acquisition::SessionState state,
         if (!errorShownThisAttempt_ && !message.isEmpty()) {
             errorShownThisAttempt_ = true;
             emit failed(tr("%1: %2 \u2014 retrying; the recording goes on when the board is back.")
-                            .arg(bar_.port(), message));
+                            .arg(displayName(port_), message));
         }
         break;
     case acquisition::SessionState::Stopped:
@@ -214,7 +241,7 @@ void LiveSessionController::sessionStateChanged(acquisition::SessionState state,
         if (state == acquisition::SessionState::Failed && !errorShownThisAttempt_) {
             errorShownThisAttempt_ = true;
             emit failed(tr("%1: %2").arg(
-                bar_.port(),
+                displayName(port_),
                 message.isEmpty() ? QString::fromStdString(session_->lastError()) : message));
         }
         takeRows(true);

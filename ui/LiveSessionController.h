@@ -55,6 +55,17 @@ public:
     [[nodiscard]] acquisition::AcquisitionSession* session() const noexcept {
         return session_.get();
     }
+    // The port the session reads ("" without a session): what the window names, never the
+    // port box's text (issue 23 item 2: the box kept a remembered port while the simulator
+    // streamed). The identity of the board is the controller's, so a bench can hold several.
+    [[nodiscard]] QString port() const { return session_ ? port_ : QString(); }
+    // True while the session reads the built-in simulated board.
+    [[nodiscard]] bool simulated() const noexcept { return session_ && simulated_; }
+    // True while a session acquires (connecting, streaming or reconnecting): a file opened
+    // now must not end it (issue 23 item 3).
+    [[nodiscard]] bool acquiring() const;
+    // How the window names a port: the simulated board as such, a device by its path.
+    [[nodiscard]] static QString displayName(const QString& port);
     // Milliseconds between live Allan refreshes (default 3000).
     void setAnalysisInterval(int ms) { analysisTimer_.setInterval(ms); }
 
@@ -100,6 +111,8 @@ private:
     double simSpeed_ = 1.0;
     QString recordingFolder_;
     QString recordingPath_;
+    QString port_;           // the port of the session (kept after it ends: the last recording's)
+    bool simulated_ = false; // port_ is serial::kSimulatedPortName
     bool errorShownThisAttempt_ = false;
     bool haveBoardScale_ = false;
     bool storeErrorShown_ = false;

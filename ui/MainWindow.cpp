@@ -139,10 +139,10 @@ void MainWindow::buildControllers() {
 
 void MainWindow::restoreSettings() {
     QSettings settings;
-    bar_->setPort(settings
-                      .value(QStringLiteral("connection/port"),
-                             QString::fromLatin1(serial::kSimulatedPortName))
-                      .toString());
+    bar_->setRememberedPort(settings
+                                .value(QStringLiteral("connection/port"),
+                                       QString::fromLatin1(serial::kSimulatedPortName))
+                                .toString());
     bar_->setBaud(settings.value(QStringLiteral("connection/baud"), 115200).toInt());
     resize(1500, 920);
     restoreGeometry(settings.value(QStringLiteral("window/geometry")).toByteArray());
@@ -289,8 +289,9 @@ void MainWindow::showError(const QString& message) {
 
 void MainWindow::updateTitle() {
     QString title = QStringLiteral("IMUTester");
+    // The port the session reads, never the box's text (issue 23 item 2).
     if (session()) {
-        title += QStringLiteral(" \u2014 ") + bar_->port();
+        title += QStringLiteral(" \u2014 ") + LiveSessionController::displayName(live_->port());
     } else if (data_) {
         title += QStringLiteral(" \u2014 ") +
                  QFileInfo(QString::fromStdString(data_->source)).fileName();

@@ -240,6 +240,7 @@ public:
         m.protocol =
             s_.settings_.format == protocol::StreamFormat::Generic ? "generic" : "imutester-v1";
         m.appVersion = s_.settings_.appVersion;
+        m.extra = s_.settings_.recordingNotes;
         m.startTime = now();
         if (const auto& board = decoder->board()) {
             recordedBoard = *board;

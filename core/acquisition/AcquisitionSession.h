@@ -16,6 +16,7 @@
 #include <span>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 namespace imutester::recording {
@@ -69,6 +70,8 @@ struct SessionSettings {
     double stopAfterDeviceSeconds = 0.0;      // stop after this much device time; 0: run on
     std::vector<std::string> startupCommands; // sent after each connect, e.g. "RATE 1000"
     std::string appVersion;
+    // More "key: value" lines for the recording's header (e.g. "device: simulated board").
+    std::vector<std::pair<std::string, std::string>> recordingNotes;
     std::size_t sampleBufferCapacity = 1 << 16; // samples kept for takeSamples()
     // False: no samples are kept for takeSamples() (a reader of history() needs none).
     bool keepSamples = true;

@@ -44,6 +44,8 @@ private slots:
     void oversamplingBanner();
     void portErrorShownOnce();
     void screenReaderWalksTablesDuringRefreshes();
+    void simulatorNamedAsSuch_data();
+    void simulatorNamedAsSuch();
 
 private:
     QTemporaryDir dir_;
@@ -437,6 +439,69 @@ void TestLiveWindow::screenReaderWalksTablesDuringRefreshes() {
     QVERIFY2(heldCells >= 2 * channels * 6, qPrintable(QString::number(heldCells)));
     QVERIFY(nodes > heldCells);
     QCOMPARE(window.allanView()->termText(0, 0).left(2), QStringLiteral("ax"));
+}
+
+void TestLiveWindow::simulatorNamedAsSuch_data() {
+    QTest::addColumn<QString>("remembered");
+    QTest::addColumn<bool>("present");
+    // The emulated board's pseudo-terminal of the last session, gone since.
+    QTest::newRow("absent") << QStringLiteral("/dev/pts/imutester-gone-4242") << false;
+    // A path that is there (a pseudo-terminal is not in the port list, but exists).
+    QTest::newRow("present") << QStringLiteral("/dev/null") << true;
+}
+
+// Issue 23 item 2: after a session on the emulated board's port, a fresh start auto-connected
+// to the simulator and showed that port in the title and the port box.
+void TestLiveWindow::simulatorNamedAsSuch() {
+    QFETCH(QString, remembered);
+    QFETCH(bool, present);
+    QSettings().setValue(QStringLiteral("connection/port"), remembered);
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    window.setSimulatorConfig(board(100.0, 75.0), 5.0);
+    window.show();
+    ui::ConnectionBar* bar = window.connectionBar();
+    auto* box = bar->findChild<QComboBox*>(QStringLiteral("portCombo"));
+    QVERIFY(box != nullptr);
+    // A remembered port that is absent is offered, not pretended.
+    QCOMPARE(bar->port(), present ? remembered : kSim);
+    if (!present) {
+        const int offered = box->findData(remembered);
+        QVERIFY(offered > 0);
+        QVERIFY2(box->itemText(offered).contains(QStringLiteral("not found")),
+                 qPrintable(box->itemText(offered)));
+        QVERIFY(!box->currentText().contains(remembered));
+        box->showPopup();
+        screenshot(window, QStringLiteral("crash-remembered-port-offered"));
+        box->hidePopup();
+    }
+
+    // What the application does at start (app/gui/main.cpp): the simulated board.
+    window.connectToPort(kSim, 115200);
+    QVERIFY(QTest::qWaitFor([&] { return window.timeSeriesBuffer().size() >= 50; }, 10000));
+    QVERIFY2(!window.windowTitle().contains(remembered), qPrintable(window.windowTitle()));
+    QVERIFY2(window.windowTitle().contains(QStringLiteral("Simulated board")),
+             qPrintable(window.windowTitle()));
+    QCOMPARE(bar->port(), kSim);
+    QVERIFY2(box->currentText().contains(QStringLiteral("simulated")),
+             qPrintable(box->currentText()));
+    auto* indicator = window.findChild<ui::ElidedLabel*>(QStringLiteral("recordingIndicator"));
+    QVERIFY(indicator != nullptr);
+    QVERIFY2(indicator->text().contains(QStringLiteral("(simulated board)")),
+             qPrintable(indicator->text()));
+    QVERIFY2(
+        QFileInfo(window.recordingPath()).fileName().startsWith(QStringLiteral("imutester-sim-")),
+        qPrintable(window.recordingPath()));
+    if (!present) {
+        screenshot(window, QStringLiteral("crash-simulator-named"));
+    }
+    window.disconnectFromPort();
+    QFile recording(window.recordingPath());
+    QVERIFY(recording.open(QIODevice::ReadOnly | QIODevice::Text));
+    const QByteArray header = recording.read(4096);
+    QVERIFY(header.contains("# port: Simulated IMUTester\n"));
+    QVERIFY2(header.contains("# device: simulated board"), header.constData());
+    QSettings().remove(QStringLiteral("connection/port"));
 }
 
 QTEST_MAIN(TestLiveWindow)
