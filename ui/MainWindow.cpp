@@ -112,8 +112,11 @@ void MainWindow::buildControllers() {
         });
     connect(opener_.get(), &FileOpener::opening, error_, &QWidget::hide);
     connect(opener_.get(), &FileOpener::failed, this, &MainWindow::showError);
-    connect(opener_.get(), &FileOpener::logTimingRead, timing_.get(),
-            &TimingController::setLogTiming);
+    connect(opener_.get(), &FileOpener::logTimingRead, this,
+            [this](const QString& source, const logs::TimingQuality& quality) {
+                // The log went beside the live board, or here.
+                (lastBeside_ ? lastBeside_->timing_ : timing_)->setLogTiming(source, quality);
+            });
     connect(opener_.get(), &FileOpener::opened, this, &MainWindow::fileOpened);
 
     exports_ = std::make_unique<TimeSeriesExportController>(*this, buffer_, *series_);
@@ -248,18 +251,30 @@ void MainWindow::dropEvent(QDropEvent* event) {
 }
 
 void MainWindow::closeEvent(QCloseEvent* event) {
+    if (fileWindow_) {
+        QMainWindow::closeEvent(event); // the main window's settings stay the user's
+        return;
+    }
     QSettings settings;
     settings.setValue(QStringLiteral("window/geometry"), saveGeometry());
     settings.setValue(QStringLiteral("window/splitter"), splitter_->saveState());
     settings.setValue(QStringLiteral("connection/port"), bar_->port());
     settings.setValue(QStringLiteral("connection/baud"), bar_->baud());
     disconnectFromPort();
+    for (MainWindow* w : fileWindows()) {
+        w->close(); // the files opened beside the board go with it
+    }
     QMainWindow::closeEvent(event);
 }
 
 void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
+    if (live_->acquiring()) {
+        showBeside(std::move(data)); // never ends a recording (issue 23 item 3)
+        return;
+    }
+    lastBeside_.clear();
     exports_->cancel();   // the rows being written are about to be replaced
-    disconnectFromPort(); // a file replaces the live view
+    disconnectFromPort(); // a session that ended (failed, gave up): its view is replaced
     data_ = std::move(data);
     timing_->followData(*data_);
     std::vector<analysis::AllanChannelInput> inputs;
@@ -276,6 +291,33 @@ void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
                                  .arg(QString::fromStdString(data_->source))
                                  .arg(static_cast<qulonglong>(data_->rows))
                                  .arg(data_->sampleRateHz));
+}
+
+void MainWindow::showBeside(std::shared_ptr<const analysis::DataSet> data) {
+    // A QMainWindow is a window of its own even with a parent; the parent owns it.
+    auto* beside = new MainWindow(this);
+    beside->fileWindow_ = true;
+    beside->setAttribute(Qt::WA_DeleteOnClose);
+    beside->resize(size());
+    beside->move(pos() + QPoint(48, 48));
+    const QString source = QFileInfo(QString::fromStdString(data->source)).fileName();
+    beside->showDataSet(std::move(data));
+    beside->show();
+    fileWindows_.append(beside);
+    lastBeside_ = beside;
+    statusBar()->showMessage(
+        tr("%1 opened in a window of its own: the board goes on recording here").arg(source),
+        10000);
+}
+
+QList<MainWindow*> MainWindow::fileWindows() const {
+    QList<MainWindow*> open;
+    for (const QPointer<MainWindow>& w : fileWindows_) {
+        if (w) {
+            open << w.data();
+        }
+    }
+    return open;
 }
 
 void MainWindow::showError(const QString& message) {

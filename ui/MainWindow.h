@@ -14,6 +14,7 @@
 #include "store/TableImport.h"
 
 #include <QMainWindow>
+#include <QPointer>
 
 #include <memory>
 #include <optional>
@@ -90,6 +91,9 @@ public:
     // The error banner's text ("" when none is shown).
     [[nodiscard]] QString errorText() const;
     [[nodiscard]] QStringList recentFiles() const { return FileOpener::recentFiles(); }
+    // The windows of their own that files opened while a board was acquiring went to (issue 23
+    // item 3: opening a file never ends a recording); closed ones are gone from the list.
+    [[nodiscard]] QList<MainWindow*> fileWindows() const;
 
 signals:
     void fileOpened(const QString& path);
@@ -128,6 +132,9 @@ private:
     void buildToolsAndHelpMenus();
     void restoreSettings();
     void showDataSet(std::shared_ptr<const analysis::DataSet> data);
+    // Shows data in a window of its own (a file opened while the board acquires), so the live
+    // view and its recording go on untouched.
+    void showBeside(std::shared_ptr<const analysis::DataSet> data);
     void showError(const QString& message);
     void updateTitle();
 
@@ -139,6 +146,10 @@ private:
     AllanView* allan_ = nullptr;
     std::shared_ptr<const analysis::DataSet> data_;
     TimeSeriesBuffer buffer_;
+    // Windows of this one (deleted with it, or when closed): files opened beside the board.
+    QList<QPointer<MainWindow>> fileWindows_;
+    QPointer<MainWindow> lastBeside_; // where the file being opened went (its log's timing)
+    bool fileWindow_ = false;         // a window of its own for a file: it keeps no settings
 
     // They hold references to the views and buffer_ above, so they are declared after them and
     // go first, in the reverse order: the session's threads and the live analysis stop first,

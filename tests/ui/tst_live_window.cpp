@@ -46,6 +46,7 @@ private slots:
     void screenReaderWalksTablesDuringRefreshes();
     void simulatorNamedAsSuch_data();
     void simulatorNamedAsSuch();
+    void openingAFileKeepsTheBoardRecording();
 
 private:
     QTemporaryDir dir_;
@@ -168,6 +169,25 @@ void screenshot(const QWidget& window, const QString& name) {
                                                      .arg(folder, name)
                                                      .arg(screen.width())
                                                      .arg(screen.height())});
+}
+
+QString writeNineAxes(const QTemporaryDir& dir, int rows) {
+    const QString path = dir.filePath(QStringLiteral("nine_axes.csv"));
+    QFile f(path);
+    if (!f.open(QIODevice::WriteOnly)) {
+        return {};
+    }
+    QByteArray text = "# rate_hz: 100\nax,ay,az,gx,gy,gz,mx,my,mz\n";
+    unsigned state = 12345;
+    for (int i = 0; i < rows; ++i) {
+        for (int k = 0; k < 9; ++k) {
+            state = state * 1103515245u + 12345u;
+            text += QByteArray::number(static_cast<int>((state >> 16) % 2001) - 1000);
+            text += k < 8 ? ',' : '\n';
+        }
+    }
+    f.write(text);
+    return path;
 }
 
 } // namespace
@@ -502,6 +522,62 @@ void TestLiveWindow::simulatorNamedAsSuch() {
     QVERIFY(header.contains("# port: Simulated IMUTester\n"));
     QVERIFY2(header.contains("# device: simulated board"), header.constData());
     QSettings().remove(QStringLiteral("connection/port"));
+}
+
+// Issue 23 item 3: File > Open while streaming disconnected the board and ended the recording
+// without a word. The file opens in a window of its own; the board goes on recording.
+void TestLiveWindow::openingAFileKeepsTheBoardRecording() {
+    const QString file = writeNineAxes(dir_, 400);
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_.path());
+    window.setSimulatorConfig(board(100.0, 75.0), 5.0);
+    window.show();
+    window.connectToPort(kSim, 115200);
+    QVERIFY(QTest::qWaitFor(
+        [&] {
+            return window.timeSeriesBuffer().size() >= 100 &&
+                   window.connectionBar()->state() == ui::ConnectionBar::State::Streaming;
+        },
+        10000));
+    acquisition::AcquisitionSession* session = window.session();
+    const QString recordingPath = window.recordingPath();
+    QSignalSpy opened(&window, &ui::MainWindow::fileOpened);
+    window.openFile(file, analysis::ColumnMapping{{}, 0.0, true});
+    QVERIFY(opened.wait(10000));
+    const std::size_t rowsAtOpen = window.timeSeriesBuffer().size();
+    const qint64 bytesAtOpen = QFileInfo(recordingPath).size();
+
+    // The same session streams on, into the same recording, in the same view.
+    QCOMPARE(window.session(), session);
+    QCOMPARE(window.recordingPath(), recordingPath);
+    QVERIFY(window.connectionBar()->state() == ui::ConnectionBar::State::Streaming);
+    QVERIFY(window.dataSet() == nullptr);
+    QVERIFY(QTest::qWaitFor(
+        [&] {
+            return window.timeSeriesBuffer().size() >= rowsAtOpen + 200 &&
+                   QFileInfo(recordingPath).size() > bytesAtOpen;
+        },
+        10000));
+    QVERIFY(window.windowTitle().contains(QStringLiteral("Simulated board")));
+
+    // The file, beside it: its own window with its own rows.
+    const QList<ui::MainWindow*> beside = window.fileWindows();
+    QCOMPARE(beside.size(), 1);
+    ui::MainWindow* fileWindow = beside.front();
+    QVERIFY(fileWindow->isVisible());
+    QVERIFY(fileWindow->session() == nullptr);
+    QVERIFY(fileWindow->dataSet() != nullptr);
+    QCOMPARE(fileWindow->dataSet()->rows, std::size_t{400});
+    QCOMPARE(fileWindow->timeSeriesBuffer().size(), std::size_t{400});
+    QVERIFY2(fileWindow->windowTitle().endsWith(QStringLiteral("nine_axes.csv")),
+             qPrintable(fileWindow->windowTitle()));
+    screenshot(window, QStringLiteral("crash-file-beside-the-board"));
+    // Closing it leaves the board recording.
+    fileWindow->close();
+    QVERIFY(QTest::qWaitFor([&] { return window.fileWindows().isEmpty(); }, 5000));
+    QCOMPARE(window.session(), session);
+    QVERIFY(window.connectionBar()->state() == ui::ConnectionBar::State::Streaming);
+    window.disconnectFromPort();
 }
 
 QTEST_MAIN(TestLiveWindow)
