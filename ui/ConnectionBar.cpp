@@ -29,7 +29,7 @@ ConnectionBar::ConnectionBar(QWidget* parent)
     port_->setObjectName(QStringLiteral("portCombo"));
     port_->setEditable(true); // a pseudo-terminal path can be typed
     port_->setInsertPolicy(QComboBox::NoInsert);
-    port_->setMinimumContentsLength(28);
+    port_->setMinimumContentsLength(32); // "Simulated IMUTester (no device)" whole
     port_->setSizeAdjustPolicy(QComboBox::AdjustToMinimumContentsLengthWithIcon);
     layout->addWidget(port_);
     refresh_ = new QToolButton(this);
@@ -70,9 +70,8 @@ void ConnectionBar::refreshPorts() {
     const QString current = port();
     port_->clear();
     // Named as a simulation, so that its data are never taken for a board's.
-    port_->addItem(
-        tr("%1 (simulated, no device)").arg(QString::fromLatin1(serial::kSimulatedPortName)),
-        QString::fromLatin1(serial::kSimulatedPortName));
+    port_->addItem(tr("%1 (no device)").arg(QString::fromLatin1(serial::kSimulatedPortName)),
+                   QString::fromLatin1(serial::kSimulatedPortName));
     port_->setItemData(0, tr("A board simulated inside the application"), Qt::ToolTipRole);
     try {
         for (const serial::PortInfo& p : serial::listPorts()) {
@@ -90,7 +89,7 @@ void ConnectionBar::refreshPorts() {
         if (port_->findData(absentPort_) >= 0 || QFileInfo::exists(absentPort_)) {
             absentPort_.clear(); // it is back
         } else {
-            port_->addItem(tr("%1 (not found; last used)").arg(absentPort_), absentPort_);
+            port_->addItem(tr("%1 (not found)").arg(absentPort_), absentPort_);
             port_->setItemData(port_->count() - 1,
                                tr("The port of the last session is not there now: plug the "
                                   "board in, then look for ports again"),

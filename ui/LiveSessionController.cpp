@@ -87,12 +87,15 @@ void LiveSessionController::setRecordingIndicator(bool recording) {
         recordingIndicator_->setMinimumWidth(30 * window_.fontMetrics().averageCharWidth());
         window_.statusBar()->addPermanentWidget(recordingIndicator_);
     }
-    // The simulated board is named where the recording is, so that nobody records fake data
-    // believing it is the board (issue 23 item 2).
-    const QString path =
-        simulated_ ? tr("%1 (simulated board)").arg(recordingPath_) : recordingPath_;
-    recordingIndicator_->setText(recording ? tr("\u25cf Recording to %1").arg(path)
-                                           : tr("Not recording (last: %1)").arg(path));
+    // The simulated board is named before the path (the label elides its end), so that nobody
+    // records fake data believing it is the board (issue 23 item 2).
+    const QString last =
+        simulated_ ? tr("the simulated board, %1").arg(recordingPath_) : recordingPath_;
+    recordingIndicator_->setText(recording
+                                     ? (simulated_ ? tr("\u25cf Simulated board: Recording to %1")
+                                                   : tr("\u25cf Recording to %1"))
+                                           .arg(recordingPath_)
+                                     : tr("Not recording (last: %1)").arg(last));
     recordingIndicator_->setVisible(true);
 }
 

@@ -171,9 +171,9 @@ void MainWindow::buildMenus() {
     quit->setShortcut(QKeySequence::Quit);
 
     QMenu* acquisition = menuBar()->addMenu(tr("&Acquisition"));
-    QAction* connectAction =
+    connectAction_ =
         acquisition->addAction(tr("&Connect / Disconnect"), bar_, &ConnectionBar::toggleConnection);
-    connectAction->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_K));
+    connectAction_->setShortcut(QKeySequence(Qt::CTRL | Qt::Key_K));
     QAction* pause =
         acquisition->addAction(tr("&Pause / Resume Plots"), this, &MainWindow::togglePause);
     pause->setShortcut(QKeySequence(Qt::Key_Space));
@@ -298,8 +298,12 @@ void MainWindow::showBeside(std::shared_ptr<const analysis::DataSet> data) {
     auto* beside = new MainWindow(this);
     beside->fileWindow_ = true;
     beside->setAttribute(Qt::WA_DeleteOnClose);
+    // A view of the file only: no port to show, nothing to connect (the board is here).
+    beside->bar_->hide();
+    beside->connectAction_->setEnabled(false);
     beside->resize(size());
     beside->move(pos() + QPoint(48, 48));
+    clampToScreen(beside);
     const QString source = QFileInfo(QString::fromStdString(data->source)).fileName();
     beside->showDataSet(std::move(data));
     beside->show();

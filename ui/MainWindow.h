@@ -148,8 +148,9 @@ private:
     TimeSeriesBuffer buffer_;
     // Windows of this one (deleted with it, or when closed): files opened beside the board.
     QList<QPointer<MainWindow>> fileWindows_;
-    QPointer<MainWindow> lastBeside_; // where the file being opened went (its log's timing)
-    bool fileWindow_ = false;         // a window of its own for a file: it keeps no settings
+    QPointer<MainWindow> lastBeside_;  // where the file being opened went (its log's timing)
+    bool fileWindow_ = false;          // a window of its own for a file: it keeps no settings
+    QAction* connectAction_ = nullptr; // Acquisition > Connect / Disconnect
 
     // They hold references to the views and buffer_ above, so they are declared after them and
     // go first, in the reverse order: the session's threads and the live analysis stop first,

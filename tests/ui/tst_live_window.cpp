@@ -13,6 +13,7 @@
 #include "serial/SimulatedTransport.h"
 
 #include <QAccessible>
+#include <QApplication>
 #include <QComboBox>
 #include <QGuiApplication>
 #include <QPointer>
@@ -163,6 +164,12 @@ void screenshot(const QWidget& window, const QString& name) {
         return;
     }
     QTest::qWait(500); // the queued replots and repaints
+    // No window manager draws the titles under Xvfb: they are said here.
+    for (const QWidget* w : QApplication::topLevelWidgets()) {
+        if (w->isVisible() && !w->windowTitle().isEmpty()) {
+            qInfo("%s: window title '%s'", qPrintable(name), qPrintable(w->windowTitle()));
+        }
+    }
     const QSize screen = window.screen()->size();
     QProcess::execute(QStringLiteral("import"), {QStringLiteral("-window"), QStringLiteral("root"),
                                                  QStringLiteral("%1/%2-%3x%4.png")
@@ -503,11 +510,12 @@ void TestLiveWindow::simulatorNamedAsSuch() {
     QVERIFY2(window.windowTitle().contains(QStringLiteral("Simulated board")),
              qPrintable(window.windowTitle()));
     QCOMPARE(bar->port(), kSim);
-    QVERIFY2(box->currentText().contains(QStringLiteral("simulated")),
+    QCOMPARE(box->currentIndex(), box->findData(kSim));
+    QVERIFY2(box->currentText().endsWith(QStringLiteral("(no device)")),
              qPrintable(box->currentText()));
     auto* indicator = window.findChild<ui::ElidedLabel*>(QStringLiteral("recordingIndicator"));
     QVERIFY(indicator != nullptr);
-    QVERIFY2(indicator->text().contains(QStringLiteral("(simulated board)")),
+    QVERIFY2(indicator->text().startsWith(QStringLiteral("\u25cf Simulated board: Recording to")),
              qPrintable(indicator->text()));
     QVERIFY2(
         QFileInfo(window.recordingPath()).fileName().startsWith(QStringLiteral("imutester-sim-")),
@@ -571,6 +579,8 @@ void TestLiveWindow::openingAFileKeepsTheBoardRecording() {
     QCOMPARE(fileWindow->timeSeriesBuffer().size(), std::size_t{400});
     QVERIFY2(fileWindow->windowTitle().endsWith(QStringLiteral("nine_axes.csv")),
              qPrintable(fileWindow->windowTitle()));
+    // A view of the file: no port named, nothing to connect.
+    QVERIFY(!fileWindow->connectionBar()->isVisible());
     screenshot(window, QStringLiteral("crash-file-beside-the-board"));
     // Closing it leaves the board recording.
     fileWindow->close();
