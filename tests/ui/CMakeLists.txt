@@ -3,7 +3,7 @@ if(NOT IMUTESTER_BUILD_GUI)
   return()
 endif()
 imutester_add_test(tst_main_window LABEL gui LIBS imutester_ui TIMEOUT 60)
-imutester_add_test(tst_live_window LABEL gui LIBS imutester_ui TIMEOUT 90 COST 10)
+imutester_add_test(tst_live_window LABEL gui LIBS imutester_ui TIMEOUT 90 COST 15)
 imutester_add_test(tst_export LABEL gui LIBS imutester_ui TIMEOUT 60)
 imutester_add_test(tst_time_series_buffer LABEL unit LIBS imutester_ui)
 # tst_main_window compares the window's Allan points with `imutester-cli adev`.
