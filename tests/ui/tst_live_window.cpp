@@ -140,8 +140,12 @@ QStringList brokenCells(const std::vector<HeldCell>& held) {
         const QString where =
             QStringLiteral("%1 (%2, %3)").arg(h.table->objectName()).arg(h.row).arg(h.column);
         QAccessibleInterface* cell = QAccessible::accessibleInterface(h.id);
-        if (cell == nullptr || !cell->isValid()) {
-            broken << where + QStringLiteral(": deleted or invalid");
+        if (cell == nullptr) {
+            broken << where + QStringLiteral(": deleted"); // a kept pointer now dangles
+            continue;
+        }
+        if (!cell->isValid()) {
+            broken << where + QStringLiteral(": invalid (its row was removed)");
             continue;
         }
         const QAccessibleTableCellInterface* c = cell->tableCellInterface();
@@ -453,8 +457,8 @@ void TestLiveWindow::screenReaderWalksTablesDuringRefreshes() {
     }
     const qsizetype refreshes = shown.count();
     qInstallMessageHandler(previousHandler);
-    qInfo("%d refreshes; the last walk read %d nodes and held %d cells", int(refreshes), nodes,
-          heldCells);
+    qInfo("%d refreshes; the last walk read %d nodes and held %d cells (accessibility %s)",
+          int(refreshes), nodes, heldCells, QAccessible::isActive() ? "active" : "not active");
     screenshot(window, QStringLiteral("crash-noise-terms-live"));
     window.disconnectFromPort();
     QVERIFY2(broken.isEmpty(), qPrintable(broken.mid(0, 5).join(QLatin1Char('\n'))));
