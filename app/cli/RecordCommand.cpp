@@ -87,6 +87,7 @@ acquisition::SessionSettings sessionSettings(const ArgParser& args) {
         settings.generic = genericConfig(args);
         settings.storePath.clear(); // a generic board's store could not stand for its CSV
     }
+    settings.freshFlags = args.has("fresh");
     if (const auto commands = args.value("commands")) {
         std::size_t start = 0;
         while (start <= commands->size()) {
@@ -179,6 +180,8 @@ int runRecord(CommandContext& context) {
          {"time-unit", true, "us|ms|s", "generic mode: unit of the t field (default us)"},
          {"rate", true, "HZ", "generic mode without a t field: the board's rate"},
          {"commands", true, "CMD;CMD", "host commands sent after connecting, e.g. 'RATE 75'"},
+         {"fresh", false, "",
+          "ask the board for its fresh flags (FRESH ON): columns fresh_a, fresh_g, fresh_m"},
          {"give-up", true, "S", "stop when the board stays away S seconds (default 30)"},
          {"no-store", false, "",
           "write no sample store beside the recording (opening it then parses the CSV)"},

@@ -6,9 +6,11 @@
 
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
+#include "oversampling/BoardFlags.h"
 #include "oversampling/OversamplingAnalysis.h"
 
 #include <cstdio>
+#include <optional>
 #include <ostream>
 #include <stdexcept>
 
@@ -28,7 +30,10 @@ std::string percent(double fraction) {
     return fixed(100.0 * fraction, 1) + " %";
 }
 
-std::string formatJson(const SensorTable& s, const oversampling::OversamplingAnalysis& a) {
+using Board = std::optional<oversampling::BoardRepeats>;
+
+std::string formatJson(const SensorTable& s, const oversampling::OversamplingAnalysis& a,
+                       const Board& board) {
     const auto names = s.axisNames();
     io::JsonWriter json;
     json.beginObject()
@@ -48,6 +53,18 @@ std::string formatJson(const SensorTable& s, const oversampling::OversamplingAna
         .field("mean_joint_run_length", a.repeats.jointRuns.meanRunLength);
     if (!a.note.empty()) {
         json.field("note", a.note);
+    }
+    if (board) {
+        json.key("board_flags")
+            .beginObject()
+            .field("column", s.table.names[*s.fresh])
+            .field("flagged", board->flagged)
+            .field("fresh", board->fresh)
+            .field("repeats", board->repeats)
+            .field("refresh_ratio", board->refreshRatio)
+            .field("oversampled", board->oversampled)
+            .field("agrees", board->agrees)
+            .endObject();
     }
     json.key("channels").beginArray();
     for (std::size_t k = 0; k < a.channels.size(); ++k) {
@@ -69,7 +86,22 @@ std::string formatJson(const SensorTable& s, const oversampling::OversamplingAna
     return json.str() + '\n';
 }
 
-std::string formatText(const SensorTable& s, const oversampling::OversamplingAnalysis& a) {
+// The board's own count beside the statistics, and whether they agree.
+std::string boardText(const SensorTable& s, const oversampling::OversamplingAnalysis& a,
+                      const oversampling::BoardRepeats& b) {
+    std::string text = "board's fresh flags (" + s.table.names[*s.fresh] +
+                       "): " + std::to_string(b.repeats) + " repeats of " +
+                       std::to_string(b.flagged) + " flagged samples, ";
+    if (b.fresh == 0) {
+        return text + "no new reading at all: no refresh ratio\n";
+    }
+    text += "refresh ratio " + fixed(b.refreshRatio, 3) + " (statistics " +
+            fixed(a.refreshRatio, 3) + "): ";
+    return text + (b.agrees ? "they agree\n" : "they DISAGREE\n");
+}
+
+std::string formatText(const SensorTable& s, const oversampling::OversamplingAnalysis& a,
+                       const Board& board) {
     const auto names = s.axisNames();
     std::string text = s.table.source + ": " + std::to_string(a.repeats.samples) + " samples of ";
     for (std::size_t k = 0; k < names.size(); ++k) {
@@ -125,6 +157,9 @@ std::string formatText(const SensorTable& s, const oversampling::OversamplingAna
         text += "verdict: not oversampled: the repeats are what chance gives for this noise "
                 "and quantisation.\n";
     }
+    if (board) {
+        text += boardText(s, a, *board);
+    }
     return text;
 }
 
@@ -167,8 +202,17 @@ int run(CommandContext& context) {
     } catch (const std::invalid_argument& e) {
         throw io::InputError(sensor.table.source, 0, 0, e.what());
     }
+    Board board;
+    if (sensor.fresh) {
+        try {
+            board = oversampling::compareBoardFlags(sensor.table.columns[*sensor.fresh], analysis);
+        } catch (const std::invalid_argument& e) {
+            throw io::InputError(sensor.table.source, 0, 0, e.what());
+        }
+    }
     emit(args, context.out,
-         format == "json" ? formatJson(sensor, analysis) : formatText(sensor, analysis));
+         format == "json" ? formatJson(sensor, analysis, board)
+                          : formatText(sensor, analysis, board));
     return kExitOk;
 }
 

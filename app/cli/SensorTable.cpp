@@ -60,10 +60,19 @@ SensorTable loadSensorTable(const std::string& path, const ArgParser& args) {
         }
     } else {
         for (std::size_t k = 0; k < t.names.size(); ++k) {
-            if (k != s.seq && k != s.timeUs) {
+            if (k != s.seq && k != s.timeUs && !t.names[k].starts_with("fresh_")) {
                 s.axes.push_back(k);
             }
         }
+    }
+    // One sensor's axes share their first letter (ax ay az, gx.., mx..): its flags column.
+    const char sensor = t.names[s.axes.front()].empty() ? '\0' : t.names[s.axes.front()][0];
+    bool oneSensor = t.names[s.axes.front()].size() == 2;
+    for (const std::size_t k : s.axes) {
+        oneSensor = oneSensor && t.names[k].size() == 2 && t.names[k][0] == sensor;
+    }
+    if (oneSensor && (sensor == 'a' || sensor == 'g' || sensor == 'm')) {
+        s.fresh = columnNamed(t, std::string("fresh_") + sensor);
     }
     if (s.axes.empty()) {
         throw io::InputError(t.source, 0, 0, "no data column besides seq and t_us");

@@ -122,7 +122,14 @@ void EmulatedBoard::runUntil(std::uint64_t cycle) {
     fixUartFrame();
     feed();
     while (avr_->cycle < cycle) {
+        // A call that begins asleep advances the clock to the next event (timer, byte): those
+        // cycles are the CPU's idle time.
+        const bool asleep = avr_->state == cpu_Sleeping;
+        const std::uint64_t before = avr_->cycle;
         const int state = avr_run(avr_);
+        if (asleep) {
+            sleepCycles_ += avr_->cycle - before;
+        }
         if (state == cpu_Done || state == cpu_Crashed) {
             throw std::runtime_error(std::string("the firmware ") +
                                      (state == cpu_Crashed ? "crashed" : "stopped") + " at cycle " +

@@ -51,6 +51,12 @@ public:
     // Bytes for the firmware's receiver (delivered as its UART accepts them).
     void send(const std::string& bytes);
     [[nodiscard]] const BusCounters& bus() const noexcept { return bus_; }
+    // Cycles the CPU spent in SLEEP (the firmware's idle time).
+    [[nodiscard]] std::uint64_t sleepCycles() const noexcept { return sleepCycles_; }
+    // The chips on the bus (their data and stale reads).
+    [[nodiscard]] const std::vector<std::unique_ptr<I2cChip>>& chips() const noexcept {
+        return chips_;
+    }
 
 private:
     static void onUartByte(avr_irq_t* irq, std::uint32_t value, void* self);
@@ -73,6 +79,7 @@ private:
     std::uint64_t startCycle_ = 0;
     bool inTransaction_ = false;
     BusCounters bus_;
+    std::uint64_t sleepCycles_ = 0;
     std::string output_;
     std::string input_;
     std::size_t inputAt_ = 0;

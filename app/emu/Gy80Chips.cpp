@@ -55,7 +55,26 @@ std::uint8_t I2cChip::read() {
     const std::uint8_t reg = pointer_ & 0x3F;
     const std::uint8_t value = regs_[reg];
     pointer_ = nextPointer(reg);
+    afterRead(reg);
     return value;
+}
+
+void I2cChip::converted(std::uint8_t statusReg, std::uint8_t mask) noexcept {
+    ++generation_;
+    regs_[statusReg] |= mask;
+}
+
+void I2cChip::dataRead(std::uint8_t statusReg, std::uint8_t mask) noexcept {
+    ++dataReads_;
+    const bool stale = served_ == generation_;
+    if (stale) {
+        ++staleReads_;
+    }
+    if (onDataRead) {
+        onDataRead(stale);
+    }
+    served_ = generation_;
+    regs_[statusReg] &= static_cast<std::uint8_t>(~mask);
 }
 
 bool Conversions::due(double t) {
@@ -89,7 +108,7 @@ std::uint8_t Adxl345::nextPointer(std::uint8_t reg) const {
 }
 
 void Adxl345::written(std::uint8_t reg, std::uint8_t value) {
-    if (reg == 0x00 || (reg >= 0x32 && reg <= 0x37)) {
+    if (reg == 0x00 || reg == 0x30 || (reg >= 0x32 && reg <= 0x37)) {
         return; // read-only
     }
     regs_[reg] = value;
@@ -117,6 +136,13 @@ void Adxl345::update() {
             gravity[a] + offsetG_[a] + kAccelDensityG[a] * std::sqrt(bandwidth) * gaussian();
         putLittle(&regs_[0x32 + 2 * a], clampCounts(g / lsbG, -high - 1, high));
     }
+    converted(0x30, 0x80); // INT_SOURCE.DATA_READY
+}
+
+void Adxl345::afterRead(std::uint8_t reg) {
+    if (reg == 0x37) {
+        dataRead(0x30, 0x80);
+    }
 }
 
 L3g4200d::L3g4200d(Clock clock, std::uint64_t seed)
@@ -139,7 +165,7 @@ std::uint8_t L3g4200d::nextPointer(std::uint8_t reg) const {
 }
 
 void L3g4200d::written(std::uint8_t reg, std::uint8_t value) {
-    if (reg == 0x0F || (reg >= 0x28 && reg <= 0x2D)) {
+    if (reg == 0x0F || (reg >= 0x27 && reg <= 0x2D)) {
         return;
     }
     regs_[reg] = value;
@@ -159,6 +185,13 @@ void L3g4200d::update() {
     for (int a = 0; a < 3; ++a) {
         const double rate = offsetDps_[a] + kGyroDensityDps * std::sqrt(bandwidth) * gaussian();
         putLittle(&regs_[0x28 + 2 * a], clampCounts(rate / lsb, -32768, 32767));
+    }
+    converted(0x27, 0x08); // STATUS_REG.ZYXDA
+}
+
+void L3g4200d::afterRead(std::uint8_t reg) {
+    if (reg == 0x2D) {
+        dataRead(0x27, 0x08);
     }
 }
 
@@ -220,7 +253,13 @@ void Hmc5883l::convert() {
     putBig(&regs_[0x03], counts[0]); // X
     putBig(&regs_[0x05], counts[2]); // Z
     putBig(&regs_[0x07], counts[1]); // Y
-    regs_[0x09] = 0x01;              // RDY
+    converted(0x09, 0x01);           // SR.RDY
+}
+
+void Hmc5883l::afterRead(std::uint8_t reg) {
+    if (reg == 0x08) {
+        dataRead(0x09, 0x01);
+    }
 }
 
 } // namespace imutester::emu

@@ -26,6 +26,12 @@ public:
     // The byte the master reads next.
     [[nodiscard]] std::uint8_t read();
     void stop() noexcept { firstWrite_ = false; }
+    // Complete reads of the data registers, and those that returned a conversion an earlier
+    // read had already returned (a stale read: what the chip's data-ready bit reports as clear).
+    [[nodiscard]] std::uint64_t dataReads() const noexcept { return dataReads_; }
+    [[nodiscard]] std::uint64_t staleReads() const noexcept { return staleReads_; }
+    // Called at every complete data read with whether it was stale (imutester-emu --read-log).
+    std::function<void(bool stale)> onDataRead;
 
 protected:
     explicit I2cChip(std::uint64_t seed)
@@ -36,6 +42,13 @@ protected:
     virtual void update() = 0;
     virtual void written(std::uint8_t reg, std::uint8_t value) = 0;
     [[nodiscard]] double gaussian() { return normal_(rng_); }
+    // A conversion reached the output registers: sets the data-ready bit (mask) of register
+    // statusReg.
+    void converted(std::uint8_t statusReg, std::uint8_t mask) noexcept;
+    // The last data register was read: counts the read and clears the data-ready bit.
+    void dataRead(std::uint8_t statusReg, std::uint8_t mask) noexcept;
+    // Called after register reg was read.
+    virtual void afterRead(std::uint8_t /*reg*/) {}
 
     std::array<std::uint8_t, 64> regs_{};
     std::uint8_t pointer_ = 0;
@@ -43,6 +56,10 @@ protected:
 
 private:
     bool firstWrite_ = false;
+    std::uint64_t generation_ = 0; // conversions latched so far
+    std::uint64_t served_ = 0;     // the generation the last data read returned
+    std::uint64_t dataReads_ = 0;
+    std::uint64_t staleReads_ = 0;
     std::mt19937_64 rng_;
     std::normal_distribution<double> normal_{0.0, 1.0};
 };
@@ -56,7 +73,8 @@ struct Conversions {
     bool due(double t);
 };
 
-// ADXL345 at 0x53: DEVID 0xE5, BW_RATE 0x2C, POWER_CTL 0x2D, DATA_FORMAT 0x31, data 0x32..0x37.
+// ADXL345 at 0x53: DEVID 0xE5, BW_RATE 0x2C, POWER_CTL 0x2D, INT_SOURCE 0x30 (bit 7
+// DATA_READY), DATA_FORMAT 0x31, data 0x32..0x37.
 class Adxl345 final : public I2cChip {
 public:
     Adxl345(Clock clock, std::uint64_t seed);
@@ -67,12 +85,14 @@ private:
     [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
     void update() override;
     void written(std::uint8_t reg, std::uint8_t value) override;
+    void afterRead(std::uint8_t reg) override;
     Clock clock_;
     Conversions conversions_;
     std::array<double, 3> offsetG_{};
 };
 
-// L3G4200D at 0x69: WHO_AM_I 0xD3, CTRL_REG1 0x20, CTRL_REG4 0x23, data 0x28..0x2D; the
+// L3G4200D at 0x69: WHO_AM_I 0xD3, CTRL_REG1 0x20, CTRL_REG4 0x23, STATUS_REG 0x27 (bit 3
+// ZYXDA), data 0x28..0x2D; the
 // sub-address's bit 7 asks for auto-increment.
 class L3g4200d final : public I2cChip {
 public:
@@ -84,13 +104,17 @@ private:
     [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
     void update() override;
     void written(std::uint8_t reg, std::uint8_t value) override;
+    void afterRead(std::uint8_t reg) override;
     Clock clock_;
     Conversions conversions_;
     std::array<double, 3> offsetDps_{};
 };
 
 // HMC5883L at 0x1E: CRA 0x00, CRB 0x01, mode 0x02, data 0x03..0x08 (X, Z, Y big-endian),
-// status 0x09, identification 0x0A..0x0C "H43". Reading past 0x08 returns the pointer to 0x03.
+// status 0x09 (bit 0 RDY), identification 0x0A..0x0C "H43". Reading past 0x08 returns the
+// pointer to 0x03. RDY is modelled as set by a conversion and cleared when the six data registers
+// have been read (what the datasheet says of single-measurement mode; of continuous mode it says
+// only that RDY clears while a conversion is written, which a real board must confirm).
 class Hmc5883l final : public I2cChip {
 public:
     Hmc5883l(Clock clock, std::uint64_t seed);
@@ -101,6 +125,7 @@ private:
     [[nodiscard]] std::uint8_t nextPointer(std::uint8_t reg) const override;
     void update() override;
     void written(std::uint8_t reg, std::uint8_t value) override;
+    void afterRead(std::uint8_t reg) override;
     void convert();
     Clock clock_;
     Conversions conversions_;

@@ -55,7 +55,9 @@ cli::ArgParser makeParser() {
           "emulated time FACTOR times the wall clock; 0: as fast as "
           "it goes (default 1)"},
          {"duration", true, "S", "stop after S seconds of emulated time (default: run on)"},
-         {"stats", false, "", "print emulation speed and I2C bus figures on exit"},
+         {"stats", false, "", "print emulation speed, I2C bus figures and stale reads on exit"},
+         {"read-log", true, "FILE",
+          "write one line per data read of a chip: its name and 1 if the read was stale"},
          {"help", false, "", "show this help"}});
 }
 
@@ -186,6 +188,11 @@ Served serve(int master, emu::EmulatedBoard& board, double speed, double duratio
     return s;
 }
 
+// The chip's name as the banner's keys say it.
+const char* chipName(const emu::I2cChip& chip) {
+    return chip.address() == 0x53 ? "accel" : chip.address() == 0x69 ? "gyro" : "mag";
+}
+
 // --stats: the emulation's speed and the I2C bus's load per poll.
 void printStats(const emu::EmulatedBoard& board, double wall) {
     const emu::BusCounters& bus = board.bus();
@@ -199,7 +206,17 @@ void printStats(const emu::EmulatedBoard& board, double wall) {
     std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
               << " x real time (" << wall << " s wall); I2C " << bus.transactions
               << " transactions, " << bytesPerPoll << " bytes and " << perPoll
-              << " us of bus time per poll\n";
+              << " us of bus time per poll; CPU idle "
+              << (board.cycle() > 0 ? 100.0 * static_cast<double>(board.sleepCycles()) /
+                                          static_cast<double>(board.cycle())
+                                    : 0.0)
+              << " %\n";
+    // The chips' own count of stale reads (a data read that returned a conversion already
+    // returned), against which the board's fresh flags are checked.
+    for (const auto& chip : board.chips()) {
+        std::cerr << "imutester-emu: " << chipName(*chip) << " stale reads " << chip->staleReads()
+                  << " of " << chip->dataReads() << "\n";
+    }
 }
 
 int run(int argc, char** argv) {
@@ -224,6 +241,20 @@ int run(int argc, char** argv) {
     const double duration = args.numberOr("duration", 0.0);
     const std::string link = args.valueOr("link", "");
     emu::EmulatedBoard board(boardOptions(args));
+    std::FILE* readLog = nullptr;
+    if (args.has("read-log")) {
+        const std::string path = args.valueOr("read-log", "");
+        readLog = std::fopen(path.c_str(), "w");
+        if (readLog == nullptr) {
+            throw io::InputError("cannot write --read-log " + path + ": " + std::strerror(errno));
+        }
+        for (const auto& chip : board.chips()) {
+            const char* name = chipName(*chip);
+            chip->onDataRead = [readLog, name](bool stale) {
+                std::fprintf(readLog, "%s %d\n", name, stale ? 1 : 0);
+            };
+        }
+    }
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -255,6 +286,9 @@ int run(int argc, char** argv) {
               << " bytes sent, " << served.lost << " not sent (no host)\n";
     if (args.has("stats")) {
         printStats(board, wall);
+    }
+    if (readLog != nullptr) {
+        std::fclose(readLog);
     }
     if (!link.empty()) {
         ::unlink(link.c_str());

@@ -193,6 +193,13 @@ public:
                 for (std::size_t k = 0; k < protocol::kAxisCount; ++k) {
                     st->put(2 + k, sample.axes[k]);
                 }
+                if (s_.settings_.freshFlags) {
+                    for (std::size_t k = 0; k < protocol::kFreshSensorCount; ++k) {
+                        const bool known = sample.fresh != protocol::kNoFreshFlags;
+                        st->put(2 + protocol::kAxisCount + k,
+                                known ? static_cast<double>(sample.fresh >> k & 1U) : -1.0);
+                    }
+                }
                 st->endRow();
             } catch (const store::StoreError& e) {
                 s_.storeFailed(e.what());
@@ -237,8 +244,9 @@ public:
         recording::RecordingMetadata m;
         m.port = s_.settings_.port.port;
         m.baud = s_.settings_.port.baud;
-        m.protocol =
-            s_.settings_.format == protocol::StreamFormat::Generic ? "generic" : "imutester-v1";
+        m.protocol = s_.settings_.format == protocol::StreamFormat::Generic ? "generic"
+                     : decoder->framed()                                    ? "imutester-v2"
+                                                                            : "imutester-v1";
         m.appVersion = s_.settings_.appVersion;
         m.startTime = now();
         if (const auto& board = decoder->board()) {
@@ -249,7 +257,9 @@ public:
             m.gyroOdrHz = board->gyroOdrHz;
             m.magOdrHz = board->magOdrHz;
             m.scale = board->scale;
+            m.freshFlags = s_.settings_.freshFlags;
         } else {
+            m.freshFlags = s_.settings_.freshFlags;
             m.scaleSource = "assumed defaults (no banner received)";
         }
         r.writeHeader(m);
@@ -282,7 +292,14 @@ AcquisitionSession::AcquisitionSession(SessionSettings settings, serial::Transpo
     : settings_(std::move(settings))
     , factory_(factory ? std::move(factory) : serial::TransportFactory(serial::openTransport))
     , bytes_(kByteChunks)
-    , samples_(settings_.sampleBufferCapacity) {}
+    , samples_(settings_.sampleBufferCapacity) {
+    if (settings_.format != protocol::StreamFormat::ImutesterV1) {
+        settings_.freshFlags = false; // a generic board has none
+    }
+    if (settings_.freshFlags) {
+        settings_.startupCommands.insert(settings_.startupCommands.begin(), "FRESH ON");
+    }
+}
 
 AcquisitionSession::~AcquisitionSession() {
     stop();
@@ -309,6 +326,11 @@ void AcquisitionSession::start() {
                                                {"t_us", store::ValueType::Int64}};
         for (const std::string_view name : protocol::kAxisNames) {
             columns.push_back({std::string(name), axis});
+        }
+        if (settings_.freshFlags) {
+            for (const std::string_view name : protocol::kFreshNames) {
+                columns.push_back({std::string(name), store::ValueType::Int32});
+            }
         }
         try {
             store_ = std::make_unique<store::StoreWriter>(settings_.storePath, std::move(columns));

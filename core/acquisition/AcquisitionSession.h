@@ -72,6 +72,9 @@ struct SessionSettings {
     std::size_t sampleBufferCapacity = 1 << 16; // samples kept for takeSamples()
     // False: no samples are kept for takeSamples() (a reader of history() needs none).
     bool keepSamples = true;
+    // Ask a protocol v1 board for its fresh flags ("FRESH ON" before the startup commands): the
+    // recording and the store gain the columns fresh_a, fresh_g, fresh_m (docs/protocol.md).
+    bool freshFlags = false;
 };
 
 // A snapshot of what a session counted.

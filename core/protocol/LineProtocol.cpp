@@ -59,11 +59,12 @@ template <typename T> bool parseInteger(std::string_view field, T& value) noexce
 }
 
 ParsedLine parseData(std::string_view body, DataLine& data) noexcept {
-    // body: "D,seq,t,ax,ay,az,gx,gy,gz,mx,my,mz": 12 fields, 11 after the type.
+    // body: "D,seq,t,ax,ay,az,gx,gy,gz,mx,my,mz[,F]": 11 fields after the type, 12 with the
+    // optional fresh flags.
     std::size_t start = 2;
     std::size_t index = 0;
-    std::array<std::string_view, 11> fields;
-    std::array<std::size_t, 11> columns{};
+    std::array<std::string_view, 12> fields;
+    std::array<std::size_t, 12> columns{};
     while (true) {
         const std::size_t comma = body.find(',', start);
         if (index == fields.size()) {
@@ -77,8 +78,16 @@ ParsedLine parseData(std::string_view body, DataLine& data) noexcept {
         }
         start = comma + 1;
     }
-    if (index != fields.size()) {
+    if (index < 11) {
         return malformed(MalformedKind::FieldCount, body.size() + 1);
+    }
+    data.fresh = 0xFF;
+    if (index == 12) {
+        const std::string_view f = fields[11];
+        if (f.size() != 1 || f[0] < '0' || f[0] > '7') {
+            return malformed(MalformedKind::NonNumeric, columns[11]);
+        }
+        data.fresh = static_cast<std::uint8_t>(f[0] - '0');
     }
     if (!parseInteger(fields[0], data.seq)) {
         return malformed(MalformedKind::NonNumeric, columns[0]);
@@ -185,6 +194,10 @@ void appendDataLine(std::string& out, const DataLine& data) {
         out += ',';
         appendInteger(out, count);
     }
+    if (data.fresh <= 7) {
+        out += ',';
+        out += static_cast<char>('0' + data.fresh);
+    }
     appendChecksum(out, start);
 }
 
@@ -231,10 +244,10 @@ std::optional<BoardInfo> parseBanner(std::string_view payload, std::string_view 
     return info;
 }
 
-void appendBanner(std::string& out, std::string_view fields) {
+void appendBanner(std::string& out, std::string_view fields, int version) {
     const std::size_t start = out.size();
     out += "IMUTESTER,";
-    out += std::to_string(kProtocolVersion);
+    out += std::to_string(version);
     if (!fields.empty()) {
         out += ',';
         out += fields;

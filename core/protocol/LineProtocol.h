@@ -24,6 +24,8 @@ struct DataLine {
     std::uint32_t seq = 0;
     std::uint32_t tUs = 0;
     std::array<std::int32_t, 9> counts{};
+    // The optional 13th field: the fresh flags (a digit 0-7), or kNoFreshFlags.
+    std::uint8_t fresh = 0xFF;
 };
 
 // What a line turned out to be.
@@ -74,8 +76,9 @@ struct BoardInfo {
 // Parses the payload of a banner ("1,board=GY-80,..."); nullopt when it is not a v1 banner.
 [[nodiscard]] std::optional<BoardInfo> parseBanner(std::string_view payload, std::string_view line);
 
-// Appends a banner line for the given key=value fields (in order) with checksum and newline.
-void appendBanner(std::string& out, std::string_view fields);
+// Appends a banner line for the given key=value fields (in order) with checksum and newline;
+// version 2 for a board that sends protocol v2 frames (FrameV2.h).
+void appendBanner(std::string& out, std::string_view fields, int version = kProtocolVersion);
 
 // Appends a command reply ("OK,..." or "ERR,...") with checksum and newline.
 void appendReply(std::string& out, bool ok, std::string_view text);

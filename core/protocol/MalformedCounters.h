@@ -16,14 +16,20 @@ enum class MalformedKind : std::uint8_t {
     NonNumeric, // a field that is not an integer in range
     Checksum,   // missing or wrong checksum
     Sequence,   // a counter that does not advance (duplicate or backwards)
+    // Protocol v2 (FrameV2.h): bytes between two zero delimiters that are no frame, counted as
+    // the frames they stand for (one frame's worth of bytes, 32, or part of it, is one).
+    FrameLength, // the wrong number of bytes (one lost, or a stray zero)
+    FrameCobs,   // not valid COBS, or not a data frame
+    FrameCrc,    // a CRC-16 that does not match (a byte changed)
 };
 
-inline constexpr std::size_t kMalformedKindCount = 7;
+inline constexpr std::size_t kMalformedKindCount = 10;
 
 // The kind's name as reported in JSON and on screen.
 [[nodiscard]] constexpr std::string_view malformedKindName(MalformedKind kind) noexcept {
     constexpr std::array<std::string_view, kMalformedKindCount> names{
-        "garbage", "partial", "too_long", "field_count", "non_numeric", "checksum", "sequence"};
+        "garbage",  "partial",  "too_long",     "field_count", "non_numeric",
+        "checksum", "sequence", "frame_length", "frame_cobs",  "frame_crc"};
     return names[static_cast<std::size_t>(kind)];
 }
 

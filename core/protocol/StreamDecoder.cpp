@@ -1,5 +1,8 @@
 #include "protocol/StreamDecoder.h"
 
+#include "protocol/FrameV2.h"
+
+#include <algorithm>
 #include <cstring>
 
 namespace imutester::protocol {
@@ -20,6 +23,12 @@ StreamDecoder::StreamDecoder(DecoderSink& sink, StreamFormat format, GenericConf
 
 void StreamDecoder::feed(std::string_view bytes) {
     counters_.bytes += bytes.size();
+    while (!bytes.empty()) {
+        bytes = framed_ ? feedFrames(bytes) : feedLines(bytes);
+    }
+}
+
+std::string_view StreamDecoder::feedLines(std::string_view bytes) {
     while (!bytes.empty()) {
         const char* newline =
             static_cast<const char*>(std::memchr(bytes.data(), '\n', bytes.size()));
@@ -57,17 +66,131 @@ void StreamDecoder::feed(std::string_view bytes) {
             break;
         }
         bytes.remove_prefix(take + 1);
+        if (framed_) {
+            return bytes; // the line switched the board to protocol v2
+        }
+    }
+    return {};
+}
+
+std::string_view StreamDecoder::feedFrames(std::string_view bytes) {
+    while (!bytes.empty()) {
+        const char c = bytes.front();
+        bytes.remove_prefix(1);
+        if (c == '\0') {
+            endChunk();
+        } else if (chunk_.size() > kMaxLineBytes) {
+            badBytes(1, MalformedKind::FrameLength); // runaway: no zero in sight
+        } else {
+            if (chunk_.empty()) {
+                chunkText_ = c != static_cast<char>(kFrameStartByte);
+            }
+            chunkText_ =
+                chunkText_ && ((c >= 0x20 && c <= 0x7e) || c == '\t' || c == '\r' || c == '\n');
+            chunk_ += c;
+            if (c == '\n' && chunkText_) {
+                // Text ends at its newline (a board reset speaks v1 again: no zeros follow).
+                endBadRun();
+                ++counters_.lines;
+                chunk_.pop_back();
+                const std::string text = std::move(chunk_);
+                chunk_.clear();
+                line(text);
+            }
+        }
+        if (!framed_) {
+            return bytes;
+        }
+    }
+    return {};
+}
+
+// The bytes before a zero: frames (one, or several run together by a lost zero, found by their
+// start byte and CRC), else damaged bytes.
+void StreamDecoder::endChunk() {
+    const auto* b = reinterpret_cast<const std::uint8_t*>(chunk_.data());
+    const std::size_t n = chunk_.size();
+    DataLine data;
+    // One frame's worth that does not decode says why (CRC or COBS); any other size, length.
+    MalformedKind kind = MalformedKind::FrameLength;
+    if (n == kFrameEncodedBytes) {
+        kind = decodeFrame(std::span(b, n), data) == FrameError::Crc ? MalformedKind::FrameCrc
+                                                                     : MalformedKind::FrameCobs;
+    }
+    std::size_t i = 0;
+    while (n - i >= kFrameEncodedBytes) {
+        if (b[i] == kFrameStartByte &&
+            decodeFrame(std::span(b + i, kFrameEncodedBytes), data) == FrameError::None) {
+            endBadRun();
+            firstLine_ = false;
+            ++counters_.frames;
+            dataV1(data, {});
+            i += kFrameEncodedBytes;
+        } else {
+            badBytes(1, kind);
+            ++i;
+        }
+    }
+    if (i < n) {
+        badBytes(n - i + 1, kind); // the rest and its zero
+    }
+    chunk_.clear();
+}
+
+void StreamDecoder::badBytes(std::size_t n, MalformedKind kind) {
+    if (badRunBytes_ == 0) {
+        badRunKind_ = firstLine_ ? MalformedKind::Partial : kind;
+    }
+    badRunBytes_ += n;
+}
+
+// A damaged stretch ends: as many frames as its bytes would have filled (to the nearest: a
+// frame with a byte lost is 31, with one added 33), at least one.
+void StreamDecoder::endBadRun() {
+    if (badRunBytes_ == 0) {
+        return;
+    }
+    const std::size_t frames =
+        std::max<std::size_t>(1, (badRunBytes_ + kFrameWireBytes / 2) / kFrameWireBytes);
+    for (std::size_t k = 0; k < frames; ++k) {
+        counters_.malformed.add(badRunKind_);
+        sink_.malformed(badRunKind_, {});
+    }
+    badRunBytes_ = 0;
+    firstLine_ = false;
+}
+
+// Protocol v2 begins after the reply "OK,PROTO,2" or a banner of version 2, and ends with
+// "OK,PROTO,1" or a version 1 banner (a board that was reset).
+void StreamDecoder::setFraming(std::string_view reply, const BoardInfo* banner) {
+    if (reply.starts_with("OK,PROTO,")) {
+        framed_ = reply == "OK,PROTO,2";
+    } else if (banner != nullptr) {
+        framed_ = banner->protocolVersion >= 2;
+    }
+    if (!framed_) {
+        chunk_.clear();
+        endBadRun();
     }
 }
 
 void StreamDecoder::connectionStarted() noexcept {
     pending_.clear();
+    chunk_.clear();
+    badRunBytes_ = 0;
     discarding_ = false;
     firstLine_ = true;
     expectRestart_ = true;
 }
 
 void StreamDecoder::connectionEnded() {
+    if (!chunk_.empty() || badRunBytes_ > 0) {
+        // A frame cut by the disconnect, with any damaged bytes before it.
+        badRunBytes_ += chunk_.size();
+        badRunKind_ = MalformedKind::Partial;
+        chunk_.clear();
+        endBadRun();
+    }
     if (!pending_.empty() || discarding_) {
         if (!discarding_) {
             malformed(MalformedKind::Partial, pending_);
@@ -117,6 +240,14 @@ void StreamDecoder::line(std::string_view text) {
         deliver(sample_, seqDelta, tDelta, resync);
         return;
     }
+    if (const std::size_t zero = text.rfind('\0'); zero != std::string_view::npos) {
+        // Protocol v2's zeros: what precedes the last one is a frame or its remnant (a v1
+        // reader meets them until the board's banner says v2), or the zero after a v2 text line.
+        if (text.find_first_not_of('\0') < zero) {
+            malformed(MalformedKind::Garbage, text.substr(0, zero));
+        }
+        text.remove_prefix(zero + 1);
+    }
     DataLine data;
     const ParsedLine parsed = parseLine(text, data);
     switch (parsed.type) {
@@ -131,6 +262,7 @@ void StreamDecoder::line(std::string_view text) {
         return;
     case LineType::Reply:
         firstLine_ = false;
+        setFraming(parsed.payload, nullptr);
         sink_.reply(parsed.payload);
         return;
     case LineType::Banner:
@@ -139,6 +271,7 @@ void StreamDecoder::line(std::string_view text) {
             // A banner is printed at power-up: the counter may restart after it.
             expectRestart_ = true;
             board_ = std::move(*info);
+            setFraming({}, &*board_);
             sink_.banner(*board_);
         } else {
             malformed(MalformedKind::Garbage, text);
@@ -171,6 +304,7 @@ void StreamDecoder::dataV1(const DataLine& data, std::string_view text) {
     }
     sample_.seq = data.seq;
     sample_.tUs = data.tUs;
+    sample_.fresh = data.fresh;
     deliver(sample_, resync ? 0 : seqDelta, resync ? 0 : tDelta, resync);
 }
 

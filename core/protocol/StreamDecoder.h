@@ -13,7 +13,8 @@
 
 namespace imutester::protocol {
 
-// Which protocol the bytes follow.
+// Which protocol the bytes follow. ImutesterV1 also reads protocol v2's frames once the board
+// says it speaks them (a banner "IMUTESTER,2,..." or the reply "OK,PROTO,2").
 enum class StreamFormat : std::uint8_t { ImutesterV1, Generic };
 
 // Receives what the decoder finds, on the thread that calls feed().
@@ -34,6 +35,7 @@ struct DecoderCounters {
     std::uint64_t bytes = 0;
     std::uint64_t lines = 0;   // newline-terminated lines, empty ones included
     std::uint64_t samples = 0; // samples delivered
+    std::uint64_t frames = 0;  // protocol v2 frames decoded (samples among them)
     std::uint64_t gaps = 0;    // holes in the device counter (restarts included)
     std::uint64_t missing = 0; // sequence numbers skipped by the holes
     // The current run of samples without a counter restart, for the rate.
@@ -64,8 +66,17 @@ public:
     [[nodiscard]] const DecoderCounters& counters() const noexcept { return counters_; }
     [[nodiscard]] const std::optional<BoardInfo>& board() const noexcept { return board_; }
     [[nodiscard]] StreamFormat format() const noexcept { return format_; }
+    // True while the board sends protocol v2 frames.
+    [[nodiscard]] bool framed() const noexcept { return framed_; }
 
 private:
+    // Each takes bytes until the framing changes and returns the rest.
+    std::string_view feedLines(std::string_view bytes);
+    std::string_view feedFrames(std::string_view bytes);
+    void endChunk();
+    void badBytes(std::size_t n, MalformedKind kind);
+    void endBadRun();
+    void setFraming(std::string_view reply, const BoardInfo* banner);
     void line(std::string_view text);
     void dataV1(const DataLine& data, std::string_view text);
     void deliver(Sample& sample, std::uint64_t seqDelta, std::uint64_t tDelta, bool resync);
@@ -86,6 +97,13 @@ private:
     std::uint64_t lastGenericSeq_ = 0;
     std::uint64_t lastGenericT_ = 0;
     Sample sample_;
+    // Protocol v2: the bytes since the last zero, whether they can still be a text line, and
+    // the damaged bytes since the last good frame or line (counted as frames when it ends).
+    bool framed_ = false;
+    std::string chunk_;
+    bool chunkText_ = true;
+    std::size_t badRunBytes_ = 0;
+    MalformedKind badRunKind_ = MalformedKind::FrameLength;
 };
 
 } // namespace imutester::protocol

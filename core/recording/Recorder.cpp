@@ -148,7 +148,9 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
     for (const auto& [key, value] : m.extra) {
         b += "# " + oneLine(key) + ": " + oneLine(value) + "\n";
     }
-    b += "# columns: seq = device counter, t_us = device time (us), axes in raw counts (LSB)\n";
+    b += "# columns: seq = device counter, t_us = device time (us), axes in raw counts (LSB)";
+    b += m.freshFlags ? ", fresh_a/g/m = the board's fresh flags (1 new, 0 repeat, -1 none)\n"
+                      : "\n";
     // The header's comments, kept as a reader sees them.
     for (std::size_t begin = start; begin < b.size();) {
         const std::size_t end = b.find('\n', begin);
@@ -159,6 +161,13 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
         begin = end + 1;
     }
     b += kRecordingColumns;
+    freshFlags_ = m.freshFlags;
+    if (freshFlags_) {
+        for (const std::string_view name : protocol::kFreshNames) {
+            b += ',';
+            b += name;
+        }
+    }
     b += '\n';
     headerWritten_ = true;
     flush();
@@ -171,6 +180,15 @@ void Recorder::append(const protocol::Sample& sample) {
     for (const double value : sample.axes) {
         buffer_ += ',';
         io::appendShortestNumber(buffer_, value);
+    }
+    if (freshFlags_) {
+        for (std::size_t k = 0; k < protocol::kFreshSensorCount; ++k) {
+            if (sample.fresh == protocol::kNoFreshFlags) {
+                buffer_ += ",-1";
+            } else {
+                buffer_ += (sample.fresh >> k & 1U) != 0 ? ",1" : ",0";
+            }
+        }
     }
     buffer_ += '\n';
     ++rows_;

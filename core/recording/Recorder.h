@@ -27,6 +27,9 @@ struct RecordingMetadata {
     std::string startTime;                    // ISO 8601, UTC
     std::string appVersion;
     std::vector<std::pair<std::string, std::string>> extra; // more "key: value" lines
+    // The rows carry the board's fresh flags: columns fresh_a, fresh_g, fresh_m after mz (1 a new
+    // reading, 0 a repeat, -1 a row the board sent without flags).
+    bool freshFlags = false;
 };
 
 // The recording's column names, in order.
@@ -85,6 +88,7 @@ private:
     std::chrono::steady_clock::time_point lastFlush_;
     std::string buffer_;
     int fd_ = -1;
+    bool freshFlags_ = false;
     bool headerWritten_ = false;
     std::uint64_t rows_ = 0;
     std::vector<std::string> headerComments_;

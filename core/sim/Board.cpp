@@ -1,6 +1,9 @@
 #include "sim/Board.h"
 
 #include "io/ShortestNumber.h"
+#include "protocol/FrameV2.h"
+#include "protocol/LineProtocol.h"
+#include "protocol/Sample.h"
 
 #include <algorithm>
 #include <charconv>
@@ -155,7 +158,18 @@ void Board::appendBanner(std::string& out) const {
     fields += ",gyro_lsb_dps=" + io::shortestNumber(scale.gyroDpsPerLsb);
     fields += ",mag=HMC5883L,mag_range_ga=1.3,mag_odr_hz=" + io::shortestNumber(config_.magOdrHz);
     fields += ",mag_lsb_gauss=" + io::shortestNumber(scale.magGaussPerLsb);
-    protocol::appendBanner(out, fields);
+    fields += freshFlags_ ? ",fresh=on" : ",fresh=off";
+    protocol::appendBanner(out, fields, protocol_);
+    if (protocol_ == 2) {
+        out += '\0';
+    }
+}
+
+void Board::reply(std::string& out, bool ok, std::string_view text) const {
+    protocol::appendReply(out, ok, text);
+    if (protocol_ == 2) {
+        out += '\0';
+    }
 }
 
 std::uint64_t Board::nextPollUs() const noexcept {
@@ -191,9 +205,13 @@ void Board::poll(std::string& out, std::vector<SentSample>* log) {
     const Eigen::Quaterniond q = orientationAt(tS);
     // Conversion index of each chip: floor(k * odr / poll), exact, so a chip polled at an integer
     // multiple of its ODR repeats each value exactly that many times.
+    std::uint8_t fresh = 0;
+    std::uint8_t bit = 1;
     for (Sensor* s : {&accel_, &gyro_, &mag_}) {
         const std::uint64_t index =
             s->epochIndex + static_cast<std::uint64_t>(k * s->odrNanoHz / pollNanoHz_);
+        fresh |= index != s->lastIndex ? bit : 0; // the chip's data-ready bit
+        bit = static_cast<std::uint8_t>(bit << 1);
         if (index != s->lastIndex) {
             const bool first = s->lastIndex == ~std::uint64_t{0};
             const double dt = first ? 0.0 : 1e9 / static_cast<double>(s->odrNanoHz);
@@ -222,9 +240,16 @@ void Board::poll(std::string& out, std::vector<SentSample>* log) {
         sent.data.counts[3 + a] = gyro_.counts[a];
         sent.data.counts[6 + a] = mag_.counts[a];
     }
+    sent.data.fresh = freshFlags_ ? fresh : protocol::kNoFreshFlags;
     const std::size_t lineStart = out.size();
-    protocol::appendDataLine(out, sent.data);
-    if (config_.corruptFraction > 0.0 && uniform_(rng_) < config_.corruptFraction) {
+    if (protocol_ == 2) {
+        protocol::appendFrame(out, sent.data);
+    } else {
+        protocol::appendDataLine(out, sent.data);
+    }
+    // --corrupt damages v1 lines in their own ways (docs/protocol.md); v2 frames are sent whole.
+    if (protocol_ == 1 && config_.corruptFraction > 0.0 &&
+        uniform_(rng_) < config_.corruptFraction) {
         corrupt(out, lineStart);
         sent.corrupted = true;
     }
@@ -381,13 +406,13 @@ void Board::command(std::string_view line, std::string& out) {
         appendBanner(out);
     } else if (verb == "RATE" && words.size() == 2 && number(words[1], value)) {
         if (value < 0.1 || value > 10000.0) {
-            protocol::appendReply(out, false, "RATE,out of range 0.1..10000 Hz");
+            reply(out, false, "RATE,out of range 0.1..10000 Hz");
             return;
         }
         newEpoch();
         config_.pollHz = value;
         pollNanoHz_ = toNanoHz(value);
-        protocol::appendReply(out, true, "RATE," + io::shortestNumber(value));
+        reply(out, true, "RATE," + io::shortestNumber(value));
     } else if (verb == "ODR" && words.size() == 3 && number(words[2], value) && value > 0.0) {
         const std::string which = upper(words[1]);
         Sensor* sensor = nullptr;
@@ -402,36 +427,45 @@ void Board::command(std::string_view line, std::string& out) {
             chosen = config_.magOdrHz = nearestMagOdr(value);
             sensor = &mag_;
         } else {
-            protocol::appendReply(out, false, "ODR,unknown sensor (ACCEL, GYRO or MAG)");
+            reply(out, false, "ODR,unknown sensor (ACCEL, GYRO or MAG)");
             return;
         }
         newEpoch();
         sensor->odrNanoHz = toNanoHz(chosen);
-        protocol::appendReply(out, true, odrReply(which.c_str(), chosen));
+        reply(out, true, odrReply(which.c_str(), chosen));
+    } else if (verb == "PROTO" && words.size() == 2 && (words[1] == "1" || words[1] == "2")) {
+        protocol_ = words[1] == "2" ? 2 : 1; // this reply already in the new framing
+        reply(out, true, protocol_ == 2 ? "PROTO,2" : "PROTO,1");
+    } else if (verb == "PROTO") {
+        reply(out, false, "PROTO,expected 1 or 2");
+    } else if (verb == "FRESH" && words.size() == 2 &&
+               (upper(words[1]) == "ON" || upper(words[1]) == "OFF")) {
+        freshFlags_ = upper(words[1]) == "ON";
+        reply(out, true, freshFlags_ ? "FRESH,ON" : "FRESH,OFF");
+    } else if (verb == "FRESH") {
+        reply(out, false, "FRESH,expected ON or OFF");
     } else if (verb == "POSE" && words.size() == 2 && upper(words[1]) == "RANDOM") {
         const Pose pose = randomPose();
-        protocol::appendReply(out, true,
-                              "POSE," + io::shortestNumber(pose.rollDeg) + "," +
-                                  io::shortestNumber(pose.pitchDeg) + "," +
-                                  io::shortestNumber(pose.yawDeg));
+        reply(out, true,
+              "POSE," + io::shortestNumber(pose.rollDeg) + "," + io::shortestNumber(pose.pitchDeg) +
+                  "," + io::shortestNumber(pose.yawDeg));
     } else if (verb == "POSE" && words.size() == 4) {
         Pose pose;
         if (!number(words[1], pose.rollDeg) || !number(words[2], pose.pitchDeg) ||
             !number(words[3], pose.yawDeg)) {
-            protocol::appendReply(out, false, "POSE,expected ROLL PITCH YAW in degrees");
+            reply(out, false, "POSE,expected ROLL PITCH YAW in degrees");
             return;
         }
         setPose(pose);
-        protocol::appendReply(out, true,
-                              "POSE," + io::shortestNumber(pose.rollDeg) + "," +
-                                  io::shortestNumber(pose.pitchDeg) + "," +
-                                  io::shortestNumber(pose.yawDeg));
+        reply(out, true,
+              "POSE," + io::shortestNumber(pose.rollDeg) + "," + io::shortestNumber(pose.pitchDeg) +
+                  "," + io::shortestNumber(pose.yawDeg));
     } else {
         std::string word;
         for (const char c : words[0].substr(0, 32)) {
             word += (c > 0x20 && c < 0x7f && c != '*') ? c : '?';
         }
-        protocol::appendReply(out, false, "unknown command: " + word);
+        reply(out, false, "unknown command: " + word);
     }
 }
 

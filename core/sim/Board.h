@@ -65,6 +65,10 @@ public:
 
     [[nodiscard]] std::uint64_t nextPollUs() const noexcept;
     [[nodiscard]] std::uint64_t polls() const noexcept { return polls_; }
+    // The protocol in force: 1 text lines, 2 binary frames (PROTO 2); and whether the samples
+    // carry fresh flags (FRESH ON).
+    [[nodiscard]] int protocolVersion() const noexcept { return protocol_; }
+    [[nodiscard]] bool freshFlags() const noexcept { return freshFlags_; }
     [[nodiscard]] bool moving() const noexcept;
     [[nodiscard]] const BoardConfig& config() const noexcept { return config_; }
     // The true orientation now (body to world).
@@ -88,6 +92,8 @@ private:
     };
 
     void poll(std::string& out, std::vector<SentSample>* log);
+    // A reply or banner for the protocol in force (v2: a zero byte after the line).
+    void reply(std::string& out, bool ok, std::string_view text) const;
     void newEpoch();
     void convertAccel(Sensor& s, double tS, const Eigen::Quaterniond& q);
     void convertGyro(Sensor& s, double tS);
@@ -103,7 +109,9 @@ private:
     std::normal_distribution<double> normal_{0.0, 1.0};
     std::uniform_real_distribution<double> uniform_{0.0, 1.0};
     std::uint64_t pollNanoHz_ = 0;
-    std::uint64_t polls_ = 0;      // polls made so far (the next one's index)
+    std::uint64_t polls_ = 0; // polls made so far (the next one's index)
+    int protocol_ = 1;
+    bool freshFlags_ = false;
     std::uint64_t epochPoll_ = 0;  // poll index where the current rates took effect
     std::uint64_t epochUs_ = 0;    // its time
     std::uint64_t lastPollUs_ = 0; // time of the last poll made

@@ -32,16 +32,20 @@ static void send_banner_and_status(const board_settings* s) {
     uart_write_blocking(b.text, b.length);
 }
 
-static void send_data(uint32_t seq, uint32_t t_us) {
+static void send_data(const board_settings* s, uint32_t seq, uint32_t t_us) {
     line_buffer b;
     line_begin(&b, data_storage, sizeof data_storage);
-    protocol_data(&b, seq, t_us);
+    if (s->protocol == 2) {
+        protocol_frame(&b, seq, t_us);
+    } else {
+        protocol_data(&b, seq, t_us);
+    }
     // A full buffer drops the whole line, never part of it: the host sees one missing seq.
     (void)uart_try_write(b.text, b.length);
 }
 
 int main(void) {
-    board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ};
+    board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ, 1};
     set_sleep_mode(SLEEP_MODE_IDLE); // the TWI, the timers and the USART keep running
     uart_init(settings.baud);
     twi_init();
@@ -71,9 +75,10 @@ int main(void) {
                 line_buffer b;
                 line_begin(&b, data_storage, sizeof data_storage);
                 protocol_status(&b);
+                line_frame(&b, &settings);
                 (void)uart_try_write(b.text, b.length);
             }
-            send_data(poll - 1, t_us);
+            send_data(&settings, poll - 1, t_us);
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
@@ -96,6 +101,9 @@ int main(void) {
                 line_finish(&reply);
             } else {
                 protocol_command(command, &settings, &reply);
+            }
+            if (reply.length > 0) {
+                line_frame(&reply, &settings);
             }
             command_length = 0;
             command_overflow = false;

@@ -7,6 +7,7 @@
 #include <avr/pgmspace.h>
 #include <stdlib.h>
 #include <string.h>
+#include <util/crc16.h>
 
 void line_begin(line_buffer* b, char* storage, uint16_t capacity) {
     b->text = storage;
@@ -147,6 +148,12 @@ void protocol_data(line_buffer* b, uint32_t seq, uint32_t t_us) {
             }
         }
     }
+    if (sensors_fresh_flags) {
+        // One digit: bit 0 the accelerometer, bit 1 the gyroscope, bit 2 the magnetometer.
+        *p++ = ',';
+        *p++ = (char)('0' + (sensors[SENSOR_ACCEL].fresh ? 1 : 0) +
+                      (sensors[SENSOR_GYRO].fresh ? 2 : 0) + (sensors[SENSOR_MAG].fresh ? 4 : 0));
+    }
     uint8_t sum = 0;
     for (const char* q = begin; q < p; ++q) {
         sum ^= (uint8_t)*q;
@@ -156,6 +163,51 @@ void protocol_data(line_buffer* b, uint32_t seq, uint32_t t_us) {
     *p++ = hex[sum & 0x0F];
     *p++ = '\n';
     b->length = (uint16_t)(p - begin);
+}
+
+void protocol_frame(line_buffer* b, uint32_t seq, uint32_t t_us) {
+    uint8_t p[30];
+    p[0] = 0x00;            // a data frame (and every encoded frame begins with 0x01)
+    memcpy(&p[1], &seq, 4); // the AVR is little-endian, as the frame
+    memcpy(&p[5], &t_us, 4);
+    uint8_t* at = &p[9];
+    for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
+        memcpy(at, sensors[k].counts, 6);
+        at += 6;
+    }
+    p[27] = sensors_fresh_flags ? (uint8_t)(0x08 | (sensors[SENSOR_ACCEL].fresh ? 1 : 0) |
+                                            (sensors[SENSOR_GYRO].fresh ? 2 : 0) |
+                                            (sensors[SENSOR_MAG].fresh ? 4 : 0))
+                                : 0;
+    uint16_t crc = 0xFFFF; // CRC-16/CCITT-FALSE
+    for (uint8_t i = 0; i < 28; ++i) {
+        crc = _crc_xmodem_update(crc, p[i]);
+    }
+    p[28] = (uint8_t)(crc & 0xFF);
+    p[29] = (uint8_t)(crc >> 8);
+    // COBS: a code byte before each run of non-zero bytes, the distance to the next zero.
+    uint8_t* out = (uint8_t*)b->text;
+    uint8_t* code = out++;
+    uint8_t n = 1;
+    for (uint8_t i = 0; i < sizeof p; ++i) {
+        if (p[i] == 0) {
+            *code = n;
+            code = out++;
+            n = 1;
+        } else {
+            *out++ = p[i];
+            ++n;
+        }
+    }
+    *code = n;
+    *out++ = 0;
+    b->length = (uint16_t)(out - (uint8_t*)b->text);
+}
+
+void line_frame(line_buffer* b, const board_settings* s) {
+    if (s->protocol == 2) {
+        b->text[b->length++] = '\0';
+    }
 }
 
 void line_finish(line_buffer* b) {
@@ -209,10 +261,12 @@ static const char* const unit_keys[SENSOR_COUNT][2] = {
     {range_g, lsb_g}, {range_dps, lsb_dps}, {range_ga, lsb_gauss}};
 
 void protocol_banner(line_buffer* b, const board_settings* s) {
-    line_text_P(b, PSTR("IMUTESTER,1,board=GY-80,fw=" FW_VERSION ",baud="));
+    line_text_P(b, s->protocol == 2 ? PSTR("IMUTESTER,2,board=GY-80,fw=" FW_VERSION ",baud=")
+                                    : PSTR("IMUTESTER,1,board=GY-80,fw=" FW_VERSION ",baud="));
     line_unsigned(b, s->baud);
     line_text_P(b, PSTR(",poll_hz="));
     line_millihertz(b, s->poll_mhz);
+    line_text_P(b, sensors_fresh_flags ? PSTR(",fresh=on") : PSTR(",fresh=off"));
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         const sensor_state* c = &sensors[k];
         key(b, "", c->key, c->present ? c->chip : "missing");
@@ -353,6 +407,28 @@ void protocol_command(char* line, board_settings* s, line_buffer* reply) {
             poll_timer_set_rate(value);
             reply_begin(reply, true, PSTR("RATE,"));
             line_millihertz(reply, value);
+        }
+        line_finish(reply);
+        return;
+    }
+    if (strcmp_P(words[0], PSTR("PROTO")) == 0 && n == 2) {
+        const bool two = strcmp_P(words[1], PSTR("2")) == 0;
+        if (two || strcmp_P(words[1], PSTR("1")) == 0) {
+            s->protocol = two ? 2 : 1; // from the next poll's output on; this reply in the new
+            reply_begin(reply, true, two ? PSTR("PROTO,2") : PSTR("PROTO,1"));
+        } else {
+            reply_begin(reply, false, PSTR("PROTO,expected 1 or 2"));
+        }
+        line_finish(reply);
+        return;
+    }
+    if (strcmp_P(words[0], PSTR("FRESH")) == 0 && n == 2) {
+        const bool on = strcmp_P(words[1], PSTR("ON")) == 0;
+        if (on || strcmp_P(words[1], PSTR("OFF")) == 0) {
+            sensors_set_fresh_flags(on);
+            reply_begin(reply, true, on ? PSTR("FRESH,ON") : PSTR("FRESH,OFF"));
+        } else {
+            reply_begin(reply, false, PSTR("FRESH,expected ON or OFF"));
         }
         line_finish(reply);
         return;

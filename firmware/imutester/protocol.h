@@ -25,16 +25,25 @@ void line_millihertz(line_buffer* b, uint32_t mhz);
 void line_finish(line_buffer* b);
 void line_end(line_buffer* b);
 
-// Builds the data line of a poll ("D,seq,t_us,ax,ay,az,gx,gy,gz,mx,my,mz*HH\n") from
-// sensors[k].counts; b needs room for 90 bytes. Written straight into the buffer: it is the
-// firmware's busiest code (a line at every poll).
+// Builds the data line of a poll ("D,seq,t_us,ax,ay,az,gx,gy,gz,mx,my,mz*HH\n", with the fresh
+// flags on ",F" before the '*') from sensors[k].counts; b needs room for 90 bytes. Written straight
+// into the buffer: it is the firmware's busiest code (a line at every poll).
 void protocol_data(line_buffer* b, uint32_t seq, uint32_t t_us);
+
+// Builds the poll's protocol v2 frame (docs/protocol.md, "Protocol v2"): the 30-byte payload
+// COBS-encoded and its zero byte, 32 bytes.
+void protocol_frame(line_buffer* b, uint32_t seq, uint32_t t_us);
 
 // The settings the banner announces and the commands change.
 typedef struct {
     uint32_t baud;
     uint32_t poll_mhz;
+    uint8_t protocol; // 1: text lines; 2: binary frames (PROTO 2)
 } board_settings;
+
+// Ends a text line for the protocol in force: in v2 a zero byte follows its newline, so that a
+// damaged frame before it cannot take it along.
+void line_frame(line_buffer* b, const board_settings* s);
 
 // Builds the banner ("IMUTESTER,1,board=GY-80,fw=...*HH\n").
 void protocol_banner(line_buffer* b, const board_settings* s);

@@ -15,6 +15,11 @@
 #define ADXL345_POWER_CTL 0x2D
 #define ADXL345_DATA_FORMAT 0x31
 #define ADXL345_DATAX0 0x32
+// INT_SOURCE 0x30, bit 7 DATA_READY: set by a new conversion, cleared when the data registers
+// are read (datasheet Rev. E, "Register 0x30"). Read with the data in one burst from 0x30
+// (INT_SOURCE, DATA_FORMAT, then the six data bytes), so both belong to one conversion.
+#define ADXL345_INT_SOURCE 0x30
+#define ADXL345_DATA_READY 0x80
 // L3G4200D: WHO_AM_I 0x0F = 0xD3; CTRL_REG1 0x20 (DR bits 7:6, BW 5:4, PD bit 3, axes 2:0);
 // CTRL_REG4 0x23 (BDU bit 7, FS bits 5:4); OUT_X_L..OUT_Z_H 0x28..0x2D, little-endian; the
 // sub-address's bit 7 makes a multi-byte read auto-increment.
@@ -24,6 +29,10 @@
 #define L3G4200D_CTRL_REG4 0x23
 #define L3G4200D_OUT_X_L 0x28
 #define L3G4200D_AUTO_INCREMENT 0x80
+// STATUS_REG 0x27, bit 3 ZYXDA: a new set of X, Y, Z data is available; it sits just before
+// OUT_X_L, so one burst from 0x27 reads it with the data.
+#define L3G4200D_STATUS_REG 0x27
+#define L3G4200D_ZYXDA 0x08
 // HMC5883L: configuration A 0x00 (DO bits 4:2), B 0x01 (GN bits 7:5), mode 0x02 (0 =
 // continuous); data 0x03..0x08 as X, Z, Y, big-endian; identification 0x0A..0x0C = "H43". After
 // the sixth data byte the register pointer returns to 0x03 by itself.
@@ -33,6 +42,12 @@
 #define HMC5883L_MODE 0x02
 #define HMC5883L_DATA 0x03
 #define HMC5883L_ID_A 0x0A
+// SR 0x09, bit 0 RDY. The pointer passes 0x09 only in a burst that starts there (after 0x08 it
+// returns to 0x03; after 0x0C it goes to 0x00): a burst from 0x09 reads SR, the identification,
+// CRA, CRB, mode and then the six data bytes, 13 bytes, and SR belongs to those data (one read
+// of the chip, not two between which a conversion could land).
+#define HMC5883L_SR 0x09
+#define HMC5883L_RDY 0x01
 
 static const sensor_choice accel_odrs[] PROGMEM = {{0x0F, "3200", 3200.0f},
                                                    {0x0E, "1600", 1600.0f},
@@ -84,7 +99,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      0,
      DEFAULT_ACCEL_ODR_INDEX,
      DEFAULT_ACCEL_RANGE_INDEX,
-     {0, 0, 0}},
+     {0, 0, 0},
+     false},
     {"gyro",
      "L3G4200D",
      L3G4200D_ADDRESS,
@@ -94,7 +110,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      0,
      DEFAULT_GYRO_ODR_INDEX,
      DEFAULT_GYRO_RANGE_INDEX,
-     {0, 0, 0}},
+     {0, 0, 0},
+     false},
     {"mag",
      "HMC5883L",
      HMC5883L_ADDRESS,
@@ -104,7 +121,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      0,
      DEFAULT_MAG_ODR_INDEX,
      DEFAULT_MAG_RANGE_INDEX,
-     {0, 0, 0}},
+     {0, 0, 0},
+     false},
 };
 
 // The HMC5883L's pointer stands at its first data register (no pointer write needed).
@@ -122,7 +140,7 @@ static volatile uint32_t read_poll, read_us; // that poll and its time
 // (START, address+W, register) unless the HMC5883L's pointer is already at its data, then a
 // repeated START, address+R, six bytes (ACK on five, NACK on the last) and STOP.
 static twi_step poll_steps[SENSOR_COUNT * 5 + 1];
-static uint8_t poll_data[SENSOR_COUNT * 6];
+static uint8_t poll_data[8 + 7 + 13]; // the longest: with the status registers (FRESH ON)
 static twi_result poll_results[SENSOR_COUNT];
 static const twi_list poll_list = {poll_steps, poll_data, poll_results};
 
@@ -278,22 +296,54 @@ static int16_t be16(const uint8_t* b) {
 // The first data register of each chip, with the L3G4200D's auto-increment bit.
 static const uint8_t data_registers[SENSOR_COUNT] = {
     ADXL345_DATAX0, L3G4200D_OUT_X_L | L3G4200D_AUTO_INCREMENT, HMC5883L_DATA};
+// With the fresh flags: where each chip's burst starts, how long it is, where its status byte
+// and its data lie in it, and the status bit that means "new".
+static const uint8_t status_registers[SENSOR_COUNT] = {
+    ADXL345_INT_SOURCE, L3G4200D_STATUS_REG | L3G4200D_AUTO_INCREMENT, HMC5883L_SR};
+static const uint8_t status_lengths[SENSOR_COUNT] = {8, 7, 13};
+static const uint8_t status_bits[SENSOR_COUNT] = {ADXL345_DATA_READY, L3G4200D_ZYXDA, HMC5883L_RDY};
+
+bool sensors_fresh_flags;
+// The mode the poll's list was built in (a read started before FRESH is taken by its own).
+static bool list_fresh;
+
+void sensors_set_fresh_flags(bool on) {
+    bool was_armed;
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        was_armed = armed;
+        armed = false;
+    }
+    sensors_fresh_flags = on;
+    mag_pointer_at_data = false;
+    if (was_armed) {
+        arm();
+    }
+}
+
+// Bytes a chip's burst receives in the current mode.
+static uint8_t burst_length(bool fresh, uint8_t k) {
+    return fresh ? status_lengths[k] : 6;
+}
 
 // Builds the poll's list and lets the next poll start it (main loop; no read pending).
 static void arm(void) {
     twi_step* p = poll_steps;
+    list_fresh = sensors_fresh_flags;
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         const sensor_state* s = &sensors[k];
         if (!s->present) {
             continue;
         }
         const uint8_t sla = (uint8_t)(s->address << 1);
-        if (k != SENSOR_MAG || !mag_pointer_at_data) { // the HMC5883L's saves 2 bytes
+        // The HMC5883L's pointer returns to its data by itself: without the status read, its
+        // pointer write is saved (2 bytes).
+        if (sensors_fresh_flags || k != SENSOR_MAG || !mag_pointer_at_data) {
             *p++ = (twi_step){TWI_STEP_START, sla};
-            *p++ = (twi_step){TWI_STEP_SEND, data_registers[k]};
+            *p++ = (twi_step){TWI_STEP_SEND,
+                              sensors_fresh_flags ? status_registers[k] : data_registers[k]};
         }
         *p++ = (twi_step){TWI_STEP_START, (uint8_t)(sla | 1)};
-        *p++ = (twi_step){TWI_STEP_RECEIVE, 6};
+        *p++ = (twi_step){TWI_STEP_RECEIVE, burst_length(list_fresh, k)};
         *p++ = (twi_step){TWI_STEP_STOP, 0};
     }
     *p = (twi_step){TWI_STEP_END, 0};
@@ -317,18 +367,22 @@ bool sensors_read_ended(void) {
 uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us) {
     uint8_t changed = 0;
     uint8_t transfer = 0; // the present chips' transfers, in order
+    const uint8_t* burst = poll_data;
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         sensor_state* s = &sensors[k];
         if (!s->present) {
             continue;
         }
         const twi_result r = poll_results[transfer];
-        const uint8_t* raw = poll_data + 6 * transfer;
+        const uint8_t length = burst_length(list_fresh, k);
+        const uint8_t* raw = burst + (length - 6); // the data end each burst
+        burst += length;
         ++transfer;
         if (k == SENSOR_MAG) {
             mag_pointer_at_data = r == TWI_OK && !mag_written_during_read;
         }
         const bool ok = r == TWI_OK;
+        s->fresh = ok && list_fresh && (burst[-length] & status_bits[k]) != 0;
         if (ok != s->answering) {
             changed |= (uint8_t)(1 << k);
             s->answering = ok;

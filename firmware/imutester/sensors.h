@@ -28,9 +28,17 @@ typedef struct {
     uint8_t odr_index;   // into the chip's ODR table
     uint8_t range_index; // into the chip's range table
     int16_t counts[3];   // the latest reading (x, y, z)
+    bool fresh;          // the chip's status said the reading is new (only with fresh flags on)
 } sensor_state;
 
 extern sensor_state sensors[SENSOR_COUNT];
+
+// Whether each poll also reads the chips' data-ready bits in the same transfer (FRESH ON): the
+// ADXL345's INT_SOURCE.DATA_READY, the L3G4200D's STATUS_REG.ZYXDA, the HMC5883L's SR.RDY.
+// Off by default: the data line then stays as protocol v1 first defined it.
+extern bool sensors_fresh_flags;
+// Turns the status reads on or off; the poll after the next one reads by the new list.
+void sensors_set_fresh_flags(bool on);
 
 // Checks each chip's identity register and configures the present ones with the defaults; the
 // polls read them from then on.

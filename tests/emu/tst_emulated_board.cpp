@@ -12,7 +12,10 @@
 
 #include <chrono>
 #include <cstdio>
+#include <fstream>
+#include <map>
 #include <string>
+#include <vector>
 
 using namespace imutester;
 using namespace std::chrono_literals;
@@ -72,6 +75,7 @@ private slots:
     void gapsCountedBeyondWhatTheBaudRateCarries();
     void magnetometerRepeatsWhenPolledFasterThanItsOdr_data();
     void magnetometerRepeatsWhenPolledFasterThanItsOdr();
+    void freshFlagsAreTheChipsOwnCount();
     void commandsChangeSettingsAndBannerSaysSo();
     void repliesThroughTermiosTransport();
     void missingChipIsNamed();
@@ -251,6 +255,69 @@ void TestEmulatedBoard::magnetometerRepeatsWhenPolledFasterThanItsOdr() {
         }
         QCOMPARE(mode, QString::number(ratio));
     }
+}
+
+// Issue 27, part 2: each row's fresh flags are the chips' data-ready bits, read in the same
+// burst as the data. The emulated chips count their own stale reads (a data read that returned
+// a conversion already returned) and log each read: the board's flags must match them read for
+// read, and the repeats analysis must find the same refresh ratio from the values alone.
+void TestEmulatedBoard::freshFlagsAreTheChipsOwnCount() {
+    const QString csv = dir_.filePath(QStringLiteral("fresh.csv"));
+    const QString log = dir_.filePath(QStringLiteral("reads.log"));
+    const QString link = dir_.filePath(QStringLiteral("board"));
+    {
+        Emulator emu(link, {"--read-log", log});
+        QVERIFY(emu.ready());
+        const test::CliRun r =
+            test::runCli({"record", "--port", link, "--duration", "4", "--output", csv, "--format",
+                          "json", "--fresh", "--commands", "ODR MAG 15;RATE 75"},
+                         60000);
+        QVERIFY2(r.status == 0, r.err.constData());
+        QCOMPARE(json(r.out).value("gaps").toInt(), 0);
+    } // the emulator has ended: its log is complete
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    QVERIFY(t.headerValue("board").find(",fresh=on,") != std::string::npos);
+    // The chips' reads in order: read k of a chip is poll k (seq k), no poll having been lost.
+    std::map<std::string, std::vector<int>> stale;
+    std::ifstream in(log.toStdString());
+    std::string chip;
+    int s = 0;
+    while (in >> chip >> s) {
+        stale[chip].push_back(s);
+    }
+    const std::vector<double>& seq = t.columns[t.indexOf("seq")];
+    QVERIFY(t.rows >= 280); // 4 s at 75 Hz, less the configuration
+    for (const char* sensor : {"accel", "gyro", "mag"}) {
+        const std::vector<double>& fresh = t.columns[t.indexOf(std::string("fresh_") + sensor[0])];
+        const std::vector<int>& reads = stale[sensor];
+        std::size_t boardRepeats = 0;
+        std::size_t chipStale = 0;
+        for (std::size_t r = 0; r < t.rows; ++r) {
+            const auto k = static_cast<std::size_t>(seq[r]);
+            QVERIFY2(k < reads.size(), sensor);
+            QVERIFY2(fresh[r] == 0.0 || fresh[r] == 1.0, sensor);
+            boardRepeats += fresh[r] == 0.0 ? 1 : 0;
+            chipStale += static_cast<std::size_t>(reads[k]);
+            QCOMPARE(fresh[r], 1.0 - reads[k]);
+        }
+        QCOMPARE(boardRepeats, chipStale);
+        if (sensor[0] == 'm') {
+            // 75 Hz polls of a 15 Hz conversion: 4 repeats in every 5.
+            QVERIFY2(std::abs(static_cast<double>(boardRepeats) / t.rows - 0.8) < 0.02,
+                     QByteArray::number(static_cast<qulonglong>(boardRepeats)));
+        } else {
+            QCOMPARE(boardRepeats, std::size_t{0}); // 100 Hz chips polled at 75 Hz
+        }
+    }
+    const test::CliRun r =
+        test::runCli({"repeats", csv, "--columns", "mx,my,mz", "--format", "json"}, 60000);
+    QCOMPARE(r.status, 0);
+    const QJsonObject a = json(r.out);
+    const QJsonObject board = a.value("board_flags").toObject();
+    QCOMPARE(board.value("column").toString(), QStringLiteral("fresh_m"));
+    QVERIFY2(std::abs(board.value("refresh_ratio").toDouble() - 5.0) < 0.1, r.out.constData());
+    QVERIFY(a.value("oversampled").toBool());
+    QVERIFY2(board.value("agrees").toBool(), r.out.constData());
 }
 
 void TestEmulatedBoard::commandsChangeSettingsAndBannerSaysSo() {

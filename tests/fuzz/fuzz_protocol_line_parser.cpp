@@ -63,7 +63,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
     }
     decoder.connectionEnded();
     const DecoderCounters& c = decoder.counters();
-    if (c.samples != sink.samples || c.samples + c.malformed.total() > c.lines + 1 ||
+    // Protocol v2 frames (after "OK,PROTO,2" or a v2 banner) are no lines: a damaged stretch
+    // counts a frame per 32 bytes or part, at most one per 16 bytes.
+    if (c.samples != sink.samples ||
+        c.samples + c.malformed.total() > c.lines + 1 + c.frames + c.bytes / 16 ||
         c.bytes != input.size()) {
         std::abort();
     }

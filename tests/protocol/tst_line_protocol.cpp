@@ -1,4 +1,5 @@
 #include "protocol/LineProtocol.h"
+#include "protocol/Sample.h"
 
 #include <QtTest>
 
@@ -27,6 +28,8 @@ private slots:
     void checksumIsNmeaXor();
     void dataLineRoundTrips_data();
     void dataLineRoundTrips();
+    void freshFlagsField_data();
+    void freshFlagsField();
     void malformedLines_data();
     void malformedLines();
     void otherLineTypes_data();
@@ -77,6 +80,32 @@ void TestLineProtocol::dataLineRoundTrips() {
     QCOMPARE(parseLine(line + "\r", got).type, LineType::Data);
 }
 
+// Issue 27: the optional fresh-flags field; a line without it has none (kNoFreshFlags).
+void TestLineProtocol::freshFlagsField_data() {
+    QTest::addColumn<QByteArray>("body");
+    QTest::addColumn<int>("fresh");
+    QTest::newRow("none") << QByteArray("D,5,5000,1,2,3,4,5,6,7,8,9") << int(kNoFreshFlags);
+    QTest::newRow("all stale") << QByteArray("D,5,5000,1,2,3,4,5,6,7,8,9,0") << 0;
+    QTest::newRow("accel and gyro") << QByteArray("D,5,5000,1,2,3,4,5,6,7,8,9,3") << 3;
+    QTest::newRow("mag only") << QByteArray("D,5,5000,1,2,3,4,5,6,7,8,9,4") << 4;
+    QTest::newRow("all fresh") << QByteArray("D,5,5000,1,2,3,4,5,6,7,8,9,7") << 7;
+}
+
+void TestLineProtocol::freshFlagsField() {
+    QFETCH(QByteArray, body);
+    QFETCH(int, fresh);
+    const std::string line = withChecksum(body.toStdString());
+    DataLine got;
+    QCOMPARE(parseLine(line, got).type, LineType::Data);
+    QCOMPARE(int(got.fresh), fresh);
+    QCOMPARE(got.counts[8], 9);
+    // The formatter writes the field back only when there are flags.
+    std::string again;
+    appendDataLine(again, got);
+    again.pop_back();
+    QCOMPARE(again, line);
+}
+
 void TestLineProtocol::malformedLines_data() {
     QTest::addColumn<QByteArray>("line");
     QTest::addColumn<MalformedKind>("kind");
@@ -92,8 +121,18 @@ void TestLineProtocol::malformedLines_data() {
     QTest::newRow("too few fields") << QByteArray(withChecksum("D,5,5000,1,2,3,4,5,6,7,8").c_str())
                                     << MalformedKind::FieldCount << 25;
     QTest::newRow("too many fields")
+        << QByteArray(withChecksum("D,5,5000,1,2,3,4,5,6,7,8,9,1,2").c_str())
+        << MalformedKind::FieldCount << 30;
+    // The optional 13th field (fresh flags) is one digit, 0 to 7.
+    QTest::newRow("fresh flags beyond 7")
+        << QByteArray(withChecksum("D,5,5000,1,2,3,4,5,6,7,8,9,8").c_str())
+        << MalformedKind::NonNumeric << 28;
+    QTest::newRow("fresh flags of two digits")
         << QByteArray(withChecksum("D,5,5000,1,2,3,4,5,6,7,8,9,10").c_str())
-        << MalformedKind::FieldCount << 28;
+        << MalformedKind::NonNumeric << 28;
+    QTest::newRow("empty fresh flags")
+        << QByteArray(withChecksum("D,5,5000,1,2,3,4,5,6,7,8,9,").c_str())
+        << MalformedKind::NonNumeric << 28;
     QTest::newRow("letter in a count")
         << QByteArray(withChecksum("D,5,5000,1,2,x3,4,5,6,7,8,9").c_str())
         << MalformedKind::NonNumeric << 14;

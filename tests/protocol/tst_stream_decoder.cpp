@@ -1,3 +1,4 @@
+#include "protocol/FrameV2.h"
 #include "protocol/StreamDecoder.h"
 
 #include <QtTest>
@@ -39,6 +40,35 @@ std::string stream(std::uint32_t first, std::uint32_t count, std::uint32_t perio
     return out;
 }
 
+// Protocol v2: the reply that switches the framing, then count frames from first.
+std::string frames(std::uint32_t first, std::uint32_t count) {
+    std::string out;
+    appendReply(out, true, "PROTO,2");
+    out += '\0';
+    for (std::uint32_t i = first; i < first + count; ++i) {
+        DataLine d;
+        d.seq = i;
+        d.tUs = i * 1250;
+        for (std::size_t k = 0; k < d.counts.size(); ++k) {
+            d.counts[k] = static_cast<std::int32_t>(k * 1000) - 4000 + static_cast<std::int32_t>(i);
+        }
+        d.fresh = static_cast<std::uint8_t>(i % 8);
+        appendFrame(out, d);
+    }
+    return out;
+}
+
+// Where frame i (of frames(0, n)) begins in the stream.
+std::size_t frameAt(std::uint32_t i) {
+    return frames(0, 0).size() + i * kFrameWireBytes;
+}
+
+void feedInPieces(StreamDecoder& d, const std::string& bytes, std::size_t piece) {
+    for (std::size_t at = 0; at < bytes.size(); at += piece) {
+        d.feed(std::string_view(bytes).substr(at, piece));
+    }
+}
+
 } // namespace
 
 class TestStreamDecoder : public QObject {
@@ -56,6 +86,11 @@ private slots:
     void rateComesFromDeviceTimestamps_data();
     void rateComesFromDeviceTimestamps();
     void repliesAndBannersAreDelivered();
+    void framesRoundTrip();
+    void damagedFramesCostOnlyThemselves_data();
+    void damagedFramesCostOnlyThemselves();
+    void frameCutByReconnectIsPartial();
+    void bannersSwitchTheFraming();
 };
 
 void TestStreamDecoder::splitAnywhereGivesTheSameSamples_data() {
@@ -254,5 +289,143 @@ void TestStreamDecoder::repliesAndBannersAreDelivered() {
     QCOMPARE(decoder.counters().malformed.total(), std::uint64_t{0});
 }
 
-QTEST_APPLESS_MAIN(TestStreamDecoder)
+// Issue 27, protocol v2: the CRC's check value and every field through a frame and back.
+void TestStreamDecoder::framesRoundTrip() {
+    const std::string check = "123456789";
+    QCOMPARE(
+        crc16Ccitt(std::span(reinterpret_cast<const std::uint8_t*>(check.data()), check.size())),
+        std::uint16_t{0x29B1}); // CRC-16/CCITT-FALSE's published check value
+    DataLine d;
+    d.seq = 0xFFFFFFFFu;
+    d.tUs = 0x80000000u;
+    d.counts = {-32768, 32767, 0, -1, 1, 256, -256, 255, -4096};
+    d.fresh = 5;
+    std::string wire;
+    appendFrame(wire, d);
+    QCOMPARE(wire.size(), kFrameWireBytes);
+    QCOMPARE(static_cast<std::uint8_t>(wire.front()), kFrameStartByte);
+    QCOMPARE(wire.back(), '\0');
+    QCOMPARE(wire.find('\0'), wire.size() - 1); // COBS: the only zero is the delimiter
+    DataLine got;
+    const auto* b = reinterpret_cast<const std::uint8_t*>(wire.data());
+    QCOMPARE(decodeFrame(std::span(b, kFrameEncodedBytes), got), FrameError::None);
+    QCOMPARE(got.seq, d.seq);
+    QCOMPARE(got.tUs, d.tUs);
+    QVERIFY(got.counts == d.counts);
+    QCOMPARE(got.fresh, d.fresh);
+    d.fresh = kNoFreshFlags;
+    wire.clear();
+    appendFrame(wire, d);
+    QCOMPARE(
+        decodeFrame(
+            std::span(reinterpret_cast<const std::uint8_t*>(wire.data()), kFrameEncodedBytes), got),
+        FrameError::None);
+    QCOMPARE(got.fresh, kNoFreshFlags);
+}
+
+void TestStreamDecoder::damagedFramesCostOnlyThemselves_data() {
+    QTest::addColumn<QString>("damage");
+    QTest::addColumn<int>("lost");     // frames not delivered
+    QTest::addColumn<QString>("kind"); // how the decoder counts them
+    QTest::newRow("a byte dropped") << "drop 12" << 1 << "frame_length";
+    QTest::newRow("its first byte dropped") << "drop 0" << 1 << "frame_length";
+    QTest::newRow("a byte flipped") << "flip 20" << 1 << "frame_crc";
+    QTest::newRow("the CRC flipped") << "flip 30" << 1 << "frame_crc";
+    QTest::newRow("a byte become zero") << "zero 15" << 1 << "frame_length";
+    QTest::newRow("its zero dropped") << "drop 31" << 0 << "";
+    QTest::newRow("a byte inserted") << "insert 9" << 1 << "frame_length";
+}
+
+// Frames 0..39; frame 17 damaged: exactly the frames the damage touches are counted, by kind,
+// and every other frame decodes with its own counter.
+void TestStreamDecoder::damagedFramesCostOnlyThemselves() {
+    QFETCH(QString, damage);
+    QFETCH(int, lost);
+    QFETCH(QString, kind);
+    std::string bytes = frames(0, 40);
+    const std::size_t at = frameAt(17) + damage.section(' ', 1).toUInt();
+    const QString what = damage.section(' ', 0, 0);
+    if (what == "drop") {
+        bytes.erase(at, 1);
+    } else if (what == "flip") {
+        bytes[at] = static_cast<char>(bytes[at] ^ 0x10);
+        QVERIFY(bytes[at] != '\0');
+    } else if (what == "zero") {
+        bytes[at] = '\0';
+    } else {
+        bytes.insert(at, 1, '\x55');
+    }
+    for (const std::size_t piece : {std::size_t{1}, std::size_t{7}, bytes.size()}) {
+        Collector c;
+        StreamDecoder d(c);
+        feedInPieces(d, bytes, piece);
+        QVERIFY(d.framed());
+        QCOMPARE(int(c.samples.size()), 40 - lost);
+        QCOMPARE(int(d.counters().malformed.total()), lost);
+        if (lost > 0) {
+            const MalformedCounters& m = d.counters().malformed;
+            // A flipped byte is a CRC error, or a COBS one where it was a code byte.
+            QCOMPARE(int(kind == "frame_crc"
+                             ? m.count(MalformedKind::FrameCrc) + m.count(MalformedKind::FrameCobs)
+                             : m.count(MalformedKind::FrameLength)),
+                     lost);
+            QCOMPARE(int(d.counters().missing), lost); // a hole in seq where frame 17 was
+        }
+        for (const Sample& s : c.samples) {
+            QVERIFY(lost == 0 || s.seq != 17);
+            QCOMPARE(s.tUs, s.seq * 1250);
+            QCOMPARE(s.axes[8], 4000.0 + static_cast<double>(s.seq));
+            QCOMPARE(int(s.fresh), int(s.seq % 8));
+        }
+    }
+}
+
+// A frame cut by a disconnect, and the tail of another after the reconnect: two partial frames,
+// and the frames on either side decode.
+void TestStreamDecoder::frameCutByReconnectIsPartial() {
+    const std::string bytes = frames(0, 12);
+    Collector c;
+    StreamDecoder d(c);
+    d.connectionStarted();
+    d.feed(std::string_view(bytes).substr(0, frameAt(4) + 13));
+    d.connectionEnded();
+    d.connectionStarted();
+    d.feed(std::string_view(bytes).substr(frameAt(6) + 20));
+    d.connectionEnded();
+    QCOMPARE(int(d.counters().malformed.count(MalformedKind::Partial)), 2);
+    QCOMPARE(int(d.counters().malformed.total()), 2);
+    QCOMPARE(int(c.samples.size()), 4 + 5); // 0..3 and 7..11
+    QCOMPARE(c.samples[4].seq, std::uint64_t{7});
+    QCOMPARE(int(d.counters().missing), 3);
+}
+
+// A host that meets a board already speaking v2 finds it from the banner (ID's answer, a text
+// line with a zero after it); a board reset says version 1 again and sends lines.
+void TestStreamDecoder::bannersSwitchTheFraming() {
+    std::string bytes = frames(0, 3).substr(frames(0, 0).size()); // frames, no PROTO reply
+    bytes += std::string(1, '\0');
+    {
+        std::string b2 = "IMUTESTER,2,board=GY-80,poll_hz=800";
+        appendChecksum(b2, 0);
+        bytes += b2;
+    }
+    bytes += '\0';
+    bytes += frames(3, 4).substr(frames(0, 0).size());
+    std::string v1;
+    appendBanner(v1, "board=GY-80,poll_hz=100");
+    bytes += v1;
+    bytes += dataLine(0, 0) + dataLine(1, 10000);
+    Collector c;
+    StreamDecoder d(c);
+    feedInPieces(d, bytes, 5);
+    QCOMPARE(c.banners, 2);
+    QVERIFY(!d.framed());
+    // The three frames before the banner are what a v1 reader cannot read; the four after it
+    // decode, and so do the v1 lines after the reset.
+    QCOMPARE(int(c.samples.size()), 4 + 2);
+    QCOMPARE(c.samples[0].tUs, std::uint64_t{3 * 1250});
+    QVERIFY(d.counters().malformed.total() >= 1);
+}
+
+QTEST_GUILESS_MAIN(TestStreamDecoder)
 #include "tst_stream_decoder.moc"
