@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Measures, on the emulated board, which polling rates the firmware sustains at each baud rate:
-# for every baud rate and polling rate, 2 s of device time recorded with imutester-cli, and the
-# polls that reached the host (rows) against those that did not (missing). Figures go to
+# for every baud rate and polling rate, SECONDS (default 2) of device time recorded with
+# imutester-cli, and the polls that reached the host (rows) against those that did not (missing). Figures go to
 # docs/protocol.md ("The firmware's figures").
 #   firmware/measure-rates.sh [BUILD_DIR] [SECONDS]
-# Environment: BAUDS, RATES (the lists to run), COMMANDS (sent before RATE, e.g. "PROTO 2;" for
-# protocol v2 frames or "FRESH ON;" for the fresh flags).
+# Environment: BAUDS, RATES (the lists to run), EMU_ARGS (more imutester-emu options), COMMANDS
+# (sent before RATE, e.g. "PROTO 2;" for protocol v2 frames or "FRESH ON;" for the fresh flags).
+# The CPU's idle share is imutester-emu's (cycles the emulated CPU spent in SLEEP).
 set -euo pipefail
 build="${1:-build}"
 seconds="${2:-2}"
@@ -16,7 +17,7 @@ printf '%-8s %-7s %-6s %-8s %-9s %-22s %s\n' baud poll_hz rows missing rate_hz \
   "I2C per poll (emulated)" "CPU idle"
 for baud in ${BAUDS:-115200 250000 500000 1000000}; do
   for rate in ${RATES:-100 150 200 250 300 400 500 600 800 900 1000 1200 1500}; do
-    "$bin/imutester-emu" --link "$tmp/board" --speed 0 --baud "$baud" --stats \
+    "$bin/imutester-emu" --link "$tmp/board" --speed 0 --baud "$baud" --stats ${EMU_ARGS:-} \
       >"$tmp/emu.out" 2>"$tmp/emu.err" &
     emu=$!
     while [ ! -e "$tmp/board" ]; do

@@ -109,6 +109,8 @@ int run(CommandContext& context) {
                   {"rate", true, "HZ", "polling rate (default: device timestamps, else header)"},
                   {"tau0", true, "S", "polling period, instead of --rate"},
                   {"output", true, "OUT", "where to write the repaired series (required)"},
+                  {"by-values", false, "",
+                   "merge equal readings even where the file has the board's fresh flags"},
                   logOptions()[0],
                   logOptions()[1],
                   {"help", false, "", "show this help"}});
@@ -131,13 +133,20 @@ int run(CommandContext& context) {
     const auto spans = sensor.axisSpans();
     oversampling::DedupResult repaired;
     oversampling::OversamplingAnalysis analysis;
+    const bool byFlags = sensor.fresh && !args.has("by-values");
     try {
-        repaired = oversampling::dedup(spans, sensor.pollingPeriod);
+        repaired = byFlags ? oversampling::dedupByFlags(spans, sensor.table.columns[*sensor.fresh],
+                                                        sensor.pollingPeriod)
+                           : oversampling::dedup(spans, sensor.pollingPeriod);
         analysis = oversampling::analyseOversampling(spans, {sensor.pollingPeriod, {}, {}});
     } catch (const std::invalid_argument& e) {
         throw io::InputError(sensor.table.source, 0, 0, e.what());
     }
-    if (analysis.determined && !analysis.oversampled) {
+    if (byFlags) {
+        context.err << "note: the stale readings are those the board's "
+                    << sensor.table.names[*sensor.fresh] << " marks (--by-values to compare "
+                    << "values instead)\n";
+    } else if (analysis.determined && !analysis.oversampled) {
         context.err << "warning: " << sensor.table.source
                     << " does not look oversampled (its repeats are what chance gives); dedup "
                        "merged chance repeats too\n";

@@ -15,9 +15,6 @@ extern "C" {
 namespace imutester::emu {
 namespace {
 
-// simavr paces a sleeping CPU to the wall clock; the owner paces (or not) instead.
-void noSleep(avr_t*, avr_cycle_count_t) {}
-
 std::uint8_t baudCode(std::uint32_t baud) {
     switch (baud) {
     case 115200:
@@ -54,7 +51,11 @@ EmulatedBoard::EmulatedBoard(const BoardOptions& options) {
     avr_init(avr_);
     avr_->frequency = kFrequency;
     avr_->log = 0;
-    avr_->sleep = noSleep;
+    // simavr paces a sleeping CPU to the wall clock; the owner paces (or not) instead. Its
+    // sleep callback is told each stretch the CPU sleeps (the clock then advances by 1 + it).
+    avr_->custom.data = this;
+    faults_ = options.faults;
+    avr_->sleep = onSleep;
     avr_load_firmware(avr_, &firmware);
 
     avr_eeprom_desc_t ee{&eeprom, 0, 1};
@@ -122,20 +123,17 @@ void EmulatedBoard::runUntil(std::uint64_t cycle) {
     fixUartFrame();
     feed();
     while (avr_->cycle < cycle) {
-        // A call that begins asleep advances the clock to the next event (timer, byte): those
-        // cycles are the CPU's idle time.
-        const bool asleep = avr_->state == cpu_Sleeping;
-        const std::uint64_t before = avr_->cycle;
         const int state = avr_run(avr_);
-        if (asleep) {
-            sleepCycles_ += avr_->cycle - before;
-        }
         if (state == cpu_Done || state == cpu_Crashed) {
             throw std::runtime_error(std::string("the firmware ") +
                                      (state == cpu_Crashed ? "crashed" : "stopped") + " at cycle " +
                                      std::to_string(avr_->cycle));
         }
     }
+}
+
+void EmulatedBoard::onSleep(avr_t* avr, avr_cycle_count_t howLong) {
+    static_cast<EmulatedBoard*>(avr->custom.data)->sleepCycles_ += 1 + howLong;
 }
 
 std::uint64_t EmulatedBoard::cycle() const noexcept {
@@ -198,12 +196,25 @@ std::uint64_t EmulatedBoard::onStretch(avr_t* avr, std::uint64_t, void* self) {
         if (t->param == board->twiPeripheral_ && t->when < board->byteEndCycle_) {
             const avr_cycle_timer_t timer = t->timer;
             avr_cycle_timer_cancel(avr, timer, board->twiPeripheral_);
-            avr_cycle_timer_register(avr, board->byteEndCycle_ - avr->cycle, timer,
-                                     board->twiPeripheral_);
+            if (!board->stuck_) { // a held bus: the status never comes (the firmware times out)
+                avr_cycle_timer_register(avr, board->byteEndCycle_ - avr->cycle, timer,
+                                         board->twiPeripheral_);
+            }
             break;
         }
     }
     return 0;
+}
+
+bool EmulatedBoard::faulty(BusFault::Kind kind, std::uint8_t address) const noexcept {
+    const double t = seconds();
+    for (const BusFault& f : faults_) {
+        if (f.kind == kind && (kind == BusFault::Kind::Stuck || f.address == address) &&
+            t >= f.fromS && t < f.toS) {
+            return true;
+        }
+    }
+    return false;
 }
 
 void EmulatedBoard::twi(std::uint32_t value) {
@@ -230,6 +241,7 @@ void EmulatedBoard::twi(std::uint32_t value) {
         const std::uint8_t prescaler = avr_->data[0xB9] & 0x03;
         const std::uint64_t bitCycles = 16u + 2u * twbr * (1u << (2 * prescaler));
         byteEndCycle_ = avr_->cycle + 9 * bitCycles;
+        stuck_ = faulty(BusFault::Kind::Stuck, 0);
         avr_cycle_timer_register(avr_, 0, onStretch, this); // runs before the status timer
     }
     if ((msg & TWI_COND_START) != 0) {
@@ -241,10 +253,11 @@ void EmulatedBoard::twi(std::uint32_t value) {
         const std::uint8_t address = message.u.twi.addr >> 1;
         const bool read = (message.u.twi.addr & 1) != 0;
         for (const auto& chip : chips_) {
-            if (chip->address() == address) {
+            if (chip->address() == address && !faulty(BusFault::Kind::Vanish, address)) {
                 selected_ = chip.get();
             }
         }
+        refuseNextWrite_ = selected_ != nullptr && faulty(BusFault::Kind::Midway, address);
         if (selected_ != nullptr) {
             if (read && address == 0x53) {
                 ++bus_.accelDataReads;
@@ -256,6 +269,11 @@ void EmulatedBoard::twi(std::uint32_t value) {
         return; // no ACK from anybody: the master reads NACK
     }
     if (selected_ == nullptr) {
+        return;
+    }
+    if ((msg & TWI_COND_WRITE) != 0 && refuseNextWrite_) {
+        refuseNextWrite_ = false;
+        selected_ = nullptr; // gone after its address: the byte is not acknowledged
         return;
     }
     if ((msg & TWI_COND_WRITE) != 0) {

@@ -14,6 +14,19 @@ struct avr_irq_t;
 
 namespace imutester::emu {
 
+// A bus fault for the tests of the firmware's transfer lists, in emulated seconds [from, to).
+struct BusFault {
+    enum class Kind : std::uint8_t {
+        Vanish, // the chip does not acknowledge its address (unplugged)
+        Midway, // the chip acknowledges its address, then refuses the next byte written
+        Stuck,  // the bus is held: no step ends (SDA low), whatever the chip
+    };
+    Kind kind = Kind::Vanish;
+    std::uint8_t address = 0; // the chip's 7-bit address (Vanish, Midway)
+    double fromS = 0.0;
+    double toS = 0.0;
+};
+
 struct BoardOptions {
     std::string firmware; // the ELF
     bool accel = true;    // which chips are on the bus
@@ -21,6 +34,7 @@ struct BoardOptions {
     bool mag = true;
     std::uint32_t baud = 0; // 0: the firmware's default; else written to EEPROM byte 0
     std::uint64_t seed = 1;
+    std::vector<BusFault> faults;
 };
 
 // What the bus did, for the figures in docs/protocol.md.
@@ -64,6 +78,7 @@ private:
     static void onUartXoff(avr_irq_t* irq, std::uint32_t value, void* self);
     static void onTwi(avr_irq_t* irq, std::uint32_t value, void* self);
     static std::uint64_t onStretch(avr_t* avr, std::uint64_t when, void* self);
+    static void onSleep(avr_t* avr, std::uint64_t howLong);
     void feed();
     void fixUartFrame();
     void twi(std::uint32_t value);
@@ -78,8 +93,14 @@ private:
     I2cChip* selected_ = nullptr;
     std::uint64_t startCycle_ = 0;
     bool inTransaction_ = false;
+    // The fault of this kind (and chip) in force now, if any.
+    [[nodiscard]] bool faulty(BusFault::Kind kind, std::uint8_t address) const noexcept;
+
     BusCounters bus_;
     std::uint64_t sleepCycles_ = 0;
+    std::vector<BusFault> faults_;
+    bool stuck_ = false;           // the byte on the bus never ends
+    bool refuseNextWrite_ = false; // Midway: the selected chip's next byte is refused
     std::string output_;
     std::string input_;
     std::size_t inputAt_ = 0;

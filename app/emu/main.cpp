@@ -10,6 +10,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <stdexcept>
@@ -49,6 +50,9 @@ cli::ArgParser makeParser() {
         {{"link", true, "PATH", "also make PATH a symbolic link to the pseudo-terminal"},
          {"firmware", true, "ELF", "the firmware to run (default: the one this build made)"},
          {"without", true, "accel|gyro|mag,...", "leave these chips off the bus"},
+         {"fault", true, "KIND:CHIP:FROM:TO,...",
+          "bus faults in emulated seconds: vanish (no ACK), midway (ACK, then a refused byte), "
+          "stuck (the bus held; CHIP empty)"},
          {"baud", true, "B", "115200, 250000, 500000 or 1000000 (default: the firmware's)"},
          {"seed", true, "K", "noise seed (default 1)"},
          {"speed", true, "FACTOR",
@@ -95,6 +99,48 @@ void writeSome(int master, std::string& pending) {
     pending.erase(0, done);
 }
 
+// "vanish:gyro:1.0:1.5", "midway:mag:2:2.5", "stuck::3:3.1".
+emu::BusFault parseFault(const std::string& text) {
+    const auto bad = [&](const std::string& why) {
+        return io::InputError("--fault '" + text + "': " + why +
+                              " (KIND:CHIP:FROM:TO, e.g. vanish:gyro:1.0:1.5 or stuck::2:2.1)");
+    };
+    std::vector<std::string> parts;
+    for (std::size_t start = 0;;) {
+        const std::size_t colon = text.find(':', start);
+        parts.push_back(text.substr(start, colon - start));
+        if (colon == std::string::npos) {
+            break;
+        }
+        start = colon + 1;
+    }
+    if (parts.size() != 4) {
+        throw bad("expected four fields");
+    }
+    emu::BusFault f;
+    if (parts[0] == "vanish" || parts[0] == "midway") {
+        f.kind = parts[0] == "vanish" ? emu::BusFault::Kind::Vanish : emu::BusFault::Kind::Midway;
+        const std::string& chip = parts[1];
+        f.address = chip == "accel" ? 0x53 : chip == "gyro" ? 0x69 : chip == "mag" ? 0x1E : 0;
+        if (f.address == 0) {
+            throw bad("unknown chip '" + chip + "' (accel, gyro, mag)");
+        }
+    } else if (parts[0] == "stuck") {
+        f.kind = emu::BusFault::Kind::Stuck;
+    } else {
+        throw bad("unknown kind '" + parts[0] + "' (vanish, midway, stuck)");
+    }
+    char* end = nullptr;
+    f.fromS = std::strtod(parts[2].c_str(), &end);
+    const bool fromOk = end != parts[2].c_str() && *end == '\0';
+    f.toS = std::strtod(parts[3].c_str(), &end);
+    if (!fromOk || end == parts[3].c_str() || *end != '\0' || !(f.toS > f.fromS) ||
+        !(f.fromS >= 0.0)) {
+        throw bad("FROM and TO must be seconds with 0 <= FROM < TO");
+    }
+    return f;
+}
+
 emu::BoardOptions boardOptions(const cli::ArgParser& args) {
     emu::BoardOptions options;
     options.firmware = args.valueOr("firmware", IMUTESTER_FIRMWARE_ELF);
@@ -119,6 +165,9 @@ emu::BoardOptions boardOptions(const cli::ArgParser& args) {
     }
     options.baud = static_cast<std::uint32_t>(baud);
     options.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
+    for (const std::string& text : args.listOr("fault", {})) {
+        options.faults.push_back(parseFault(text));
+    }
     return options;
 }
 

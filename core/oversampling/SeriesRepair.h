@@ -26,4 +26,11 @@ struct DedupResult {
 // and tau0 > 0.
 [[nodiscard]] DedupResult dedup(std::span<const std::span<const double>> channels, double tau0);
 
+// The same repair by the board's fresh flags (1 a new reading, 0 a repeat; docs/protocol.md)
+// instead of equality of values: a new reading that happens to equal the last is kept, and
+// nothing is merged by chance. std::invalid_argument for a flag that is not 0 or 1 (naming the
+// sample), sizes that differ, no fresh sample, or tau0 <= 0.
+[[nodiscard]] DedupResult dedupByFlags(std::span<const std::span<const double>> channels,
+                                       std::span<const double> fresh, double tau0);
+
 } // namespace imutester::oversampling

@@ -286,6 +286,12 @@ void protocol_banner(line_buffer* b, const board_settings* s) {
         line_text(b, c->key);
         line_text_P(b, PSTR("_odr_hz="));
         line_text(b, sensor_odr(k, c->odr_index).text);
+        if (c->read_mhz != 0 && c->read_mhz < s->poll_mhz) {
+            line_char(b, ',');
+            line_text(b, c->key);
+            line_text_P(b, PSTR("_read_hz="));
+            line_millihertz(b, c->read_mhz);
+        }
         line_char(b, ',');
         line_text(b, c->key);
         line_text_P(b, unit_keys[k][1]);
@@ -384,6 +390,22 @@ static void reply_begin(line_buffer* r, bool ok, const char* what) {
     line_text_P(r, what);
 }
 
+// RATE ACCEL|GYRO|MAG <hz>: how often the polls read that chip (0: every poll).
+static void rate_of_sensor(const char* sensor, const char* rate, line_buffer* reply) {
+    const int8_t which = sensor_named(sensor);
+    uint32_t value = 0;
+    if (which < 0 || !parse_thousandths(rate, &value) || value > 10000000UL) {
+        reply_begin(reply, false, PSTR("RATE,expected ACCEL, GYRO or MAG and 0..10000 Hz"));
+    } else {
+        sensors_set_read_rate((uint8_t)which, value);
+        reply_begin(reply, true, PSTR("RATE,"));
+        line_text(reply, sensor);
+        line_char(reply, ',');
+        line_millihertz(reply, value);
+    }
+    line_finish(reply);
+}
+
 void protocol_command(char* line, board_settings* s, line_buffer* reply) {
     char* star = strchr(line, '*'); // an optional "*HH" checksum is accepted, not checked
     if (star != NULL) {
@@ -399,12 +421,17 @@ void protocol_command(char* line, board_settings* s, line_buffer* reply) {
         protocol_banner(reply, s);
         return;
     }
+    if (strcmp_P(words[0], PSTR("RATE")) == 0 && n == 3) {
+        rate_of_sensor(words[1], words[2], reply);
+        return;
+    }
     if (strcmp_P(words[0], PSTR("RATE")) == 0 && n == 2 && parse_thousandths(words[1], &value)) {
         if (value < 100UL || value > 10000000UL) {
             reply_begin(reply, false, PSTR("RATE,out of range 0.1..10000 Hz"));
         } else {
             s->poll_mhz = value;
             poll_timer_set_rate(value);
+            sensors_set_poll_rate(value);
             reply_begin(reply, true, PSTR("RATE,"));
             line_millihertz(reply, value);
         }

@@ -100,7 +100,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      DEFAULT_ACCEL_ODR_INDEX,
      DEFAULT_ACCEL_RANGE_INDEX,
      {0, 0, 0},
-     false},
+     false,
+     0},
     {"gyro",
      "L3G4200D",
      L3G4200D_ADDRESS,
@@ -111,7 +112,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      DEFAULT_GYRO_ODR_INDEX,
      DEFAULT_GYRO_RANGE_INDEX,
      {0, 0, 0},
-     false},
+     false,
+     0},
     {"mag",
      "HMC5883L",
      HMC5883L_ADDRESS,
@@ -122,7 +124,8 @@ sensor_state sensors[SENSOR_COUNT] = {
      DEFAULT_MAG_ODR_INDEX,
      DEFAULT_MAG_RANGE_INDEX,
      {0, 0, 0},
-     false},
+     false,
+     0},
 };
 
 // The HMC5883L's pointer stands at its first data register (no pointer write needed).
@@ -306,6 +309,36 @@ static const uint8_t status_bits[SENSOR_COUNT] = {ADXL345_DATA_READY, L3G4200D_Z
 bool sensors_fresh_flags;
 // The mode the poll's list was built in (a read started before FRESH is taken by its own).
 static bool list_fresh;
+// Which chips the poll's list reads, and each chip's phase towards its next read (millihertz
+// accumulated per poll, Bresenham style: over time exactly read_mhz reads a second).
+static bool list_reads[SENSOR_COUNT];
+static uint32_t read_phase[SENSOR_COUNT];
+static uint32_t poll_mhz = DEFAULT_POLL_MHZ;
+
+void sensors_set_poll_rate(uint32_t mhz) {
+    poll_mhz = mhz;
+}
+
+void sensors_set_read_rate(uint8_t which, uint32_t mhz) {
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+        sensors[which].read_mhz = mhz;
+        read_phase[which] = 0;
+    }
+}
+
+// Whether the next poll reads chip k (its phase advances by one poll).
+static bool read_due(uint8_t k) {
+    const uint32_t rate = sensors[k].read_mhz;
+    if (rate == 0 || rate >= poll_mhz) {
+        return true;
+    }
+    read_phase[k] += rate;
+    if (read_phase[k] >= poll_mhz) {
+        read_phase[k] -= poll_mhz;
+        return true;
+    }
+    return false;
+}
 
 void sensors_set_fresh_flags(bool on) {
     bool was_armed;
@@ -331,7 +364,8 @@ static void arm(void) {
     list_fresh = sensors_fresh_flags;
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         const sensor_state* s = &sensors[k];
-        if (!s->present) {
+        list_reads[k] = s->present && read_due(k);
+        if (!list_reads[k]) {
             continue;
         }
         const uint8_t sla = (uint8_t)(s->address << 1);
@@ -370,7 +404,8 @@ uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us) {
     const uint8_t* burst = poll_data;
     for (uint8_t k = 0; k < SENSOR_COUNT; ++k) {
         sensor_state* s = &sensors[k];
-        if (!s->present) {
+        if (!list_reads[k]) {
+            s->fresh = false; // not read at this poll: its counts are held
             continue;
         }
         const twi_result r = poll_results[transfer];

@@ -29,6 +29,7 @@ typedef struct {
     uint8_t range_index; // into the chip's range table
     int16_t counts[3];   // the latest reading (x, y, z)
     bool fresh;          // the chip's status said the reading is new (only with fresh flags on)
+    uint32_t read_mhz;   // how often the polls read it (RATE ACCEL|GYRO|MAG); 0: every poll
 } sensor_state;
 
 extern sensor_state sensors[SENSOR_COUNT];
@@ -53,6 +54,12 @@ bool sensors_read_ended(void);
 // the poll it belongs to and that poll's time, and lets the next poll start a read. Returns a
 // bit mask of the chips whose answering state changed.
 uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us);
+
+// The polling rate in millihertz (the poll timer's), for the chips read at their own rate.
+void sensors_set_poll_rate(uint32_t mhz);
+// Reads chip which at mhz (0: at every poll), a poll's read at most; the polls between read it
+// not: its counts are held and its fresh flag is 0. Applies from the poll after the next.
+void sensors_set_read_rate(uint8_t which, uint32_t mhz);
 
 // Settings (the tables live in flash): a copy of one choice, the current ones, and setters that
 // pick the choice nearest value on a logarithmic scale and program the chip; they return it.

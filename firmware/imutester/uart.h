@@ -5,8 +5,11 @@
 #include <stdint.h>
 
 // Transmit ring size: holds a banner and several data lines, so replies never block a poll.
-#define UART_TX_SIZE 640
-#define UART_RX_SIZE 64
+#define UART_TX_SIZE 608
+// Receive ring: the host sends its startup commands and ID at once (AcquisitionSession), e.g.
+// "FRESH ON", "PROTO 2", "ODR GYRO 800", "ODR MAG 75", "RATE MAG 150", "RATE 800", "ID": 66
+// bytes, more than the 64 it had.
+#define UART_RX_SIZE 96
 
 // Sets 8N1 at baud (double speed mode: exact for 250000, 500000 and 1000000 at 16 MHz) and
 // enables the receiver, the transmitter and their interrupts.

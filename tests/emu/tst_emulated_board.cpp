@@ -10,6 +10,7 @@
 
 #include <QtTest>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <fstream>
@@ -76,6 +77,11 @@ private slots:
     void magnetometerRepeatsWhenPolledFasterThanItsOdr_data();
     void magnetometerRepeatsWhenPolledFasterThanItsOdr();
     void freshFlagsAreTheChipsOwnCount();
+    void protocolV2CarriesTheRates_data();
+    void protocolV2CarriesTheRates();
+    void sensorReadAtItsOwnRate();
+    void busFaultsNameTheChipAndTheStreamGoesOn_data();
+    void busFaultsNameTheChipAndTheStreamGoesOn();
     void commandsChangeSettingsAndBannerSaysSo();
     void repliesThroughTermiosTransport();
     void missingChipIsNamed();
@@ -318,6 +324,162 @@ void TestEmulatedBoard::freshFlagsAreTheChipsOwnCount() {
     QVERIFY2(std::abs(board.value("refresh_ratio").toDouble() - 5.0) < 0.1, r.out.constData());
     QVERIFY(a.value("oversampled").toBool());
     QVERIFY2(board.value("agrees").toBool(), r.out.constData());
+}
+
+// Issue 27, part 3: protocol v2's 32-byte frames carry what v1's 50-byte lines cannot, at
+// short durations (the 10-minute runs are benchmarks: docs/protocol.md).
+void TestEmulatedBoard::protocolV2CarriesTheRates_data() {
+    QTest::addColumn<int>("baud");
+    QTest::addColumn<double>("hz");
+    QTest::addColumn<double>("seconds");
+    // v1 sustains 235 Hz at 115200 (the link); v2 carries 367 polls/s of 32 bytes.
+    QTest::newRow("115200 baud, 300 Hz") << 115200 << 300.0 << 2.0;
+    QTest::newRow("1000000 baud, 800 Hz") << 1000000 << 800.0 << 1.5;
+    QTest::newRow("1000000 baud, 1000 Hz") << 1000000 << 1000.0 << 1.5;
+}
+
+void TestEmulatedBoard::protocolV2CarriesTheRates() {
+    QFETCH(int, baud);
+    QFETCH(double, hz);
+    QFETCH(double, seconds);
+    const QString csv = dir_.filePath(QStringLiteral("v2.csv"));
+    const QString link = dir_.filePath(QStringLiteral("board"));
+    Emulator emu(link, {"--baud", QString::number(baud)});
+    QVERIFY(emu.ready());
+    const test::CliRun r =
+        test::runCli({"record", "--port", link, "--baud", QString::number(baud), "--duration",
+                      QString::number(seconds), "--output", csv, "--format", "json", "--commands",
+                      QStringLiteral("PROTO 2;RATE %1").arg(hz)},
+                     60000);
+    QVERIFY2(r.status == 0, r.err.constData());
+    const QJsonObject s = json(r.out);
+    for (const QJsonValue v : s.value("malformed").toObject()) {
+        QCOMPARE(v.toInt(), 0);
+    }
+    QCOMPARE(s.value("gaps").toInt(), 0);
+    QCOMPARE(s.value("missing").toInt(), 0);
+    QVERIFY2(std::abs(s.value("rate_hz").toDouble() - hz) < 1e-3 * hz,
+             QByteArray::number(s.value("rate_hz").toDouble(), 'g', 10));
+    QVERIFY(s.value("rows").toInt() >= static_cast<int>(hz * seconds) - 2);
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    QCOMPARE(t.headerValue("protocol"), std::string("imutester-v2"));
+    QVERIFY(t.headerValue("board").rfind("IMUTESTER,2,", 0) == 0);
+    // The frames' counts are the chips' (1 g on z at rest).
+    double sum = 0.0;
+    for (const double v : t.columns[t.indexOf("az")]) {
+        sum += v;
+    }
+    QVERIFY2(std::abs(sum / static_cast<double>(t.rows) - 1.0 / 0.0039) < 15.0,
+             QByteArray::number(sum / static_cast<double>(t.rows)));
+}
+
+// Issue 27, part 4: the gyroscope at 800 Hz read at every poll, the magnetometer at 75 Hz read
+// at 150 Hz (RATE MAG 150: twice its ODR, so no conversion is missed): its fresh flags give its
+// own 75 Hz, and its 13-byte burst takes the bus 150 times a second instead of 800.
+void TestEmulatedBoard::sensorReadAtItsOwnRate() {
+    const QString csv = dir_.filePath(QStringLiteral("rates.csv"));
+    const QString link = dir_.filePath(QStringLiteral("board"));
+    const double seconds = 2.0;
+    Emulator emu(link, {"--baud", "1000000"});
+    QVERIFY(emu.ready());
+    const test::CliRun r =
+        test::runCli({"record", "--port", link, "--baud", "1000000", "--duration",
+                      QString::number(seconds), "--output", csv, "--format", "json", "--fresh",
+                      "--commands", "PROTO 2;ODR GYRO 800;ODR MAG 75;RATE MAG 150;RATE 800"},
+                     60000);
+    QVERIFY2(r.status == 0, r.err.constData());
+    const QJsonObject s = json(r.out);
+    QCOMPARE(s.value("missing").toInt(), 0);
+    const io::TextTable t = io::loadTextTable(csv.toStdString());
+    QVERIFY2(t.headerValue("board").find(",mag_read_hz=150,") != std::string::npos,
+             t.headerValue("board").c_str());
+    const auto count = [&](const char* column) {
+        double n = 0.0;
+        for (const double v : t.columns[t.indexOf(column)]) {
+            n += v;
+        }
+        return n;
+    };
+    const double rows = static_cast<double>(t.rows);
+    QVERIFY(rows >= 800.0 * seconds - 2.0);
+    QVERIFY2(std::abs(count("fresh_g") - rows) <= 2.0, QByteArray::number(count("fresh_g")));
+    QVERIFY2(std::abs(count("fresh_m") - rows * 75.0 / 800.0) <= 2.0,
+             QByteArray::number(count("fresh_m")));
+    // Dedup by the flags gives the magnetometer's own rate.
+    const QString out = dir_.filePath(QStringLiteral("mag75.csv"));
+    const test::CliRun d = test::runCli({"dedup", csv, "--columns", "mx,my,mz", "--output", out});
+    QVERIFY2(d.status == 0, d.err.constData());
+    const io::TextTable m = io::loadTextTable(out.toStdString());
+    QVERIFY2(std::abs(std::stod(m.headerValue("rate_hz")) - 75.0) < 1.0,
+             m.headerValue("rate_hz").c_str());
+}
+
+void TestEmulatedBoard::busFaultsNameTheChipAndTheStreamGoesOn_data() {
+    QTest::addColumn<QString>("fault");
+    QTest::addColumn<QString>("chip");    // the status line's words for it
+    QTest::addColumn<QString>("problem"); // and the firmware's reason
+    QTest::addColumn<QString>("axis");    // an axis of the chip, 0 while it fails
+    QTest::newRow("a NACK (chip unplugged)") << "vanish:gyro:0.6:1.0"
+                                             << "gyro L3G4200D"
+                                             << "no ACK at 0x69"
+                                             << "gx";
+    QTest::newRow("a chip that vanishes mid-transfer") << "midway:accel:0.6:1.0"
+                                                       << "accel ADXL345"
+                                                       << "data NACK at 0x53"
+                                                       << "az";
+    QTest::newRow("a stuck bus (timeout and recovery)") << "stuck::0.6:0.65"
+                                                        << "accel ADXL345"
+                                                        << "timeout at 0x53"
+                                                        << "az";
+}
+
+// Issue 27: the transfer list against the emulated chips' faults. The board names the chip in
+// a status line when it stops answering and when it is back, its axes read 0 meanwhile, and the
+// other chips and the counter go on.
+void TestEmulatedBoard::busFaultsNameTheChipAndTheStreamGoesOn() {
+    QFETCH(QString, fault);
+    QFETCH(QString, chip);
+    QFETCH(QString, problem);
+    QFETCH(QString, axis);
+    const QString link = dir_.filePath(QStringLiteral("faults"));
+    Emulator emu(link, {"--fault", fault});
+    QVERIFY(emu.ready());
+    serial::TermiosTransport port({link.toStdString(), 115200});
+    std::string received;
+    // 1.5 s of board time at the default 100 Hz.
+    for (int i = 0; i < 400 && std::count(received.begin(), received.end(), '\n') < 160; ++i) {
+        char buffer[4096];
+        received.append(buffer, port.read(std::span<char>(buffer), 50ms));
+    }
+    const QString stopped = chip + " stopped answering (" + problem;
+    const QString text = QString::fromStdString(received);
+    QVERIFY2(text.contains(stopped), received.c_str());
+    // Back: a status line after the fault with the chip ok again.
+    const qsizetype back = text.indexOf(chip + " ok", text.indexOf(stopped));
+    QVERIFY2(back > 0, received.c_str());
+    const int k = static_cast<int>(std::string("axayazgxgygzmxmymz").find(axis.toStdString()) / 2);
+    std::uint32_t last = 0;
+    bool first = true;
+    int zeros = 0;
+    int lines = 0;
+    for (const QString& line : text.split('\n')) {
+        protocol::DataLine d;
+        if (protocol::parseLine(line.toStdString(), d).type != protocol::LineType::Data) {
+            continue;
+        }
+        if (!first) {
+            QCOMPARE(d.seq, last + 1); // no poll lost: the faults are bounded by the watchdog
+        }
+        first = false;
+        last = d.seq;
+        ++lines;
+        zeros += d.counts[static_cast<std::size_t>(k)] == 0 ? 1 : 0;
+        if (k != 2) {
+            QVERIFY(std::abs(d.counts[2]) > 200); // the accelerometer's 1 g goes on
+        }
+    }
+    QVERIFY(lines >= 140);
+    QVERIFY2(zeros >= 3 && zeros < lines / 2, QByteArray::number(zeros));
 }
 
 void TestEmulatedBoard::commandsChangeSettingsAndBannerSaysSo() {

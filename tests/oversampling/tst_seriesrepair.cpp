@@ -117,6 +117,35 @@ private slots:
                      QString("expected %1, merged %2").arg(r.expectedMergedRefreshes).arg(merged)));
     }
 
+    // Issue 27: the same held series as reportsMergedRefreshes, repaired by the board's flags
+    // (one per refresh of the held simulator, every 3 samples): no refresh is merged by chance,
+    // where equality of values merges about 30 % of them.
+    void flagsKeepEveryRefresh() {
+        HeldNoiseSettings s;
+        s.samples = 30000;
+        s.sigma = 0.3;
+        s.ratio = 3.0;
+        s.quantum = 1.0;
+        s.offset = 0.25;
+        s.axes = 3;
+        s.seed = 3;
+        const auto data = simulateHeldWhiteNoise(s);
+        const std::vector<std::span<const double>> axes(data.begin(), data.end());
+        std::vector<double> fresh(data[0].size());
+        for (std::size_t i = 0; i < fresh.size(); ++i) {
+            fresh[i] = i % 3 == 0 ? 1.0 : 0.0;
+        }
+        const DedupResult byFlags = dedupByFlags(axes, fresh, 0.01);
+        QCOMPARE(byFlags.kept.size(), std::size_t{10000});
+        QCOMPARE(byFlags.meanRunLength, 3.0);
+        QCOMPARE(byFlags.samplePeriod, 0.03);
+        QCOMPARE(byFlags.kept[1], std::size_t{3});
+        QCOMPARE(byFlags.channels[2][1], data[2][3]);
+        QVERIFY(dedup(axes, 0.01).kept.size() < 8000); // values merge chance repeats
+        fresh[5] = -1.0;
+        QVERIFY_THROWS_EXCEPTION(std::invalid_argument, (void)dedupByFlags(axes, fresh, 0.01));
+    }
+
     void rejectsBadInput() {
         const std::vector<double> x = {1, 2, 3};
         const std::span<const double> axes[] = {x};
