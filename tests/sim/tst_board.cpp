@@ -76,6 +76,7 @@ private slots:
     void rateCommandChangesTheTimestampSpacing();
     void sameSeedSameLines();
     void corruptionDamagesExactlyTheMarkedLines();
+    void protocolV2FramesWithFreshFlags();
 };
 
 void TestBoard::sampleAndHold_data() {
@@ -236,6 +237,14 @@ void TestBoard::commands_data() {
                           << "OK,POSE,10,-20,30";
     QTest::newRow("bad pose") << "POSE 10 x 30"
                               << "ERR,POSE,expected ROLL PITCH YAW in degrees";
+    QTest::newRow("fresh flags") << "FRESH ON"
+                                 << "OK,FRESH,ON";
+    QTest::newRow("bad fresh") << "FRESH MAYBE"
+                               << "ERR,FRESH,expected ON or OFF";
+    QTest::newRow("protocol 1") << "PROTO 1"
+                                << "OK,PROTO,1";
+    QTest::newRow("bad protocol") << "PROTO 3"
+                                  << "ERR,PROTO,expected 1 or 2";
     QTest::newRow("unknown") << "FLY"
                              << "ERR,unknown command: FLY";
 }
@@ -327,6 +336,45 @@ void TestBoard::corruptionDamagesExactlyTheMarkedLines() {
         QCOMPARE(sink.samples[i].axes[8], double(s.data.counts[8]));
         ++i;
     }
+}
+
+// Issue 27: after PROTO 2 and FRESH ON the board sends frames whose flags are its own
+// conversions: the magnetometer at 15 Hz polled at 75 Hz is new at exactly every fifth poll,
+// and the frames decode to the values the board sent.
+void TestBoard::protocolV2FramesWithFreshFlags() {
+    BoardConfig config;
+    config.pollHz = 75.0;
+    config.magOdrHz = 15.0;
+    config.accelOdrHz = 100.0;
+    Board board(config);
+    std::string out;
+    board.command("FRESH ON", out);
+    board.command("PROTO 2", out);
+    QCOMPARE(board.protocolVersion(), 2);
+    std::vector<SentSample> sent;
+    board.advanceTo(2'000'000, out, &sent);
+    board.command("ID", out);
+    Collector sink;
+    protocol::StreamDecoder decoder(sink);
+    decoder.feed(out);
+    QVERIFY(decoder.framed());
+    QCOMPARE(decoder.counters().malformed.total(), std::uint64_t{0});
+    QCOMPARE(sink.samples.size(), sent.size());
+    QCOMPARE(decoder.board()->protocolVersion, 2);
+    QCOMPARE(decoder.board()->field("fresh"), std::string("on"));
+    std::size_t magFresh = 0;
+    for (std::size_t k = 0; k < sent.size(); ++k) {
+        const protocol::Sample& got = sink.samples[k];
+        QCOMPARE(got.axes[6], static_cast<double>(sent[k].data.counts[6]));
+        QCOMPARE(got.fresh & 1, 1); // the accelerometer at 100 Hz is new at every 75 Hz poll
+        const bool magNew = (got.fresh & 4) != 0;
+        QCOMPARE(magNew, k % 5 == 0);
+        magFresh += magNew ? 1 : 0;
+        if (k > 0 && !magNew) {
+            QCOMPARE(got.axes[8], sink.samples[k - 1].axes[8]);
+        }
+    }
+    QCOMPARE(magFresh, (sent.size() + 4) / 5);
 }
 
 QTEST_APPLESS_MAIN(TestBoard)
