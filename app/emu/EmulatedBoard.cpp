@@ -57,6 +57,12 @@ EmulatedBoard::EmulatedBoard(const BoardOptions& options) {
     faults_ = options.faults;
     avr_->sleep = onSleep;
     avr_load_firmware(avr_, &firmware);
+    // RAM above the static data painted, for the deepest stack (stackBytes): the start-up code
+    // writes .data and .bss, the stack grows down from RAMEND over the paint.
+    staticEnd_ = 0x100 + firmware.datasize + firmware.bsssize;
+    for (std::uint32_t a = staticEnd_; a <= avr_->ramend; ++a) {
+        avr_->data[a] = kPaint;
+    }
 
     avr_eeprom_desc_t ee{&eeprom, 0, 1};
     avr_ioctl(avr_, AVR_IOCTL_EEPROM_SET, &ee);
@@ -134,6 +140,18 @@ void EmulatedBoard::runUntil(std::uint64_t cycle) {
 
 void EmulatedBoard::onSleep(avr_t* avr, avr_cycle_count_t howLong) {
     static_cast<EmulatedBoard*>(avr->custom.data)->sleepCycles_ += 1 + howLong;
+}
+
+std::uint32_t EmulatedBoard::stackBytes() const noexcept {
+    std::uint32_t a = staticEnd_;
+    while (a <= avr_->ramend && avr_->data[a] == kPaint) {
+        ++a;
+    }
+    return avr_->ramend + 1 - a;
+}
+
+std::uint32_t EmulatedBoard::stackRoom() const noexcept {
+    return avr_->ramend + 1 - staticEnd_;
 }
 
 std::uint64_t EmulatedBoard::cycle() const noexcept {

@@ -67,6 +67,10 @@ public:
     [[nodiscard]] const BusCounters& bus() const noexcept { return bus_; }
     // Cycles the CPU spent in SLEEP (the firmware's idle time).
     [[nodiscard]] std::uint64_t sleepCycles() const noexcept { return sleepCycles_; }
+    // The deepest the stack has reached (bytes below RAMEND no longer holding the paint), and
+    // the RAM between the static data and RAMEND.
+    [[nodiscard]] std::uint32_t stackBytes() const noexcept;
+    [[nodiscard]] std::uint32_t stackRoom() const noexcept;
     // The chips on the bus (their data and stale reads).
     [[nodiscard]] const std::vector<std::unique_ptr<I2cChip>>& chips() const noexcept {
         return chips_;
@@ -98,6 +102,8 @@ private:
 
     BusCounters bus_;
     std::uint64_t sleepCycles_ = 0;
+    static constexpr std::uint8_t kPaint = 0xA5;
+    std::uint32_t staticEnd_ = 0; // first SRAM address above .data and .bss
     std::vector<BusFault> faults_;
     bool stuck_ = false;           // the byte on the bus never ends
     bool refuseNextWrite_ = false; // Midway: the selected chip's next byte is refused

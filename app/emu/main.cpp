@@ -259,7 +259,8 @@ void printStats(const emu::EmulatedBoard& board, double wall) {
               << (board.cycle() > 0 ? 100.0 * static_cast<double>(board.sleepCycles()) /
                                           static_cast<double>(board.cycle())
                                     : 0.0)
-              << " %\n";
+              << " %; stack " << board.stackBytes() << " bytes at its deepest of "
+              << board.stackRoom() << "\n";
     // The chips' own count of stale reads (a data read that returned a conversion already
     // returned), against which the board's fresh flags are checked.
     for (const auto& chip : board.chips()) {
