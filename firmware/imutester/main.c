@@ -45,7 +45,7 @@ static void send_data(const board_settings* s, uint32_t seq, uint32_t t_us) {
 }
 
 int main(void) {
-    board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ, 1};
+    board_settings settings = {uart_baud_from_eeprom(), DEFAULT_POLL_MHZ, 1, 1};
     set_sleep_mode(SLEEP_MODE_IDLE); // the TWI, the timers and the USART keep running
     uart_init(settings.baud);
     twi_init();
@@ -82,6 +82,7 @@ int main(void) {
         }
         if (reply_waiting && uart_try_write(reply.text, reply.length)) {
             reply_waiting = false;
+            settings.protocol = settings.protocol_next; // PROTO's reply is out: frames follow
         }
         // One command at a time: the next is read once the previous reply is queued.
         while (!reply_waiting && uart_rx_pending()) {
@@ -109,6 +110,9 @@ int main(void) {
             command_overflow = false;
             if (reply.length > 0 && !uart_try_write(reply.text, reply.length)) {
                 reply_waiting = true;
+            } else {
+                // In force before the next command is obeyed (an ID's banner says it).
+                settings.protocol = settings.protocol_next;
             }
         }
         // Sleep until work is waiting. Every interrupt wakes the CPU (each serial byte, each I2C

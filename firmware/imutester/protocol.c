@@ -205,7 +205,7 @@ void protocol_frame(line_buffer* b, uint32_t seq, uint32_t t_us) {
 }
 
 void line_frame(line_buffer* b, const board_settings* s) {
-    if (s->protocol == 2) {
+    if (s->protocol_next == 2) {
         b->text[b->length++] = '\0';
     }
 }
@@ -441,7 +441,7 @@ void protocol_command(char* line, board_settings* s, line_buffer* reply) {
     if (strcmp_P(words[0], PSTR("PROTO")) == 0 && n == 2) {
         const bool two = strcmp_P(words[1], PSTR("2")) == 0;
         if (two || strcmp_P(words[1], PSTR("1")) == 0) {
-            s->protocol = two ? 2 : 1; // from the next poll's output on; this reply in the new
+            s->protocol_next = two ? 2 : 1; // from this reply on (main.c)
             reply_begin(reply, true, two ? PSTR("PROTO,2") : PSTR("PROTO,1"));
         } else {
             reply_begin(reply, false, PSTR("PROTO,expected 1 or 2"));

@@ -39,6 +39,9 @@ typedef struct {
     uint32_t baud;
     uint32_t poll_mhz;
     uint8_t protocol; // 1: text lines; 2: binary frames (PROTO 2)
+    // What PROTO asked for: in force once its reply is queued, so that no frame goes out before
+    // the reply that announces them (a reply may wait for room in the transmit ring).
+    uint8_t protocol_next;
 } board_settings;
 
 // Ends a text line for the protocol in force: in v2 a zero byte follows its newline, so that a

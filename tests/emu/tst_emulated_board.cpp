@@ -400,11 +400,13 @@ void TestEmulatedBoard::sensorReadAtItsOwnRate() {
         }
         return n;
     };
+    // (A rate takes effect from the poll after the next: the first rows may be 100 Hz ones.)
     const double rows = static_cast<double>(t.rows);
-    QVERIFY(rows >= 800.0 * seconds - 2.0);
+    QVERIFY2(rows >= 800.0 * seconds - 20.0, QByteArray::number(rows));
+    const std::vector<double>& tUs = t.columns[t.indexOf("t_us")];
+    const double span = (tUs.back() - tUs.front()) * 1e-6;
     QVERIFY2(std::abs(count("fresh_g") - rows) <= 2.0, QByteArray::number(count("fresh_g")));
-    QVERIFY2(std::abs(count("fresh_m") - rows * 75.0 / 800.0) <= 2.0,
-             QByteArray::number(count("fresh_m")));
+    QVERIFY2(std::abs(count("fresh_m") - 75.0 * span) <= 2.0, QByteArray::number(count("fresh_m")));
     // Dedup by the flags gives the magnetometer's own rate.
     const QString out = dir_.filePath(QStringLiteral("mag75.csv"));
     const test::CliRun d = test::runCli({"dedup", csv, "--columns", "mx,my,mz", "--output", out});
@@ -447,7 +449,11 @@ void TestEmulatedBoard::busFaultsNameTheChipAndTheStreamGoesOn() {
     serial::TermiosTransport port({link.toStdString(), 115200});
     std::string received;
     // 1.5 s of board time at the default 100 Hz.
-    for (int i = 0; i < 400 && std::count(received.begin(), received.end(), '\n') < 160; ++i) {
+    // (A read may return early with nothing while the emulator catches up: the bound is a
+    // deadline, generous for a loaded machine, not a count of reads.)
+    const auto deadline = std::chrono::steady_clock::now() + 60s;
+    while (std::count(received.begin(), received.end(), '\n') < 160 &&
+           std::chrono::steady_clock::now() < deadline) {
         char buffer[4096];
         received.append(buffer, port.read(std::span<char>(buffer), 50ms));
     }
@@ -478,7 +484,7 @@ void TestEmulatedBoard::busFaultsNameTheChipAndTheStreamGoesOn() {
             QVERIFY(std::abs(d.counts[2]) > 200); // the accelerometer's 1 g goes on
         }
     }
-    QVERIFY(lines >= 140);
+    QVERIFY2(lines >= 140, QByteArray::number(lines));
     QVERIFY2(zeros >= 3 && zeros < lines / 2, QByteArray::number(zeros));
 }
 
