@@ -10,6 +10,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <iostream>
 #include <stdexcept>
@@ -49,13 +50,18 @@ cli::ArgParser makeParser() {
         {{"link", true, "PATH", "also make PATH a symbolic link to the pseudo-terminal"},
          {"firmware", true, "ELF", "the firmware to run (default: the one this build made)"},
          {"without", true, "accel|gyro|mag,...", "leave these chips off the bus"},
+         {"fault", true, "KIND:CHIP:FROM:TO,...",
+          "bus faults in emulated seconds: vanish (no ACK), midway (ACK, then a refused byte), "
+          "stuck (the bus held; CHIP empty)"},
          {"baud", true, "B", "115200, 250000, 500000 or 1000000 (default: the firmware's)"},
          {"seed", true, "K", "noise seed (default 1)"},
          {"speed", true, "FACTOR",
           "emulated time FACTOR times the wall clock; 0: as fast as "
           "it goes (default 1)"},
          {"duration", true, "S", "stop after S seconds of emulated time (default: run on)"},
-         {"stats", false, "", "print emulation speed and I2C bus figures on exit"},
+         {"stats", false, "", "print emulation speed, I2C bus figures and stale reads on exit"},
+         {"read-log", true, "FILE",
+          "write one line per data read of a chip: its name and 1 if the read was stale"},
          {"help", false, "", "show this help"}});
 }
 
@@ -93,6 +99,48 @@ void writeSome(int master, std::string& pending) {
     pending.erase(0, done);
 }
 
+// "vanish:gyro:1.0:1.5", "midway:mag:2:2.5", "stuck::3:3.1".
+emu::BusFault parseFault(const std::string& text) {
+    const auto bad = [&](const std::string& why) {
+        return io::InputError("--fault '" + text + "': " + why +
+                              " (KIND:CHIP:FROM:TO, e.g. vanish:gyro:1.0:1.5 or stuck::2:2.1)");
+    };
+    std::vector<std::string> parts;
+    for (std::size_t start = 0;;) {
+        const std::size_t colon = text.find(':', start);
+        parts.push_back(text.substr(start, colon - start));
+        if (colon == std::string::npos) {
+            break;
+        }
+        start = colon + 1;
+    }
+    if (parts.size() != 4) {
+        throw bad("expected four fields");
+    }
+    emu::BusFault f;
+    if (parts[0] == "vanish" || parts[0] == "midway") {
+        f.kind = parts[0] == "vanish" ? emu::BusFault::Kind::Vanish : emu::BusFault::Kind::Midway;
+        const std::string& chip = parts[1];
+        f.address = chip == "accel" ? 0x53 : chip == "gyro" ? 0x69 : chip == "mag" ? 0x1E : 0;
+        if (f.address == 0) {
+            throw bad("unknown chip '" + chip + "' (accel, gyro, mag)");
+        }
+    } else if (parts[0] == "stuck") {
+        f.kind = emu::BusFault::Kind::Stuck;
+    } else {
+        throw bad("unknown kind '" + parts[0] + "' (vanish, midway, stuck)");
+    }
+    char* end = nullptr;
+    f.fromS = std::strtod(parts[2].c_str(), &end);
+    const bool fromOk = end != parts[2].c_str() && *end == '\0';
+    f.toS = std::strtod(parts[3].c_str(), &end);
+    if (!fromOk || end == parts[3].c_str() || *end != '\0' || !(f.toS > f.fromS) ||
+        !(f.fromS >= 0.0)) {
+        throw bad("FROM and TO must be seconds with 0 <= FROM < TO");
+    }
+    return f;
+}
+
 emu::BoardOptions boardOptions(const cli::ArgParser& args) {
     emu::BoardOptions options;
     options.firmware = args.valueOr("firmware", IMUTESTER_FIRMWARE_ELF);
@@ -117,6 +165,9 @@ emu::BoardOptions boardOptions(const cli::ArgParser& args) {
     }
     options.baud = static_cast<std::uint32_t>(baud);
     options.seed = static_cast<std::uint64_t>(args.integerOr("seed", 1));
+    for (const std::string& text : args.listOr("fault", {})) {
+        options.faults.push_back(parseFault(text));
+    }
     return options;
 }
 
@@ -186,6 +237,11 @@ Served serve(int master, emu::EmulatedBoard& board, double speed, double duratio
     return s;
 }
 
+// The chip's name as the banner's keys say it.
+const char* chipName(const emu::I2cChip& chip) {
+    return chip.address() == 0x53 ? "accel" : chip.address() == 0x69 ? "gyro" : "mag";
+}
+
 // --stats: the emulation's speed and the I2C bus's load per poll.
 void printStats(const emu::EmulatedBoard& board, double wall) {
     const emu::BusCounters& bus = board.bus();
@@ -199,7 +255,18 @@ void printStats(const emu::EmulatedBoard& board, double wall) {
     std::cerr << "imutester-emu: speed " << (wall > 0 ? board.seconds() / wall : 0.0)
               << " x real time (" << wall << " s wall); I2C " << bus.transactions
               << " transactions, " << bytesPerPoll << " bytes and " << perPoll
-              << " us of bus time per poll\n";
+              << " us of bus time per poll; CPU idle "
+              << (board.cycle() > 0 ? 100.0 * static_cast<double>(board.sleepCycles()) /
+                                          static_cast<double>(board.cycle())
+                                    : 0.0)
+              << " %; stack " << board.stackBytes() << " bytes at its deepest of "
+              << board.stackRoom() << "\n";
+    // The chips' own count of stale reads (a data read that returned a conversion already
+    // returned), against which the board's fresh flags are checked.
+    for (const auto& chip : board.chips()) {
+        std::cerr << "imutester-emu: " << chipName(*chip) << " stale reads " << chip->staleReads()
+                  << " of " << chip->dataReads() << "\n";
+    }
 }
 
 int run(int argc, char** argv) {
@@ -224,6 +291,20 @@ int run(int argc, char** argv) {
     const double duration = args.numberOr("duration", 0.0);
     const std::string link = args.valueOr("link", "");
     emu::EmulatedBoard board(boardOptions(args));
+    std::FILE* readLog = nullptr;
+    if (args.has("read-log")) {
+        const std::string path = args.valueOr("read-log", "");
+        readLog = std::fopen(path.c_str(), "w");
+        if (readLog == nullptr) {
+            throw io::InputError("cannot write --read-log " + path + ": " + std::strerror(errno));
+        }
+        for (const auto& chip : board.chips()) {
+            const char* name = chipName(*chip);
+            chip->onDataRead = [readLog, name](bool stale) {
+                std::fprintf(readLog, "%s %d\n", name, stale ? 1 : 0);
+            };
+        }
+    }
 
     std::signal(SIGINT, onSignal);
     std::signal(SIGTERM, onSignal);
@@ -255,6 +336,9 @@ int run(int argc, char** argv) {
               << " bytes sent, " << served.lost << " not sent (no host)\n";
     if (args.has("stats")) {
         printStats(board, wall);
+    }
+    if (readLog != nullptr) {
+        std::fclose(readLog);
     }
     if (!link.empty()) {
         ::unlink(link.c_str());

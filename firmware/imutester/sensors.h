@@ -28,9 +28,18 @@ typedef struct {
     uint8_t odr_index;   // into the chip's ODR table
     uint8_t range_index; // into the chip's range table
     int16_t counts[3];   // the latest reading (x, y, z)
+    bool fresh;          // the chip's status said the reading is new (only with fresh flags on)
+    uint32_t read_mhz;   // how often the polls read it (RATE ACCEL|GYRO|MAG); 0: every poll
 } sensor_state;
 
 extern sensor_state sensors[SENSOR_COUNT];
+
+// Whether each poll also reads the chips' data-ready bits in the same transfer (FRESH ON): the
+// ADXL345's INT_SOURCE.DATA_READY, the L3G4200D's STATUS_REG.ZYXDA, the HMC5883L's SR.RDY.
+// Off by default: the data line then stays as protocol v1 first defined it.
+extern bool sensors_fresh_flags;
+// Turns the status reads on or off; the poll after the next one reads by the new list.
+void sensors_set_fresh_flags(bool on);
 
 // Checks each chip's identity register and configures the present ones with the defaults; the
 // polls read them from then on.
@@ -45,6 +54,12 @@ bool sensors_read_ended(void);
 // the poll it belongs to and that poll's time, and lets the next poll start a read. Returns a
 // bit mask of the chips whose answering state changed.
 uint8_t sensors_finish_read(uint32_t* poll, uint32_t* t_us);
+
+// The polling rate in millihertz (the poll timer's), for the chips read at their own rate.
+void sensors_set_poll_rate(uint32_t mhz);
+// Reads chip which at mhz (0: at every poll), a poll's read at most; the polls between read it
+// not: its counts are held and its fresh flag is 0. Applies from the poll after the next.
+void sensors_set_read_rate(uint8_t which, uint32_t mhz);
 
 // Settings (the tables live in flash): a copy of one choice, the current ones, and setters that
 // pick the choice nearest value on a logarithmic scale and program the chip; they return it.
