@@ -135,7 +135,8 @@ Channel loadChannel(const ArgParser& args, const std::string& path, const std::s
     mapping.columns = {ch.column};
     if (const auto kind =
             kindFromOptions(args, table, index, sensorOption, unitOption, scaleOption)) {
-        mapping.kinds.push_back(*kind);
+        // Before the file's proposal (a header-less file's guess): the user's word wins.
+        mapping.kinds.insert(mapping.kinds.begin(), *kind);
     }
     if (!applyRateOptions(args, mapping)) {
         throw io::InputError(

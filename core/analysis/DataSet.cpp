@@ -1,5 +1,7 @@
 #include "DataSet.h"
 
+#include "UnitPlausibility.h"
+
 #include "io/InputError.h"
 
 #include <algorithm>
@@ -47,11 +49,117 @@ ColumnMapping defaultMapping(const io::TextTable& table) {
     return mapping;
 }
 
+namespace {
+
+bool isNumbered(const std::string& name) {
+    return !name.empty() &&
+           std::all_of(name.begin(), name.end(), [](char c) { return c >= '0' && c <= '9'; });
+}
+
+// The kinds of three header-less columns read as sensor, in the unit their magnitude says.
+void addTriple(std::vector<ColumnMapping::ColumnKind>& kinds,
+               const std::vector<std::string>& columns, std::size_t first, Sensor sensor,
+               const std::string& unit) {
+    for (std::size_t k = first; k < first + 3; ++k) {
+        ColumnMapping::ColumnKind kind;
+        kind.column = columns[k];
+        kind.sensor = sensor;
+        kind.unit = unit;
+        kind.origin = "the magnitude of the columns";
+        kinds.push_back(std::move(kind));
+    }
+}
+
+} // namespace
+
+std::vector<ColumnMapping::ColumnKind> headerlessKinds(const store::ImportedTable& imported,
+                                                       const std::vector<std::string>& columns) {
+    const std::size_t triples = columns.size() / 3;
+    if (columns.size() % 3 != 0 || triples == 0 || triples > 3 ||
+        !std::all_of(columns.begin(), columns.end(), isNumbered)) {
+        return {};
+    }
+    std::vector<TripleStatistics> stats;
+    for (std::size_t t = 0; t < triples; ++t) {
+        std::vector<double> v[3];
+        for (std::size_t k = 0; k < 3; ++k) {
+            const int column = imported.store->columnIndex(columns[3 * t + k]);
+            if (column < 0) {
+                return {};
+            }
+            v[k].resize(std::min<std::size_t>(imported.store->rows(), kPlausibilityRows));
+            imported.store->read(static_cast<std::size_t>(column), 0, std::span<double>(v[k]));
+        }
+        stats.push_back(tripleStatistics(v[0], v[1], v[2]));
+    }
+    // The one triple that reads 1 g is the accelerometer; in doubt EuRoC's order (w, a, m).
+    std::vector<Sensor> sensors = {Sensor::Gyroscope, Sensor::Accelerometer, Sensor::Magnetometer};
+    sensors.resize(triples);
+    if (triples == 1) {
+        sensors = {unitForMagnitude(Sensor::Accelerometer, stats[0].medianMagnitude)
+                       ? Sensor::Accelerometer
+                       : Sensor::Other};
+    }
+    std::vector<std::size_t> accel;
+    for (std::size_t t = 0; t < triples; ++t) {
+        if (unitForMagnitude(Sensor::Accelerometer, stats[t].medianMagnitude)) {
+            accel.push_back(t);
+        }
+    }
+    if (triples > 1 && accel.size() == 1) {
+        std::swap(sensors[accel.front()],
+                  *std::find(sensors.begin(), sensors.end(), Sensor::Accelerometer));
+    }
+    std::vector<ColumnMapping::ColumnKind> kinds;
+    for (std::size_t t = 0; t < triples; ++t) {
+        std::string unit;
+        if (sensors[t] == Sensor::Gyroscope) {
+            unit = stats[t].meanMagnitude > 1.0 ? "deg/s" : "rad/s";
+        } else if (sensors[t] != Sensor::Other) {
+            unit = unitForMagnitude(sensors[t], stats[t].medianMagnitude).value_or("");
+        }
+        addTriple(kinds, columns, 3 * t, sensors[t], unit);
+    }
+    nameChannels(columns, kinds);
+    return kinds;
+}
+
+void nameChannels(const std::vector<std::string>& columns,
+                  std::vector<ColumnMapping::ColumnKind>& kinds) {
+    std::size_t axis[3] = {0, 0, 0}; // accelerometer, gyroscope, magnetometer axes named
+    for (const std::string& column : columns) {
+        const auto kind = std::find_if(kinds.begin(), kinds.end(),
+                                       [&](const auto& k) { return k.column == column; });
+        if (kind == kinds.end() || !kind->name.empty() || !isNumbered(column) ||
+            kind->sensor == Sensor::Other) {
+            continue;
+        }
+        const auto s = static_cast<std::size_t>(kind->sensor);
+        const char letter = kind->sensor == Sensor::Accelerometer ? 'a'
+                            : kind->sensor == Sensor::Gyroscope   ? 'g'
+                                                                  : 'm';
+        const std::size_t n = axis[s]++;
+        std::string axisName;
+        axisName.push_back(letter);
+        if (n < 3) {
+            axisName.push_back(static_cast<char>('x' + n));
+        } else {
+            axisName.append(std::to_string(n + 1));
+        }
+        kind->name = std::move(axisName);
+    }
+}
+
 ColumnMapping defaultMapping(const store::ImportedTable& imported) {
     const io::TextTable& table = imported.table;
     ColumnMapping mapping = defaultMapping(table);
     const std::optional<TimeColumn> time = timeColumn(table, *imported.store);
     mapping.columns = measurementColumns(table, time);
+    mapping.kinds = headerlessKinds(imported, mapping.columns);
+    if (time) {
+        mapping.timeColumn = table.names[time->column];
+        mapping.timeToSeconds = time->toSeconds;
+    }
     if (mapping.sampleRateHz > 0.0 || !time) {
         return mapping;
     }
@@ -77,12 +185,19 @@ double describeChannel(const io::TextTable& table, const ColumnMapping& mapping,
                                     [&](const auto& kind) { return kind.column == c.name; });
     const double headerFactor = headerScale(table, c.name);
     const std::string headerKey = headerScaleKey(table, c.name);
+    if (given != mapping.kinds.end() && !given->name.empty()) {
+        c.name = given->name;
+    }
     if (given != mapping.kinds.end() && (given->scale > 0.0 || headerFactor <= 0.0)) {
-        c.unit = given->unit;
+        // mg, mG, nT, ... are shown in the unit the noise terms know, by a factor.
+        const UnitConversion known = knownUnit(given->unit);
+        c.unit = known.unit;
         c.sensor = given->sensor;
         c.unitOrigin = given->origin;
-        c.scaleOrigin = given->scale > 0.0 ? given->origin : "none";
-        return given->scale > 0.0 ? given->scale : 1.0;
+        c.scaleOrigin = given->scale > 0.0    ? given->origin
+                        : known.factor != 1.0 ? given->unit
+                                              : "none";
+        return (given->scale > 0.0 ? given->scale : 1.0) * known.factor;
     }
     if (headerFactor <= 0.0) {
         // Not a board's raw counts: what the name and header say.

@@ -37,6 +37,10 @@ struct ColumnMapping {
     bool physicalUnits = true;        // scale raw counts by the header's factors
     std::string rateOrigin{};         // where sampleRateHz came from ("header poll_hz", ...)
     SourceGaps timeGaps{};            // the gaps of the time column the rate came from
+    // The column that times the rows (not a channel; its values give the rate), "" none, and
+    // the factor from its values to seconds.
+    std::string timeColumn{};
+    double timeToSeconds = 1.0;
     // What the user said a column is (the mapping dialog, --sensor/--units/--scale), by column
     // name; a column not named here gets what its name and the file's header say (columnUnit,
     // columnSensor, headerScale).
@@ -46,6 +50,7 @@ struct ColumnMapping {
         Sensor sensor = Sensor::Other;
         double scale = 0.0;   // factor from the file's values to unit; 0: the header's, else 1
         std::string origin{}; // what said so ("--units"); "" for the mapping dialog
+        std::string name{};   // the channel's name ("gx"); "" for the column's
     };
     std::vector<ColumnKind> kinds{};
 };
@@ -68,8 +73,22 @@ struct DataSet {
 
 // What the column-mapping dialog and the commands propose for an imported file: its
 // measurement columns (not the device's counter and clock, nor a time column) at the rate its
-// header states, else its time column's (one over the median interval), else none (0).
+// header states, else its time column's (one over the median interval), else none (0). The
+// measurement columns of a header-less file of 3, 6 or 9 of them get sensors, units and names
+// (headerlessKinds).
 [[nodiscard]] ColumnMapping defaultMapping(const store::ImportedTable& imported);
+// The sensors, units and names of a header-less file's columns (1-based numbers), by triples:
+// the triple whose magnitude is 1 g (in g, m/s2 or mg) is the accelerometer, one in the earth's
+// field (gauss, uT) the magnetometer, the others gyroscopes (rad/s, or deg/s where the mean
+// exceeds 1 rad/s); in doubt the order is gyroscope, accelerometer, magnetometer (EuRoC's w, a).
+// Named gx gy gz, ax ay az, mx my mz. Nothing for another count of columns.
+[[nodiscard]] std::vector<ColumnMapping::ColumnKind>
+headerlessKinds(const store::ImportedTable& imported, const std::vector<std::string>& columns);
+// The channel name of each of columns under kinds: the kind's name, else for a header-less
+// file's numbered columns the sensor's letter and the axis by order (g, a, m; x, y, z), else the
+// column's own name. Kinds without names get them; the result is in the order of columns.
+void nameChannels(const std::vector<std::string>& columns,
+                  std::vector<ColumnMapping::ColumnKind>& kinds);
 // The same from the table alone (no time column read): the header's rate, else none.
 [[nodiscard]] ColumnMapping defaultMapping(const io::TextTable& table);
 // The channels of table selected by mapping. Throws io::InputError for an unknown column or a

@@ -165,12 +165,56 @@ std::optional<TimeColumn> timeColumn(const io::TextTable& table, const store::Sa
     }
     std::vector<double> head(std::min<std::size_t>(table.rows, 4096));
     store.read(static_cast<std::size_t>(column), 0, std::span<double>(head));
+    std::vector<double> intervals;
     for (std::size_t i = 1; i < head.size(); ++i) {
         if (!(head[i] > head[i - 1])) {
             return std::nullopt;
         }
+        intervals.push_back(head[i] - head[i - 1]);
     }
-    return TimeColumn{0, 1.0};
+    std::nth_element(intervals.begin(), intervals.begin() + intervals.size() / 2, intervals.end());
+    TimeColumn time;
+    time.unit = timeUnitFromSpacing(head.front(), intervals[intervals.size() / 2]);
+    time.toSeconds = timeUnitToSeconds(time.unit);
+    time.unitFromSpacing = true;
+    return time;
+}
+
+double timeUnitToSeconds(std::string_view unit) noexcept {
+    if (unit == "s") {
+        return 1.0;
+    }
+    if (unit == "ms") {
+        return 1e-3;
+    }
+    if (unit == "us") {
+        return 1e-6;
+    }
+    if (unit == "ns") {
+        return 1e-9;
+    }
+    return 0.0;
+}
+
+std::string timeUnitFromSpacing(double first, double medianInterval) {
+    constexpr std::string_view kUnits[] = {"s", "ms", "us", "ns"};
+    std::vector<std::string_view> order;
+    // An epoch time's size names its unit (1e9 s is 2001).
+    const double magnitude = std::fabs(first);
+    if (magnitude >= 1e8) {
+        order.push_back(magnitude < 1e11   ? "s"
+                        : magnitude < 1e14 ? "ms"
+                        : magnitude < 1e17 ? "us"
+                                           : "ns");
+    }
+    order.insert(order.end(), std::begin(kUnits), std::end(kUnits));
+    for (const std::string_view unit : order) {
+        const double hz = 1.0 / (medianInterval * timeUnitToSeconds(unit));
+        if (hz >= 2.0 && hz <= 1e4) {
+            return std::string(unit);
+        }
+    }
+    return "s";
 }
 
 std::optional<TimeColumnTiming> timeColumnTiming(const io::TextTable& table,
@@ -189,7 +233,8 @@ std::optional<TimeColumnTiming> timeColumnTiming(const io::TextTable& table,
         return std::nullopt;
     }
     TimeColumnTiming out;
-    out.rate = {q.rateHz, "time column " + table.names[time.column]};
+    out.rate = {q.rateHz, "time column " + table.names[time.column] +
+                              (time.unitFromSpacing ? " (" + time.unit + ", by its spacing)" : "")};
     out.gaps = {q.gaps, q.missingSamples};
     return out;
 }
@@ -296,6 +341,20 @@ std::string normaliseUnit(std::string_view text) {
         return "g";
     }
     return std::string(t);
+}
+
+UnitConversion knownUnit(const std::string& unit) {
+    static const std::pair<std::string_view, UnitConversion> kConversions[] = {
+        {"mg", {"g", 1e-3}},         {"mG", {"gauss", 1e-3}},     {"milligauss", {"gauss", 1e-3}},
+        {"nT", {"uT", 1e-3}},        {"mT", {"uT", 1e3}},         {"T", {"uT", 1e6}},
+        {"mrad/s", {"rad/s", 1e-3}}, {"mdeg/s", {"deg/s", 1e-3}}, {"mdps", {"deg/s", 1e-3}},
+    };
+    for (const auto& [spelling, conversion] : kConversions) {
+        if (unit == spelling) {
+            return conversion;
+        }
+    }
+    return {unit, 1.0};
 }
 
 std::string columnUnit(const std::vector<std::string>& header,

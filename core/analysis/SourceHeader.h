@@ -35,7 +35,17 @@ struct SourceGaps {
 struct TimeColumn {
     std::size_t column = 0; // among the table's loaded columns (names)
     double toSeconds = 1.0;
+    std::string unit = "s";       // "s", "ms", "us" or "ns"
+    bool unitFromSpacing = false; // a header-less column: its unit guessed from its spacing
 };
+
+// The factor to seconds of a time unit ("s", "ms", "us", "ns"); 0 for another text.
+[[nodiscard]] double timeUnitToSeconds(std::string_view unit) noexcept;
+// The unit of an unnamed time column from its first value and median interval: the first of
+// the unit its first value suggests for an epoch time (s from 1e8, ms from 1e11, us from 1e14,
+// ns from 1e17), s, ms, us and ns that puts the rate between 2 Hz and 10 kHz (an IMU's); "s"
+// when none does.
+[[nodiscard]] std::string timeUnitFromSpacing(double first, double medianInterval);
 
 // True when the table is an IMUTester recording (its first header line says so).
 [[nodiscard]] bool isImutesterRecording(const io::TextTable& table);
@@ -45,7 +55,8 @@ struct TimeColumn {
 [[nodiscard]] std::optional<SourceRate> headerRate(const io::TextTable& table);
 // The column that times the rows: a column named as a time (t, time, timestamp, t_s, t_us,
 // time_ms, ...), or the first of a header-less file of two or more columns when its values
-// increase; its unit from its name (seconds when the name gives none).
+// increase; its unit from its name (seconds when the name gives none), for the header-less
+// file's from its spacing (timeUnitFromSpacing).
 [[nodiscard]] std::optional<TimeColumn> timeColumn(const io::TextTable& table,
                                                    const store::SampleStore& store);
 // The rate of a time column (one over its median interval, as logs::analyseTiming) and its gaps
@@ -71,6 +82,14 @@ timeColumnTiming(const io::TextTable& table, const store::SampleStore& store, Ti
 // names where it is one of them ("rad/s", "deg/s", "m/s2", "uT", "g", "gauss"), "counts" for
 // raw counts, else the text itself (trimmed).
 [[nodiscard]] std::string normaliseUnit(std::string_view text);
+// A unit the noise module does not name as the one it does and the factor to it: "mg" is
+// (g, 1e-3), "mG" (gauss, 1e-3), "nT" (uT, 1e-3), "mT" (uT, 1e3), "T" (uT, 1e6), "mrad/s"
+// (rad/s, 1e-3), "mdeg/s" (deg/s, 1e-3); any other unit is itself with factor 1.
+struct UnitConversion {
+    std::string unit;
+    double factor = 1.0;
+};
+[[nodiscard]] UnitConversion knownUnit(const std::string& unit);
 // The unit of column index of a file (columns: its names from the header row, header: its '#'
 // lines without the '#'): from the name ("w_RS_S_x [rad s^-1]", "gx (deg/s)"), else from a
 // header line ("units: deg/s" for every column or one per column, comma-separated;

@@ -1,3 +1,5 @@
 # The analysis every front end runs (core/analysis): the file job against the engine, the cache.
 imutester_add_test(tst_allan_job LABEL unit LIBS imutester_analysis)
 imutester_add_test(tst_source_model LABEL unit LIBS imutester_analysis)
+# Issue 23: header-less columns' kinds and names, the time column's unit, units that cannot be right.
+imutester_add_test(tst_unit_plausibility LABEL unit LIBS imutester_analysis)

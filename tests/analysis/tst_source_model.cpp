@@ -89,7 +89,7 @@ void TestSourceModel::headerlessTimeColumnGivesTheRate() {
         open(write("imu.txt", staticImu(rate, 600, separator, 1234.5)));
     const analysis::ColumnMapping mapping = analysis::defaultMapping(imported);
     QCOMPARE(mapping.sampleRateHz, rate);
-    QCOMPARE(mapping.rateOrigin, std::string("time column 1"));
+    QCOMPARE(mapping.rateOrigin, std::string("time column 1 (s, by its spacing)"));
     QCOMPARE(mapping.columns, (std::vector<std::string>{"2", "3", "4", "5", "6", "7"}));
     QCOMPARE(mapping.timeGaps.gaps, std::size_t{0});
     const analysis::DataSet data = analysis::makeDataSet(imported, mapping);

@@ -93,17 +93,18 @@ void TestCliSource::plainTextGivesItsRate() {
     QVERIFY2(adev.err.isEmpty(), adev.err.constData());
     const QJsonObject a = json(adev);
     QCOMPARE(a["tau0"].toDouble(), 0.1);
-    QCOMPARE(a["rate_source"].toString(), QString("time column 1"));
+    QCOMPARE(a["rate_source"].toString(), QString("time column 1 (s, by its spacing)"));
     QCOMPARE(a["points"].toArray()[0].toObject()["tau"].toDouble(), 0.1);
     const CliRun fit = runCli({"fit", path, "--column", "2", "--format", "json"});
     QVERIFY2(fit.status == 0, fit.err.constData());
     const QJsonObject f = json(fit);
     QCOMPARE(f["rate_hz"].toDouble(), 10.0);
-    QCOMPARE(f["rate_source"].toString(), QString("time column 1"));
+    QCOMPARE(f["rate_source"].toString(), QString("time column 1 (s, by its spacing)"));
     QCOMPARE(f["samples"].toInt(), 2000);
-    // By default the first measurement is analysed, not the time.
+    // By default the first measurement is analysed, not the time; named by its kind (issue 23:
+    // no accelerometer reads 1 g here, so the columns are taken as gyroscope, accelerometer).
     const CliRun first = runCli({"adev", path, "--format", "json"});
-    QCOMPARE(json(first)["column"].toString(), QString("2"));
+    QCOMPARE(json(first)["column"].toString(), QString("gx"));
 }
 
 void TestCliSource::noRateIsSaidInOneLine() {
