@@ -1,6 +1,7 @@
 #include "FileOpener.h"
 
 #include "ColumnMappingDialog.h"
+#include "MappingMemory.h"
 #include "TimeSeriesBuffer.h"
 
 #include "logs/LogReader.h"
@@ -123,7 +124,7 @@ void FileOpener::rebuildRecentMenu() {
     recentMenu_->clear();
     const QStringList recent = recentFiles();
     for (const QString& path : recent) {
-        recentMenu_->addAction(QFileInfo(path).fileName(), this, [this, path] { openFile(path); })
+        recentMenu_->addAction(QFileInfo(path).fileName(), this, [this, path] { openRecent(path); })
             ->setToolTip(path);
     }
     recentMenu_->setEnabled(!recent.isEmpty());
@@ -182,10 +183,19 @@ void FileOpener::cancelLoading() {
         loadCancel_->store(true);
     }
 }
+void FileOpener::openRecent(const QString& path) {
+    if (refuseWhileOpening(path)) {
+        return;
+    }
+    openFile(path);
+    loadingRecent_ = loader_.isRunning() && !loadingLog_ && MappingMemory::has(path);
+}
+
 void FileOpener::openFile(const QString& path, std::optional<analysis::ColumnMapping> mapping) {
     if (refuseWhileOpening(path)) {
         return;
     }
+    loadingRecent_ = false;
     if (logs::isLogFile(path.toStdString())) {
         if (!mapping) {
             openLog(path);
@@ -317,7 +327,7 @@ void FileOpener::loadFinished() {
         emit failed(r.error);
         return;
     }
-    const std::optional<analysis::ColumnMapping> mapping = chooseMapping(r);
+    const std::optional<analysis::ColumnMapping> mapping = chooseMapping(r, path);
     if (!mapping) {
         return;
     }
@@ -332,19 +342,76 @@ void FileOpener::loadFinished() {
         emit failed(QString::fromStdString(e.what()));
         return;
     }
+    if (!loadingMapping_) {
+        MappingMemory::remember(path, r.imported->table, *mapping); // issue 23: Open Recent
+    }
     finishOpening(path);
 }
 
-std::optional<analysis::ColumnMapping> FileOpener::chooseMapping(LoadResult& r) {
+bool FileOpener::measureTime(const LoadResult& r, analysis::ColumnMapping& mapping,
+                             const analysis::ColumnMapping& proposal, const QString& path) {
+    if (mapping.timeColumn.empty() || mapping.rateOrigin == "the mapping dialog") {
+        return true;
+    }
+    if (mapping.timeColumn == proposal.timeColumn &&
+        mapping.timeToSeconds == proposal.timeToSeconds && proposal.sampleRateHz > 0.0) {
+        // Measured on the loading worker already.
+        mapping.sampleRateHz = proposal.sampleRateHz;
+        mapping.rateOrigin = proposal.rateOrigin;
+        mapping.timeGaps = proposal.timeGaps;
+        return true;
+    }
     const io::TextTable& table = r.imported->table;
-    const analysis::ColumnMapping proposal =
+    const auto at = std::find(table.names.begin(), table.names.end(), mapping.timeColumn);
+    std::optional<analysis::TimeColumnTiming> timing;
+    if (at != table.names.end()) {
+        analysis::TimeColumn time;
+        time.column = static_cast<std::size_t>(at - table.names.begin());
+        time.toSeconds = mapping.timeToSeconds;
+        timing = analysis::timeColumnTiming(table, *r.imported->store, time);
+    }
+    if (!timing) {
+        emit failed(tr("%1: column %2 does not increase, so it cannot time the rows; open the file "
+                       "again and choose another time column or enter the rate.")
+                        .arg(path, QString::fromStdString(mapping.timeColumn)));
+        return false;
+    }
+    mapping.sampleRateHz = timing->rate.hz;
+    mapping.rateOrigin = timing->rate.origin;
+    mapping.timeGaps = timing->gaps;
+    return true;
+}
+
+std::optional<analysis::ColumnMapping> FileOpener::chooseMapping(LoadResult& r,
+                                                                 const QString& path) {
+    const io::TextTable& table = r.imported->table;
+    const analysis::ColumnMapping fileProposal =
         r.proposal ? *r.proposal : analysis::defaultMapping(table);
+    analysis::ColumnMapping proposal = fileProposal;
     analysis::ColumnMapping mapping;
+    if (const auto kept = MappingMemory::forFile(path, table)) {
+        proposal = MappingMemory::merged(fileProposal, *kept, true);
+        if (loadingRecent_ && !loadingMapping_) {
+            mapping = proposal;
+            return measureTime(r, mapping, fileProposal, path) ? std::optional(mapping)
+                                                               : std::nullopt;
+        }
+    } else if (const auto shape = MappingMemory::forShape(table)) {
+        proposal = MappingMemory::merged(fileProposal, *shape, false); // the last of its shape
+    }
     if (loadingMapping_) {
+        proposal = fileProposal;
         // Blanks in a given mapping mean "as the file proposes".
         mapping = *loadingMapping_;
         if (mapping.columns.empty()) {
             mapping.columns = proposal.columns;
+        }
+        if (mapping.kinds.empty()) {
+            mapping.kinds = proposal.kinds;
+        }
+        if (mapping.timeColumn.empty()) {
+            mapping.timeColumn = proposal.timeColumn;
+            mapping.timeToSeconds = proposal.timeToSeconds;
         }
         if (!(mapping.sampleRateHz > 0.0)) {
             mapping.sampleRateHz = proposal.sampleRateHz;
@@ -367,15 +434,16 @@ std::optional<analysis::ColumnMapping> FileOpener::chooseMapping(LoadResult& r) 
     mapping = dialog.mapping();
     // The rate box shows four decimals: the file's rate untouched is the file's exactly (the
     // command line analyses at the same rate, to the bit).
-    if (proposal.sampleRateHz > 0.0 &&
+    const bool sameTime = mapping.timeColumn == proposal.timeColumn &&
+                          mapping.timeToSeconds == proposal.timeToSeconds;
+    if (sameTime && proposal.sampleRateHz > 0.0 &&
         std::fabs(mapping.sampleRateHz - proposal.sampleRateHz) <= 0.5e-4) {
         mapping.sampleRateHz = proposal.sampleRateHz;
         mapping.rateOrigin = proposal.rateOrigin;
         mapping.timeGaps = proposal.timeGaps;
-    } else {
-        mapping.rateOrigin = "the mapping dialog";
+        return mapping;
     }
-    return mapping;
+    return measureTime(r, mapping, fileProposal, path) ? std::optional(mapping) : std::nullopt;
 }
 
 void FileOpener::chooseLogTopic(const logs::LogContents& contents, const QString& path) {
@@ -407,7 +475,15 @@ void FileOpener::logLoaded(LoadResult& r, const QString& path) {
     mapping.sampleRateHz = r.logTiming ? r.logTiming->rateHz : 0.0;
     for (std::size_t k = 0; k < table.names.size(); ++k) {
         const std::string& name = table.names[k];
-        const std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
+        std::string unit = analysis::columnUnit(table.header, table.fileColumns, k);
+        // The unit set in the topic picker wins over the file's (issue 23 item 5).
+        if (loadingLog_) {
+            for (const auto& [selector, given] : loadingLog_->units) {
+                if (selector == name) {
+                    unit = given;
+                }
+            }
+        }
         const noise::Sensor byName = analysis::sensorOf(name);
         mapping.kinds.push_back(
             {name, unit,

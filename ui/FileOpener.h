@@ -89,9 +89,17 @@ private:
     bool refuseWhileOpening(const QString& path);
     void cancelLoading();
     void loadFinished();
-    // The mapping of a table: the one given (its blanks as the file proposes) or the dialog's;
-    // nullopt when the user cancelled.
-    std::optional<analysis::ColumnMapping> chooseMapping(LoadResult& r);
+    // The mapping of a table: the one given (its blanks as the file proposes), the one kept for
+    // the file (Open Recent) or the dialog's (proposing the one kept for the file or its shape);
+    // nullopt when the user cancelled or the time column chosen cannot time the rows.
+    std::optional<analysis::ColumnMapping> chooseMapping(LoadResult& r, const QString& path);
+    // The rate of mapping from its time column over every row, where the column or its unit is
+    // not the proposal's and the user typed no rate; false (said by failed) when it does not
+    // increase.
+    bool measureTime(const LoadResult& r, analysis::ColumnMapping& mapping,
+                     const analysis::ColumnMapping& proposal, const QString& path);
+    // File > Open Recent: a table opens with the mapping kept for it, without the dialog.
+    void openRecent(const QString& path);
     // The topics of a log are listed: asks which one and which fields, then reads them.
     void chooseLogTopic(const logs::LogContents& contents, const QString& path);
     void logLoaded(LoadResult& r, const QString& path);
@@ -107,6 +115,7 @@ private:
     QString loadingPath_;
     std::optional<LogSelection> loadingLog_; // the log read now (nullopt: listing or a table)
     std::optional<analysis::ColumnMapping> loadingMapping_;
+    bool loadingRecent_ = false; // opened from Open Recent: the mapping kept for it, no dialog
     std::shared_ptr<std::atomic<double>> loadProgress_;
     std::shared_ptr<std::atomic<bool>> loadCancel_;
     store::ImportOptions importOptions_;

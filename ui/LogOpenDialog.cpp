@@ -1,5 +1,6 @@
 #include "LogOpenDialog.h"
 
+#include "analysis/SourceHeader.h"
 #include "logs/MessageLayout.h"
 
 #include <QCheckBox>
@@ -9,7 +10,6 @@
 #include <QFormLayout>
 #include <QHeaderView>
 #include <QLabel>
-#include <QListWidget>
 #include <QPushButton>
 #include <QTableWidget>
 #include <QVBoxLayout>
@@ -149,9 +149,14 @@ LogOpenDialog::LogOpenDialog(const logs::LogContents& contents, const LogSelecti
 
     fieldsLabel_ = new QLabel(this);
     layout->addWidget(fieldsLabel_);
-    fields_ = new QListWidget(this);
+    fields_ = new QTableWidget(0, 2, this);
     fields_->setObjectName(QStringLiteral("fields"));
     fields_->setAccessibleName(tr("Fields of the selected topic"));
+    fields_->setHorizontalHeaderLabels({tr("Field"), tr("Unit")});
+    fields_->verticalHeader()->hide();
+    fields_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
+    fields_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    fields_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     layout->addWidget(fields_, 3);
 
     auto* form = new QFormLayout;
@@ -184,7 +189,7 @@ LogOpenDialog::LogOpenDialog(const logs::LogContents& contents, const LogSelecti
 
     connect(topics_, &QTableWidget::currentCellChanged, this,
             [this](int row, int, int, int) { showTopic(row); });
-    connect(fields_, &QListWidget::itemChanged, this, [this] { updateOk(); });
+    connect(fields_, &QTableWidget::itemChanged, this, [this] { updateOk(); });
     topics_->setCurrentCell(proposedRow >= 0 ? proposedRow : 0, 0);
     if (topics_->rowCount() == 0) {
         showTopic(-1);
@@ -193,7 +198,7 @@ LogOpenDialog::LogOpenDialog(const logs::LogContents& contents, const LogSelecti
 }
 
 void LogOpenDialog::showTopic(int row) {
-    fields_->clear();
+    fields_->setRowCount(0);
     if (row < 0 || row >= static_cast<int>(contents_.topics.size())) {
         fieldsLabel_->setText(tr("No topic."));
         updateOk();
@@ -220,19 +225,47 @@ void LogOpenDialog::showTopic(int row) {
             }
             text += QStringLiteral("  \u2014  ") + what.join(QStringLiteral(", "));
         }
-        auto* item = new QListWidgetItem(text, fields_);
+        const int at = fields_->rowCount();
+        fields_->insertRow(at);
+        auto* item = new QTableWidgetItem(text);
         item->setData(Qt::UserRole, QString::fromStdString(selector));
         item->setFlags(item->flags() | Qt::ItemIsUserCheckable);
         const bool on = std::find(ticked.begin(), ticked.end(), selector) != ticked.end();
         item->setCheckState(on ? Qt::Checked : Qt::Unchecked);
+        fields_->setItem(at, 0, item);
+        addUnitBox(at, QString::fromStdString(f), QString::fromStdString(m.unit));
     }
     updateOk();
 }
 
+void LogOpenDialog::addUnitBox(int row, const QString& field, const QString& fileUnit) {
+    // The file's unit first; another overrides it (a bag that says rad/s and holds deg/s).
+    auto* unitBox = new QComboBox(fields_);
+    unitBox->setEditable(true);
+    unitBox->addItem(fileUnit);
+    for (const char* u : {"rad/s", "deg/s", "m/s2", "g", "mg", "T", "uT", "gauss", "mG", "nT"}) {
+        if (QLatin1String(u) != fileUnit) {
+            unitBox->addItem(QLatin1String(u));
+        }
+    }
+    unitBox->setAccessibleName(tr("Unit of %1").arg(field));
+    unitBox->setToolTip(tr("The unit of the values; the file says %1")
+                            .arg(fileUnit.isEmpty() ? tr("none") : fileUnit));
+    fields_->setCellWidget(row, 1, unitBox);
+    // The cell under the box carries its text, for the accessibility tree.
+    fields_->setItem(row, 1, new QTableWidgetItem(fileUnit));
+    fields_->item(row, 1)->setData(Qt::UserRole, fileUnit);
+    connect(unitBox, &QComboBox::currentTextChanged, this, [this, row](const QString& t) {
+        if (QTableWidgetItem* cell = fields_->item(row, 1)) {
+            cell->setText(t);
+        }
+    });
+}
+
 void LogOpenDialog::updateOk() {
     bool any = false;
-    for (int i = 0; i < fields_->count() && !any; ++i) {
-        any = fields_->item(i)->checkState() == Qt::Checked;
+    for (int i = 0; i < fields_->rowCount() && !any; ++i) {
+        any = fields_->item(i, 0)->checkState() == Qt::Checked;
     }
     buttons_->button(QDialogButtonBox::Ok)->setEnabled(any);
 }
@@ -243,9 +276,18 @@ LogSelection LogOpenDialog::selection() const {
     if (row >= 0 && row < static_cast<int>(contents_.topics.size())) {
         s.topic = contents_.topics[static_cast<std::size_t>(row)].name;
     }
-    for (int i = 0; i < fields_->count(); ++i) {
-        if (fields_->item(i)->checkState() == Qt::Checked) {
-            s.columns.push_back(fields_->item(i)->data(Qt::UserRole).toString().toStdString());
+    for (int i = 0; i < fields_->rowCount(); ++i) {
+        if (fields_->item(i, 0)->checkState() != Qt::Checked) {
+            continue;
+        }
+        const std::string selector =
+            fields_->item(i, 0)->data(Qt::UserRole).toString().toStdString();
+        s.columns.push_back(selector);
+        const auto* unitBox = static_cast<const QComboBox*>(fields_->cellWidget(i, 1));
+        const QString fileUnit = fields_->item(i, 1)->data(Qt::UserRole).toString();
+        if (unitBox != nullptr && unitBox->currentText().trimmed() != fileUnit) {
+            s.units.emplace_back(
+                selector, analysis::normaliseUnit(unitBox->currentText().trimmed().toStdString()));
         }
     }
     if (timeUnit_ != nullptr && timeUnit_->currentData().toInt() >= 0) {

@@ -4,6 +4,7 @@
 #include "Banner.h"
 #include "ConnectionBar.h"
 #include "InputErrorText.h"
+#include "MappingMemory.h"
 #include "PlotExporter.h"
 #include "ProcedureWizard.h"
 #include "ReproduceDialog.h"
@@ -90,6 +91,9 @@ void MainWindow::buildViews() {
     timingBanner_->setClosable(true);
     timingBanner_->hide();
     layout->addWidget(timingBanner_);
+    unitBanner_ = new Banner(Banner::Kind::Warning, central);
+    unitBanner_->setObjectName(QStringLiteral("unitBanner"));
+    layout->addWidget(unitBanner_);
     splitter_ = new QSplitter(Qt::Horizontal, central);
     series_ = new TimeSeriesView(splitter_);
     allan_ = new AllanView(splitter_);
@@ -104,6 +108,13 @@ void MainWindow::buildViews() {
 void MainWindow::buildControllers() {
     timing_ = std::make_unique<TimingController>(*this, *timingBanner_);
     connect(timing_.get(), &TimingController::shown, this, &MainWindow::timingShown);
+    units_ = std::make_unique<UnitCheckController>(
+        *unitBanner_,
+        [this](std::shared_ptr<const analysis::DataSet> data) { showDataSet(std::move(data)); });
+    connect(units_.get(), &UnitCheckController::applied, this,
+            [](const QString& source, const std::vector<analysis::UnitSuggestion>& applied) {
+                MappingMemory::rememberUnits(source, applied);
+            });
 
     // The status bar's permanent widgets in this order: opening, exporting, recording.
     opener_ =
@@ -131,6 +142,7 @@ void MainWindow::buildControllers() {
     connect(live_.get(), &LiveSessionController::replacingData, this, [this] {
         exports_->cancel(); // its rows are about to be replaced
         data_.reset();
+        units_->check(nullptr); // the file's unit banner goes with it
     });
     connect(live_.get(), &LiveSessionController::sessionChanged, this, &MainWindow::updateTitle);
     connect(live_.get(), &LiveSessionController::samplesDisplayed, this,
@@ -262,6 +274,7 @@ void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
     disconnectFromPort(); // a file replaces the live view
     data_ = std::move(data);
     timing_->followData(*data_);
+    units_->check(data_);
     std::vector<analysis::AllanChannelInput> inputs;
     for (const analysis::Channel& c : data_->channels) {
         inputs.push_back({c.name, c.unit, c.values, c.sensor, true, c.store, c.column, c.scale});

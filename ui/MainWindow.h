@@ -7,6 +7,7 @@
 #include "TimeSeriesBuffer.h"
 #include "TimeSeriesExportController.h"
 #include "TimingController.h"
+#include "UnitCheckController.h"
 
 #include "acquisition/AcquisitionSession.h"
 #include "analysis/DataSet.h"
@@ -57,6 +58,8 @@ public:
     // false when the data has no timestamps.
     bool showTimingPanel() { return timing_->showPanel(live_->session()); }
     [[nodiscard]] QString timingBannerText() const { return timing_->bannerText(); }
+    // The units of the data on screen that cannot be right (issue 23), checked in the background.
+    [[nodiscard]] UnitCheckController* unitCheck() const noexcept { return units_.get(); }
     // Where opened files' stores are cached, and how many threads parse (benchmarks, tests).
     void setImportOptions(const store::ImportOptions& options) {
         opener_->setImportOptions(options);
@@ -134,6 +137,7 @@ private:
     ConnectionBar* bar_ = nullptr;
     Banner* error_ = nullptr;
     Banner* timingBanner_ = nullptr; // a file whose timestamps are not equidistant
+    Banner* unitBanner_ = nullptr;   // units that cannot be right
     QSplitter* splitter_ = nullptr;
     TimeSeriesView* series_ = nullptr;
     AllanView* allan_ = nullptr;
@@ -144,6 +148,7 @@ private:
     // go first, in the reverse order: the session's threads and the live analysis stop first,
     // then the export, the loading and the timing workers.
     std::unique_ptr<TimingController> timing_;
+    std::unique_ptr<UnitCheckController> units_;
     std::unique_ptr<FileOpener> opener_;
     std::unique_ptr<TimeSeriesExportController> exports_;
     std::unique_ptr<LiveSessionController> live_;

@@ -15,3 +15,5 @@ imutester_add_test(tst_reproduce LABEL gui LIBS imutester_ui TIMEOUT 60)
 imutester_add_test(tst_usability LABEL gui LIBS imutester_ui TIMEOUT 60)
 # The oversampling banners: a restored button state is not echoed as a toggle (a crash).
 imutester_add_test(tst_oversampling_banners LABEL gui LIBS imutester_ui)
+# Issue 23: a header-less text recording timed, named and remembered; units that cannot be right.
+imutester_add_test(tst_text_mapping LABEL gui LIBS imutester_ui TIMEOUT 60)
