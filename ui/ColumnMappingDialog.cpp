@@ -85,7 +85,7 @@ QTableWidget* previewTable(const io::TextTable& table, QWidget* parent) {
     }
     preview->setEditTriggers(QAbstractItemView::NoEditTriggers);
     preview->horizontalHeader()->setSectionResizeMode(QHeaderView::ResizeToContents);
-    preview->setMaximumHeight(200);
+    preview->setMaximumHeight(170);
     return preview;
 }
 
@@ -127,7 +127,11 @@ ColumnMappingDialog::ColumnMappingDialog(const io::TextTable& table,
             updateNames();
         }
     });
-    columns_->setMaximumHeight(220);
+    // Up to seven rows (t wx wy wz ax ay az) without a scroll bar.
+    columns_->setMinimumHeight(columns_->verticalHeader()->defaultSectionSize() *
+                                   std::min(columns_->rowCount(), 7) +
+                               columns_->horizontalHeader()->sizeHint().height() + 4);
+    columns_->setMaximumHeight(std::max(260, columns_->minimumHeight()));
     layout->addWidget(columns_);
 
     auto* form = new QFormLayout;

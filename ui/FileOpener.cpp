@@ -187,15 +187,17 @@ void FileOpener::openRecent(const QString& path) {
     if (refuseWhileOpening(path)) {
         return;
     }
+    // Set before the load starts: a small file may be loaded before openFile returns.
+    openingRecent_ = true;
     openFile(path);
-    loadingRecent_ = loader_.isRunning() && !loadingLog_ && MappingMemory::has(path);
+    openingRecent_ = false;
 }
 
 void FileOpener::openFile(const QString& path, std::optional<analysis::ColumnMapping> mapping) {
     if (refuseWhileOpening(path)) {
         return;
     }
-    loadingRecent_ = false;
+    loadingRecent_ = openingRecent_;
     if (logs::isLogFile(path.toStdString())) {
         if (!mapping) {
             openLog(path);

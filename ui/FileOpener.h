@@ -116,6 +116,7 @@ private:
     std::optional<LogSelection> loadingLog_; // the log read now (nullopt: listing or a table)
     std::optional<analysis::ColumnMapping> loadingMapping_;
     bool loadingRecent_ = false; // opened from Open Recent: the mapping kept for it, no dialog
+    bool openingRecent_ = false; // openRecent is calling openFile
     std::shared_ptr<std::atomic<double>> loadProgress_;
     std::shared_ptr<std::atomic<bool>> loadCancel_;
     store::ImportOptions importOptions_;

@@ -155,7 +155,8 @@ LogOpenDialog::LogOpenDialog(const logs::LogContents& contents, const LogSelecti
     fields_->setHorizontalHeaderLabels({tr("Field"), tr("Unit")});
     fields_->verticalHeader()->hide();
     fields_->horizontalHeader()->setSectionResizeMode(0, QHeaderView::Stretch);
-    fields_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::ResizeToContents);
+    fields_->horizontalHeader()->setSectionResizeMode(1, QHeaderView::Interactive);
+    fields_->setColumnWidth(1, 110); // room for "deg/s" in an editable box
     fields_->setEditTriggers(QAbstractItemView::NoEditTriggers);
     layout->addWidget(fields_, 3);
 

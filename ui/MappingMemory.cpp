@@ -156,10 +156,6 @@ void MappingMemory::rememberUnits(const QString& path,
     settings.setValue(kByFile, byFile);
 }
 
-bool MappingMemory::has(const QString& path) {
-    return QSettings().value(kByFile).toMap().contains(key(path));
-}
-
 analysis::ColumnMapping MappingMemory::merged(const analysis::ColumnMapping& proposal,
                                               const analysis::ColumnMapping& remembered,
                                               bool sameFile) {

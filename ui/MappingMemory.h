@@ -30,8 +30,6 @@ public:
     // channels named by their channel names or columns).
     static void rememberUnits(const QString& path,
                               const std::vector<analysis::UnitSuggestion>& applied);
-    // Whether a mapping is kept for path (not checked against the file).
-    [[nodiscard]] static bool has(const QString& path);
     // proposal (what the file says) with what remembered says on top: its columns and kinds; its
     // time column and unit for the same file (sameFile), else only when the file has none (a new
     // file's unit is its own spacing's); its rate only when the user typed it or the file gives

@@ -2,6 +2,7 @@
 
 #include "Banner.h"
 
+#include <QFileInfo>
 #include <QtConcurrent>
 
 #include <exception>
@@ -52,9 +53,13 @@ void UnitCheckController::finished() {
     checking_.reset();
     suggestions_ = std::move(found);
     if (!suggestions_.empty()) {
+        // The file named once, at the start: each message names it for the command line.
+        const std::string prefix = data_->source + ": ";
         QStringList lines;
         for (const analysis::UnitSuggestion& s : suggestions_) {
-            lines << QString::fromStdString(s.message) + QLatin1Char('.');
+            const std::string line =
+                s.message.starts_with(prefix) ? s.message.substr(prefix.size()) : s.message;
+            lines << QString::fromStdString(line) + QLatin1Char('.');
         }
         QStringList use;
         for (const analysis::UnitSuggestion& s : suggestions_) {
@@ -62,11 +67,17 @@ void UnitCheckController::finished() {
             for (const std::string& c : s.channels) {
                 axes << QString::fromStdString(c);
             }
-            use << tr("%1 as %2")
-                       .arg(axes.join(QLatin1Char(' ')), QString::fromStdString(s.suggestedUnit));
+            QString as =
+                tr("%1 as %2")
+                    .arg(axes.join(QLatin1Char(' ')), QString::fromStdString(s.suggestedUnit));
+            if (s.factor != 1.0) {
+                as += tr(" (\u00d7 %1)").arg(s.factor, 0, 'g', 4);
+            }
+            use << as;
         }
-        banner_.setText(tr("Units that cannot be right: %1 Suggested: %2.")
-                            .arg(lines.join(QLatin1Char(' ')), use.join(QStringLiteral(", "))));
+        banner_.setText(tr("Units that cannot be right in %1: %2 Suggested: %3.")
+                            .arg(QFileInfo(QString::fromStdString(data_->source)).fileName(),
+                                 lines.join(QLatin1Char(' ')), use.join(QStringLiteral(", "))));
         banner_.show();
     }
     emit checked();

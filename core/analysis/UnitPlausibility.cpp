@@ -34,7 +34,7 @@ constexpr double kRadianInDegrees = 180.0 / std::numbers::pi;
 
 std::string figure(double value) {
     std::ostringstream out;
-    out.precision(3);
+    out.precision(4);
     out << value;
     return out.str();
 }

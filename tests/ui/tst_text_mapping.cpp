@@ -444,6 +444,11 @@ void TestTextMapping::theRealBagSaysMgAndDegreesAndThePickerSetsUnits() {
                 unit->setCurrentText(QStringLiteral("mg"));
             }
         }
+        for (int r = fields->rowCount() - 1; r >= 0; --r) {
+            if (fields->item(r, 0)->checkState() == Qt::Checked) {
+                fields->scrollToItem(fields->item(r, 0)); // the axes in the picture
+            }
+        }
         shot(QStringLiteral("7-topic-picker-units"));
         d.accept();
     });
