@@ -6,6 +6,7 @@
 #include "allan/Deviation.h"
 #include "analysis/AllanJob.h"
 #include "analysis/DataSet.h"
+#include "analysis/UnitPlausibility.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
 
@@ -206,6 +207,10 @@ int run(CommandContext& context) {
                        "give --rate HZ\n";
     }
     reportGaps(data, "adev", context.err);
+    // Units that cannot be right (issue 23), as the window's banner says them: one line each.
+    for (const analysis::UnitSuggestion& s : analysis::checkUnits(data)) {
+        context.err << "adev: " << s.message << "\n";
+    }
     if (result.channels.size() == 1) {
         const analysis::AllanChannelResult& r = result.channels.front();
         emit(args, context.out, format == "json" ? formatJson(data, r) : formatCsv(r.deviation));

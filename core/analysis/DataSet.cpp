@@ -118,6 +118,18 @@ std::vector<ColumnMapping::ColumnKind> headerlessKinds(const store::ImportedTabl
         } else if (sensors[t] != Sensor::Other) {
             unit = unitForMagnitude(sensors[t], stats[t].medianMagnitude).value_or("");
         }
+        // A unit the file's header states wins over the magnitude's (and names the sensor).
+        const io::TextTable& table = imported.table;
+        const auto file =
+            std::find(table.fileColumns.begin(), table.fileColumns.end(), columns[3 * t]);
+        if (const std::string declared =
+                columnUnit(table.header, table.fileColumns,
+                           static_cast<std::size_t>(file - table.fileColumns.begin()));
+            !declared.empty()) {
+            unit = declared;
+            const Sensor named = columnSensor(std::string(), knownUnit(declared).unit);
+            sensors[t] = named != Sensor::Other ? named : sensors[t];
+        }
         addTriple(kinds, columns, 3 * t, sensors[t], unit);
     }
     nameChannels(columns, kinds);

@@ -81,6 +81,7 @@ struct DataSet {
 // the triple whose magnitude is 1 g (in g, m/s2 or mg) is the accelerometer, one in the earth's
 // field (gauss, uT) the magnetometer, the others gyroscopes (rad/s, or deg/s where the mean
 // exceeds 1 rad/s); in doubt the order is gyroscope, accelerometer, magnetometer (EuRoC's w, a).
+// A unit the header states for a triple's first column ("# units: s, rad/s, ...") is its unit.
 // Named gx gy gz, ax ay az, mx my mz. Nothing for another count of columns.
 [[nodiscard]] std::vector<ColumnMapping::ColumnKind>
 headerlessKinds(const store::ImportedTable& imported, const std::vector<std::string>& columns);

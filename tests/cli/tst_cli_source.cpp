@@ -24,6 +24,7 @@ class TestCliSource : public QObject {
 private slots:
     void initTestCase();
     void plainTextGivesItsRate();
+    void implausibleUnitsAreSaid();
     void noRateIsSaidInOneLine();
     void recordingAtItsNominalRateInPhysicalUnits();
     void secondAnalysisReadsTheDerivedCache();
@@ -105,6 +106,26 @@ void TestCliSource::plainTextGivesItsRate() {
     // no accelerometer reads 1 g here, so the columns are taken as gyroscope, accelerometer).
     const CliRun first = runCli({"adev", path, "--format", "json"});
     QCOMPARE(json(first)["column"].toString(), QString("gx"));
+}
+
+// Issue 23: the header says m/s2, the values are mg (|a| = 1000 at rest): adev says so, one
+// line naming the file, the axes and the unit the values look like.
+void TestCliSource::implausibleUnitsAreSaid() {
+    QByteArray text = "# units: s, rad/s, rad/s, rad/s, m/s2, m/s2, m/s2\n";
+    for (int i = 0; i < 300; ++i) {
+        text += QByteArray::number(i * 0.01, 'f', 2) + " 0.01 -0.02 0.03 " +
+                QByteArray::number(12 + i % 3) + " -153 " + QByteArray::number(976 + i % 5) + '\n';
+    }
+    const QString path = write("mg.txt", text);
+    const CliRun adev = runCli({"adev", path, "--column", "5,6,7", "--format", "json"});
+    QCOMPARE(adev.status, 0);
+    QCOMPARE(adev.err.count('\n'), 1);
+    QVERIFY2(adev.err.startsWith("adev: ") && adev.err.contains("mg.txt: ax, ay, az") &&
+                 adev.err.contains("look like mg, not m/s2"),
+             adev.err.constData());
+    // The window's proposal reads the same file's units from its header, not from the guess.
+    const CliRun right = runCli({"adev", path, "--column", "2,3,4", "--format", "json"});
+    QVERIFY2(right.err.isEmpty(), right.err.constData());
 }
 
 void TestCliSource::noRateIsSaidInOneLine() {
