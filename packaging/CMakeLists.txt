@@ -6,6 +6,9 @@ foreach(_exe imutester imutester-cli imutester-sim)
     install(TARGETS ${_exe} RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
   endif()
 endforeach()
+# The datasheet specifications `imutester-cli report --spec NAME` reads (docs/specifications.md).
+file(GLOB _specs ${PROJECT_SOURCE_DIR}/specs/*.json)
+install(FILES ${_specs} DESTINATION ${CMAKE_INSTALL_DATADIR}/imutester/specs)
 install(FILES io.github.imutester.IMUTester.desktop DESTINATION ${CMAKE_INSTALL_DATADIR}/applications)
 install(FILES io.github.imutester.IMUTester.metainfo.xml DESTINATION ${CMAKE_INSTALL_DATADIR}/metainfo)
 install(FILES ${PROJECT_SOURCE_DIR}/resources/imutester.svg

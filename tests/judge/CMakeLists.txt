@@ -1,0 +1,2 @@
+# Issue 25: specifications, verdicts, the batch report.
+imutester_add_test(tst_spec LABEL unit LIBS imutester_judge)
