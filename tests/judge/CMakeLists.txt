@@ -1,2 +1,3 @@
 # Issue 25: specifications, verdicts, the batch report.
 imutester_add_test(tst_spec LABEL unit LIBS imutester_judge)
+imutester_add_test(tst_verdict LABEL unit LIBS imutester_judge imutester_noise)
