@@ -9,7 +9,7 @@ packages=(
   libeigen3-dev libserialport-dev libfast-float-dev
   libzstd-dev liblz4-dev libbz2-dev libsqlite3-dev
   clang libclang-rt-14-dev
-  xvfb xauth imagemagick
+  xvfb xauth imagemagick poppler-utils
   desktop-file-utils appstream dpkg-dev fakeroot
   gcc-avr avr-libc avrdude simavr libsimavr-dev libelf-dev
 )
