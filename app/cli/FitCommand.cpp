@@ -9,17 +9,21 @@
 #include "analysis/DataSet.h"
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
+#include "noise/EstimatorExport.h"
 #include "noise/KalibrWriter.h"
 #include "noise/NoiseModelFit.h"
 #include "noise/NoiseUnits.h"
 #include "noise/SlopeReadings.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <optional>
 #include <ostream>
 #include <span>
+#include <tuple>
 
 namespace imutester::cli {
 namespace {
@@ -29,7 +33,9 @@ constexpr const char* kSynopsis =
     "[--units deg/s|rad/s|g|m/s2|gauss|uT] [--scale X] [--tau-min S] [--tau-max S] "
     "[--format text|json] [--output PATH] "
     "[--kalibr imu.yaml --accel-column NAME [--accel-file FILE] [--accel-units g|m/s2] "
-    "[--accel-scale X]]";
+    "[--accel-scale X]] "
+    "| fit FILE --export kalibr|openvins|vins|orbslam3 [--output F] [--axes worst|mean|x|y|z] "
+    "[--inflate K] [--accel-file FILE]";
 
 // One column analysed for the fit: its source (units, scale, rate, gaps as the window reads
 // them) and its result from the one analysis (analysis::runAllanJob: the fit, the slope
@@ -296,6 +302,86 @@ std::string formatText(const Channel& ch, const noise::NoiseModelFit& fit,
     return t;
 }
 
+// The names of a file's channels of one sensor, as the window maps them (gx, gy, gz ...).
+std::vector<std::string> sensorColumns(const ArgParser& args, const std::string& path,
+                                       noise::Sensor sensor) {
+    const store::ImportedTable imported = importFile(path, &args);
+    analysis::ColumnMapping mapping = analysis::defaultMapping(imported);
+    if (mapping.sampleRateHz <= 0.0) {
+        mapping.sampleRateHz = 1.0; // only the channels' names are wanted here
+    }
+    std::vector<std::string> columns;
+    for (const analysis::Channel& c : analysis::makeDataSet(imported, mapping).channels) {
+        if (c.sensor == sensor) {
+            columns.push_back(c.name);
+        }
+    }
+    if (columns.empty()) {
+        throw io::InputError(imported.table.source, 0, 0,
+                             "--export needs the " + std::string(noise::sensorName(sensor)) +
+                                 " axes and the file has none (gx, gy, gz / ax, ay, az; the "
+                                 "accelerometer may come from --accel-file)");
+    }
+    return columns;
+}
+
+std::string utcDate() {
+    const std::time_t now = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buffer[32];
+    std::strftime(buffer, sizeof buffer, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buffer;
+}
+
+// fit --export: every gyroscope and accelerometer axis fitted by the one analysis, reduced to
+// one figure each (--axes), inflated (--inflate) and written in the estimator's format.
+int runExport(const ArgParser& args, CommandContext& context) {
+    const std::string formatName = args.valueOr("export", "");
+    const std::optional<noise::ExportFormat> format = noise::parseExportFormat(formatName);
+    if (!format) {
+        throw io::InputError("--export " + formatName + ": kalibr, openvins, vins or orbslam3");
+    }
+    const std::string axesName = args.valueOr("axes", "worst");
+    const std::optional<noise::AxisReduction> axes = noise::parseAxisReduction(axesName);
+    if (!axes) {
+        throw io::InputError("--axes " + axesName + ": worst, mean, x, y or z");
+    }
+    const double inflate = args.numberOr("inflate", 1.0);
+    if (!(inflate >= 1.0) || !std::isfinite(inflate)) {
+        throw io::InputError("--inflate must be a number >= 1 (1: the values as fitted)");
+    }
+    const std::string& path = args.positional()[0];
+    const std::string accelPath = args.valueOr("accel-file", path);
+    std::vector<noise::AxisFit> gyro;
+    std::vector<noise::AxisFit> accel;
+    double rateHz = 0.0;
+    for (const auto& [file, sensor, into] :
+         {std::tuple{path, noise::Sensor::Gyroscope, &gyro},
+          std::tuple{accelPath, noise::Sensor::Accelerometer, &accel}}) {
+        for (const std::string& column : sensorColumns(args, file, sensor)) {
+            // No per-channel unit option applies: the file's header and names say.
+            Channel ch = loadChannel(args, file, column, "export-sensor", "export-units",
+                                     "export-scale", context.err);
+            if (rateHz == 0.0) {
+                rateHz = ch.data.sampleRateHz;
+            }
+            into->push_back({ch.column, std::move(ch.fit), ch.unit});
+        }
+    }
+    noise::KalibrParameters p;
+    try {
+        p = noise::reduceAxes(gyro, accel, *axes, rateHz);
+    } catch (const std::invalid_argument& e) {
+        throw io::InputError(path, 0, 0, std::string("--axes ") + axesName + ": " + e.what());
+    }
+    for (const std::string& note : p.notes) {
+        context.err << "fit: " << note << '\n';
+    }
+    emit(args, context.out, noise::formatExport(*format, p, {path, utcDate(), *axes, inflate}));
+    return kExitOk;
+}
+
 int run(CommandContext& context) {
     ArgParser args(
         "fit",
@@ -316,6 +402,11 @@ int run(CommandContext& context) {
          {"accel-file", true, "FILE", "file of --accel-column (default: FILE)"},
          {"accel-units", true, "g|m/s2", "unit of the accelerometer column"},
          {"accel-scale", true, "X", "multiply the accelerometer values by X"},
+         {"export", true, "FORMAT",
+          "write kalibr, openvins, vins or orbslam3 noise parameters of every axis "
+          "(to --output)"},
+         {"axes", true, "worst|mean|x|y|z", "axes of --export (default worst)"},
+         {"inflate", true, "K", "multiply --export's values by K >= 1 (default 1)"},
          logOptions()[0],
          logOptions()[1],
          {"help", false, "", "show this help"}});
@@ -325,6 +416,16 @@ int run(CommandContext& context) {
     }
     if (args.positional().size() != 1) {
         throw io::InputError("fit needs exactly one FILE (see --help)");
+    }
+    if (args.has("export")) {
+        if (args.has("kalibr") || args.has("column") || args.has("accel-column")) {
+            throw io::InputError("--export fits every axis: no --kalibr, --column or "
+                                 "--accel-column with it");
+        }
+        return runExport(args, context);
+    }
+    if (args.has("axes") || args.has("inflate")) {
+        throw io::InputError("--axes and --inflate are for --export");
     }
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
     const double tauMin = args.numberOr("tau-min", 0.0);
@@ -336,7 +437,8 @@ int run(CommandContext& context) {
         throw io::InputError("--kalibr needs the accelerometer too: --accel-column NAME "
                              "[--accel-file FILE]");
     }
-    if (!args.has("kalibr") && (args.has("accel-column") || args.has("accel-file"))) {
+    if (!args.has("kalibr") && !args.has("export") &&
+        (args.has("accel-column") || args.has("accel-file"))) {
         throw io::InputError("--accel-column and --accel-file are for --kalibr");
     }
 

@@ -4,5 +4,7 @@ imutester_add_test(tst_noise_model_fit LABEL unit COST 16 LIBS imutester_noise i
 imutester_add_test(tst_slope_readings LABEL unit LIBS imutester_noise imutester_allan)
 imutester_add_test(tst_noise_units LABEL unit LIBS imutester_noise)
 imutester_add_test(tst_kalibr_writer LABEL unit LIBS imutester_noise)
+# Issue 25: the estimators' files (Kalibr, OpenVINS, VINS, ORB-SLAM3).
+imutester_add_test(tst_estimator_export LABEL unit LIBS imutester_noise)
 imutester_add_test(tst_fit_command LABEL integration LIBS Qt6::Core)
 add_dependencies(tst_fit_command imutester-cli)

@@ -6,10 +6,13 @@
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QMap>
 #include <QTemporaryDir>
 #include <QtTest>
 
 #include <cmath>
+#include <numbers>
+#include <random>
 
 using imutester::test::CliRun;
 using imutester::test::runCli;
@@ -136,6 +139,61 @@ private slots:
         const QString err = QString::fromUtf8(r.err).trimmed();
         QVERIFY2(err.contains(message) && !err.contains('\n') && !err.contains("nan"),
                  qPrintable(err));
+    }
+
+    // Issue 25: fit --export writes the estimator's file from every axis of a recording. White
+    // noise of known per-sample sigma s at 100 Hz has the density N = s / sqrt(100)
+    // (docs/noise-terms.md); ORB-SLAM3 takes it in SI, here the worst axis inflated by 1.5.
+    void exportEveryAxisForOrbSlam3() {
+        const double sigma[6] = {0.1, 0.2, 0.15, 0.002, 0.003, 0.0025}; // deg/s and g
+        std::mt19937_64 rng(3);
+        std::normal_distribution<double> gauss;
+        QByteArray text = "# rate_hz: 100\nseq,t_us,gx,gy,gz,ax,ay,az\n";
+        for (int i = 0; i < 30000; ++i) {
+            text += QByteArray::number(i) + ',' + QByteArray::number(qint64{i} * 10000);
+            for (const double s : sigma) {
+                text += ',' + QByteArray::number(s * gauss(rng), 'g', 7);
+            }
+            text += '\n';
+        }
+        const QString data = dir_.filePath("six.csv");
+        QFile f(data);
+        QVERIFY(f.open(QIODevice::WriteOnly));
+        f.write(text);
+        f.close();
+        const QString yaml = dir_.filePath("orb.yaml");
+        const CliRun r = runCli({"fit", data, "--export", "orbslam3", "--axes", "worst",
+                                 "--inflate", "1.5", "--output", yaml});
+        QVERIFY2(r.status == 0, r.err.constData());
+        QFile out(yaml);
+        QVERIFY(out.open(QIODevice::ReadOnly));
+        QMap<QString, double> v;
+        for (const QByteArray& line : out.readAll().split('\n')) {
+            const QList<QByteArray> kv = line.split('#').front().split(':');
+            if (kv.size() == 2 && kv[0].startsWith("IMU.")) {
+                v[QString(kv[0].trimmed())] = kv[1].trimmed().toDouble();
+            }
+        }
+        const double gyroN = 1.5 * (0.2 / 10.0) * std::numbers::pi / 180.0; // gy, rad/s/sqrt(Hz)
+        const double accelN = 1.5 * (0.003 / 10.0) * 9.80665;               // ay, m/s^2/sqrt(Hz)
+        QVERIFY2(std::abs(v["IMU.NoiseGyro"] / gyroN - 1.0) < 0.03,
+                 qPrintable(QString::number(v["IMU.NoiseGyro"])));
+        QVERIFY2(std::abs(v["IMU.NoiseAcc"] / accelN - 1.0) < 0.03,
+                 qPrintable(QString::number(v["IMU.NoiseAcc"])));
+        QCOMPARE(v["IMU.Frequency"], 100.0);
+        QVERIFY(v["IMU.GyroWalk"] > 0.0 && v["IMU.AccWalk"] > 0.0); // bounds, with a note
+        QVERIFY(r.err.contains("not resolved by the fit"));
+        // Bad input: no accelerometer, an unknown format, an inflation under 1.
+        const QString gyroOnly = dir_.filePath("gyro-only.csv");
+        QCOMPARE(runCli({"simulate", "imu", "--samples", "2000", "--rate", "100", "--N", "0.01",
+                         "--output", gyroOnly})
+                     .status,
+                 0);
+        const CliRun noAccel = runCli({"fit", gyroOnly, "--export", "kalibr"});
+        QCOMPARE(noAccel.status, 2);
+        QVERIFY(noAccel.err.contains("--export needs the accel axes"));
+        QCOMPARE(runCli({"fit", data, "--export", "okvis"}).status, 2);
+        QCOMPARE(runCli({"fit", data, "--export", "vins", "--inflate", "0.5"}).status, 2);
     }
 
 private:
