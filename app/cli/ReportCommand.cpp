@@ -50,8 +50,16 @@ std::vector<std::string> specFolders() {
 }
 
 // The files named: a folder stands for the regular files in it (not its sub-folders, such as a
-// recording's .store), in name order.
-std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
+// recording's .store), in name order, but for the report's own outputs (a report written into
+// the folder it reports on is not an input the next time).
+std::vector<std::string> expandInputs(const std::vector<std::string>& args,
+                                      const std::vector<std::string>& outputs) {
+    const auto isOutput = [&outputs](const fs::path& p) {
+        std::error_code ec;
+        return std::any_of(outputs.begin(), outputs.end(), [&](const std::string& o) {
+            return !o.empty() && fs::equivalent(p, o, ec);
+        });
+    };
     std::vector<std::string> files;
     for (const std::string& a : args) {
         std::error_code ec;
@@ -62,7 +70,8 @@ std::vector<std::string> expandInputs(const std::vector<std::string>& args) {
         std::vector<std::string> inFolder;
         for (const auto& entry : fs::directory_iterator(a, ec)) {
             const std::string name = entry.path().filename().string();
-            if (entry.is_regular_file(ec) && !name.empty() && name.front() != '.') {
+            if (entry.is_regular_file(ec) && !name.empty() && name.front() != '.' &&
+                !isOutput(entry.path())) {
                 inFolder.push_back(entry.path().string());
             }
         }
@@ -266,7 +275,8 @@ int run(CommandContext& context) {
     batch.softwareVersion = kVersion;
     batch.date = utcNow();
     batch.operatorName = args.valueOr("operator", "");
-    for (const std::string& file : expandInputs(args.positional())) {
+    for (const std::string& file :
+         expandInputs(args.positional(), {args.valueOr("output", ""), summary})) {
         try {
             batch.units.push_back(judgeUnit(file, batch.spec, batch.confidence, args));
             if (batch.operatorName.empty()) {

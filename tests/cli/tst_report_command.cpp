@@ -175,6 +175,11 @@ void TestReportCommand::folderWithANonRecordingAndAnotherSensor() {
     QCOMPARE(r.err.count("report: skipped "), 2);
     QVERIFY(r.err.contains("notes.txt"));
     QVERIFY(QFile::exists(folder.filePath("out.pdf")));
+    // Run again: the report's own outputs in the folder are not taken for inputs.
+    const CliRun again = runCli({"report", folder.path(), "--spec", "L3G4200D", "--summary",
+                                 summary, "--output", folder.filePath("out.pdf")});
+    QCOMPARE(again.status, 2);
+    QCOMPARE(readJson(summary)["skipped"].toArray().size(), 2);
 }
 
 void TestReportCommand::badSpecIsOneLineNamingFileLineAndKey() {
