@@ -44,6 +44,8 @@ if(IMUTESTER_SANITIZE)
 endif()
 
 configure_file(cmake/Version.h.in ${PROJECT_BINARY_DIR}/generated/Version.h @ONLY)
+include(GNUInstallDirs)
+configure_file(cmake/SpecFolders.h.in ${PROJECT_BINARY_DIR}/generated/SpecFolders.h @ONLY)
 
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)

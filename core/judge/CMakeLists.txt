@@ -1,1 +1,1 @@
-imutester_core_module(judge DEPS imutester_noise imutester_io)
+imutester_core_module(judge DEPS imutester_analysis imutester_noise imutester_io)
