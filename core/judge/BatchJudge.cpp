@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cstdlib>
 #include <ctime>
+#include <exception>
 #include <filesystem>
 
 namespace imutester::judge {
@@ -223,6 +224,9 @@ BatchReport judgeBatch(const std::vector<std::string>& files, const Spec& spec, 
         } catch (const io::InputError& e) {
             // Named, skipped and reported: the rest of the batch is still judged.
             batch.skipped.push_back({files[i], e.what()});
+        } catch (const std::exception& e) {
+            // A file that cannot be read (the OS's reason) is no reason to lose the others.
+            batch.skipped.push_back({files[i], files[i] + ": " + e.what()});
         }
         if (sources.progress) {
             sources.progress(i + 1, files.size());

@@ -44,9 +44,9 @@ struct BatchSources {
     const std::atomic<bool>* cancel = nullptr; // polled between files (may be null)
 };
 
-// Every file judged (judgeRecording); one that throws io::InputError is named and skipped
-// (BatchReport::skipped, its one-line reason) and the rest still judged. The spec, confidence,
-// date and version go into the report as given.
+// Every file judged (judgeRecording); one that throws (io::InputError, or a read error) is named
+// and skipped (BatchReport::skipped, its one-line reason) and the rest still judged. The spec,
+// confidence, date and version go into the report as given.
 [[nodiscard]] BatchReport judgeBatch(const std::vector<std::string>& files, const Spec& spec,
                                      double confidence, const BatchSources& sources);
 

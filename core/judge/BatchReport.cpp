@@ -60,6 +60,88 @@ Verdict BatchReport::verdict() const noexcept {
     return v;
 }
 
+namespace {
+
+double median(std::vector<double> v) {
+    if (v.empty()) {
+        return 0.0;
+    }
+    std::sort(v.begin(), v.end());
+    const std::size_t n = v.size();
+    return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+// One axis' term of a unit, when the unit has it.
+const TermVerdict* findTerm(const UnitReport& u, const std::string& channel,
+                            const std::string& term) {
+    for (const AxisVerdict& a : u.axes) {
+        if (a.channel != channel) {
+            continue;
+        }
+        for (const TermVerdict& t : a.terms) {
+            if (t.key == term) {
+                return &t;
+            }
+        }
+    }
+    return nullptr;
+}
+
+void settleSpread(const BatchReport& batch, TermSpread& s) {
+    std::vector<std::pair<double, const UnitReport*>> values;
+    std::vector<double> v;
+    for (const UnitReport& u : batch.units) {
+        if (const TermVerdict* t = findTerm(u, s.channel, s.term)) {
+            values.emplace_back(t->value, &u);
+            v.push_back(t->value);
+        }
+    }
+    s.units = v.size();
+    s.median = median(v);
+    std::vector<double> deviations;
+    for (const double x : v) {
+        deviations.push_back(std::abs(x - s.median));
+    }
+    // 1.4826 MAD: the standard deviation of normal data (Rousseeuw & Croux 1993).
+    s.spread = 1.4826 * median(deviations);
+    if (values.size() < 3 || !(s.spread > 0.0)) {
+        return;
+    }
+    for (const auto& [x, unit] : values) {
+        const double d = std::abs(x - s.median) / s.spread;
+        if (d > s.outlierDistance) {
+            s.outlierDistance = d;
+            s.outlier = unit->unit;
+        }
+    }
+}
+
+} // namespace
+
+std::vector<TermSpread> batchSpread(const BatchReport& batch) {
+    std::vector<TermSpread> spreads;
+    for (const UnitReport& u : batch.units) {
+        for (const AxisVerdict& a : u.axes) {
+            for (const TermVerdict& t : a.terms) {
+                const bool known = std::any_of(spreads.begin(), spreads.end(), [&](const auto& s) {
+                    return s.channel == a.channel && s.term == t.key;
+                });
+                if (!known) {
+                    TermSpread s;
+                    s.channel = a.channel;
+                    s.term = t.key;
+                    s.unit = t.unit;
+                    spreads.push_back(s);
+                }
+            }
+        }
+    }
+    for (TermSpread& s : spreads) {
+        settleSpread(batch, s);
+    }
+    return spreads;
+}
+
 void settleUnit(UnitReport& unit) noexcept {
     unit.verdict = Verdict::Pass;
     unit.neededSeconds = 0.0;
@@ -132,6 +214,19 @@ std::string summaryJson(const BatchReport& batch) {
             json.endArray().endObject();
         }
         json.endArray().endObject();
+    }
+    json.endArray().key("spread").beginArray();
+    for (const TermSpread& t : batchSpread(batch)) {
+        json.beginObject()
+            .field("channel", t.channel)
+            .field("term", t.term)
+            .field("unit", t.unit)
+            .field("units", t.units)
+            .field("median", t.median)
+            .field("spread", t.spread)
+            .field("outlier", t.outlier)
+            .field("outlier_spreads", t.outlierDistance)
+            .endObject();
     }
     json.endArray().key("skipped").beginArray();
     for (const SkippedInput& s : batch.skipped) {

@@ -63,6 +63,23 @@ struct BatchReport {
     [[nodiscard]] Verdict verdict() const noexcept;
 };
 
+// One term of one axis across the batch: the median of the units' values, their spread (the
+// median absolute deviation scaled by 1.4826, a standard deviation for normal data, robust to
+// the one bad unit), and the unit that lies furthest from the median in spreads.
+struct TermSpread {
+    std::string channel; // "gx"
+    std::string term;    // the limit's key, "N"
+    std::string unit;    // the limit's unit
+    std::size_t units = 0;
+    double median = 0.0;
+    double spread = 0.0;
+    std::string outlier;          // "" with fewer than three units or no spread
+    double outlierDistance = 0.0; // |value - median| / spread of the outlier
+};
+
+// The spread of every (channel, term) the batch's units share, in the order first met.
+[[nodiscard]] std::vector<TermSpread> batchSpread(const BatchReport& batch);
+
 // The verdict of a unit from its axes' (fail over undecided over pass) and the longest length
 // its undecided terms ask for.
 void settleUnit(UnitReport& unit) noexcept;

@@ -78,27 +78,6 @@ double paragraph(PdfDocument& pdf, double x, double y, double size, const std::s
     return y;
 }
 
-// A limit's model line on the Allan plot: the deviation a unit exactly at the limit shows, in
-// the channel's rate unit (IEEE Std 952 Annex C: N / sqrt(tau), 0.664 B, K sqrt(tau / 3), ...).
-double limitDeviation(const SpecLimit& limit, double coefficient, double tau) {
-    switch (limit.term) {
-    case SpecTerm::Sigma:
-        // sigma = N sqrt(odr): the density N behind the datasheet's per-sample noise.
-        return coefficient / std::sqrt(limit.odrHz) / std::sqrt(tau);
-    case SpecTerm::N:
-        return coefficient / std::sqrt(tau);
-    case SpecTerm::B:
-        return noise::kBiasInstabilityFactor * coefficient;
-    case SpecTerm::K:
-        return coefficient * std::sqrt(tau / 3.0);
-    case SpecTerm::Q:
-        return std::sqrt(3.0) * coefficient / tau;
-    case SpecTerm::R:
-        break;
-    }
-    return coefficient * tau / std::sqrt(2.0);
-}
-
 struct PlotFrame {
     double x = 0.0, y = 0.0, w = 0.0, h = 0.0;
     double logTauMin = 0.0, logTauMax = 1.0, logDevMin = 0.0, logDevMax = 1.0;
@@ -152,16 +131,15 @@ void drawAxes(PdfDocument& pdf, const PlotFrame& f, const std::string& unit) {
 
 // The spec's limits drawn as dashed grey lines over the plot's tau range, labelled at the right.
 void drawLimits(PdfDocument& pdf, const PlotFrame& f, const Spec& spec, noise::RateUnit unit) {
-    const double toDefault = noise::toSi(unit) / noise::toSi(noise::defaultUnit(spec.sensor));
     double labelY = f.y + 10.0;
     for (const SpecLimit& l : spec.limits) {
-        const double coefficient = l.max / (toDefault * l.unitFactor);
+        const double coefficient = limitCoefficient(spec, l, unit);
         std::vector<double> xy;
         for (int i = 0; i <= 40; ++i) {
             const double lt = f.logTauMin + (f.logTauMax - f.logTauMin) * i / 40.0;
             const double tau = std::pow(10.0, lt);
             xy.push_back(f.px(tau));
-            xy.push_back(f.py(limitDeviation(l, coefficient, tau)));
+            xy.push_back(f.py(limitDeviation(l.term, coefficient, tau)));
         }
         pdf.polyline(xy, 1.2, kGrey, true);
         pdf.text(f.x + f.w + 4.0, labelY, 6.5,
@@ -194,7 +172,39 @@ void drawCurves(PdfDocument& pdf, const PlotFrame& f, const std::vector<UnitCurv
     }
 }
 
-void coverTable(PdfDocument& pdf, const BatchReport& batch, double y) {
+// The batch's median and spread of each axis' term, and the unit furthest from the rest.
+double spreadTable(PdfDocument& pdf, const BatchReport& batch, double y) {
+    const std::vector<TermSpread> spreads = batchSpread(batch);
+    if (batch.units.size() < 2 || spreads.empty()) {
+        return y;
+    }
+    const double cols[] = {kMargin, 95.0, 140.0, 230.0, 320.0, 420.0};
+    const char* heads[] = {
+        "Axis", "Term", "Batch median", "Spread (1.4826 MAD)", "Unit", "Furthest from the rest"};
+    for (int i = 0; i < 6; ++i) {
+        pdf.text(cols[i], y, 8.5, heads[i], true);
+    }
+    y += 4.0;
+    pdf.line(kMargin, y, PdfDocument::kWidth - kMargin, y);
+    for (const TermSpread& t : spreads) {
+        if (y > PdfDocument::kHeight - 60.0) {
+            pdf.beginPage();
+            y = kMargin;
+        }
+        y += 12.0;
+        pdf.text(cols[0], y, 8.0, t.channel);
+        pdf.text(cols[1], y, 8.0, t.term);
+        pdf.text(cols[2], y, 8.0, number(t.median));
+        pdf.text(cols[3], y, 8.0, number(t.spread));
+        pdf.text(cols[4], y, 8.0, t.unit);
+        pdf.text(cols[5], y, 8.0,
+                 t.outlier.empty() ? std::string("-")
+                                   : t.outlier + " (" + number(t.outlierDistance) + " spreads)");
+    }
+    return y + 20.0;
+}
+
+double coverTable(PdfDocument& pdf, const BatchReport& batch, double y) {
     const double cols[] = {kMargin, 150.0, 215.0, 270.0, 380.0, 470.0};
     const char* heads[] = {"Unit", "Verdict", "Length", "Recorded", "Needs", "File"};
     for (int i = 0; i < 6; ++i) {
@@ -223,6 +233,7 @@ void coverTable(PdfDocument& pdf, const BatchReport& batch, double y) {
     for (const SkippedInput& s : batch.skipped) {
         y = paragraph(pdf, kMargin, y, 8.0, "Skipped: " + s.file + ": " + s.reason, 110);
     }
+    return y + 10.0;
 }
 
 void coverPage(PdfDocument& pdf, const BatchReport& batch) {
@@ -253,7 +264,8 @@ void coverPage(PdfDocument& pdf, const BatchReport& batch) {
     y = paragraph(pdf, kMargin, y, 9.0,
                   "Report made " + batch.date + " by IMUTester " + batch.softwareVersion +
                       (batch.operatorName.empty() ? "" : ", operator " + batch.operatorName) + ".");
-    coverTable(pdf, batch, y + 14.0);
+    y = coverTable(pdf, batch, y + 14.0);
+    (void)spreadTable(pdf, batch, y);
 }
 
 void termTable(PdfDocument& pdf, const UnitReport& u, double y) {

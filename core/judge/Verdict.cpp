@@ -95,6 +95,30 @@ TermVerdict judgeTerm(const noise::NoiseModelFit& fit, const SpecLimit& limit, d
     return v;
 }
 
+double limitCoefficient(const Spec& spec, const SpecLimit& limit, noise::RateUnit unit) noexcept {
+    const double toDefault = noise::toSi(unit) / noise::toSi(noise::defaultUnit(spec.sensor));
+    const double coefficient = limit.max / (toDefault * limit.unitFactor);
+    return limit.term == SpecTerm::Sigma ? coefficient / noise::perSampleSigma(1.0, limit.odrHz)
+                                         : coefficient;
+}
+
+double limitDeviation(SpecTerm term, double coefficient, double tau) noexcept {
+    switch (term) {
+    case SpecTerm::Sigma:
+    case SpecTerm::N:
+        return coefficient / std::sqrt(tau);
+    case SpecTerm::B:
+        return noise::kBiasInstabilityFactor * coefficient;
+    case SpecTerm::K:
+        return coefficient * std::sqrt(tau / 3.0);
+    case SpecTerm::Q:
+        return std::sqrt(3.0) * coefficient / tau;
+    case SpecTerm::R:
+        break;
+    }
+    return coefficient * tau / std::sqrt(2.0);
+}
+
 std::string axisOf(std::string_view channel) {
     if (channel.empty()) {
         return "";

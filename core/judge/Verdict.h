@@ -62,6 +62,14 @@ struct AxisVerdict {
                                     const noise::NoiseModelFit& fit, noise::RateUnit unit,
                                     double confidence);
 
+// A limit as the coefficient of its term in a channel's rate unit (for sigma: the density
+// sigma / sqrt(odr) of the white noise that has it), for drawing it on an Allan plot.
+[[nodiscard]] double limitCoefficient(const Spec& spec, const SpecLimit& limit,
+                                      noise::RateUnit unit) noexcept;
+// The Allan deviation at tau of a unit exactly at the limit (IEEE Std 952 Annex C: N / sqrt(tau),
+// 0.664 B, K sqrt(tau / 3), sqrt(3) Q / tau, R tau / sqrt(2); sigma as its density N).
+[[nodiscard]] double limitDeviation(SpecTerm term, double coefficient, double tau) noexcept;
+
 // "x", "y", "z" from a channel's name (gx, accel_y, ...), else "".
 [[nodiscard]] std::string axisOf(std::string_view channel);
 

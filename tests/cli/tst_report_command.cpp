@@ -126,8 +126,11 @@ void TestReportCommand::pdfNamesEveryUnitVerdictAndTerm() {
         QVERIFY2(text.contains(s), s);
     }
     // One page per unit after the cover: every unit's term row.
-    QCOMPARE(text.count("Axis"), 3);
-    QCOMPARE(text.count(QRegularExpression("\\bgx +N +0\\.0")), 3);
+    QCOMPARE(text.count("Value +- 1 sigma"), 3);
+    // The cover's batch median and spread, the unit furthest from the rest named.
+    QVERIFY(text.contains("Batch median") && text.contains("Furthest from the rest"));
+    QVERIFY(text.contains(QRegularExpression("bad \\([0-9.]+ spreads\\)")));
+    QCOMPARE(text.count(QRegularExpression("\\bgx +N +0\\.0[0-9]+ \\+- ")), 3);
 }
 
 void TestReportCommand::csvSummary() {

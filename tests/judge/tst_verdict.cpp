@@ -151,6 +151,24 @@ private slots:
         QVERIFY(std::abs(termN(a).value / 0.024 - 1.0) < 0.03);
     }
 
+    void limitLinesOnTheAllanPlot() {
+        // The spec's N of 0.03 (deg/s)/sqrt(Hz) for a gyro fitted in rad/s: 0.03 pi/180, and its
+        // line 0.03 pi/180 / sqrt(tau) (IEEE 952 C.5); the ADXL345's z sigma of 4.29 mg at
+        // 100 Hz is the density 4.29e-3 / sqrt(100) g/sqrt(Hz).
+        const judge::SpecLimit& n = *spec().limit(judge::SpecTerm::N, "x");
+        const double c = judge::limitCoefficient(spec(), n, noise::RateUnit::RadPerSecond);
+        QVERIFY(std::abs(c / (0.03 * 3.14159265358979323846 / 180.0) - 1.0) < 1e-12);
+        QVERIFY(std::abs(judge::limitDeviation(judge::SpecTerm::N, c, 4.0) - c / 2.0) < 1e-15);
+        QCOMPARE(judge::limitDeviation(judge::SpecTerm::B, 1.0, 100.0),
+                 noise::kBiasInstabilityFactor);
+        QVERIFY(std::abs(judge::limitDeviation(judge::SpecTerm::K, 1.0, 3.0) - 1.0) < 1e-15);
+        const judge::Spec a = judge::parseSpec(R"json({"name": "a", "sensor": "accel", "limits":
+            {"sigma_z": {"max": 4.29, "unit": "mg", "odr_hz": 100}}})json",
+                                               "a.json");
+        const double s = judge::limitCoefficient(a, a.limits[0], noise::RateUnit::G);
+        QVERIFY(std::abs(s / (4.29e-3 / 10.0) - 1.0) < 1e-12);
+    }
+
     void unitOfAnotherSensorIsRefused() {
         const noise::NoiseModelFit fit = fitUnit(0.02, kSamples, 21);
         QVERIFY_THROWS_EXCEPTION(
