@@ -9,16 +9,22 @@
 #include "ReproduceDialog.h"
 #include "TimeSeriesView.h"
 
+#include "analysis/EstimatorFile.h"
+#include "io/InputError.h"
 #include "serial/SimulatedTransport.h"
 
 #include "Version.h"
 
 #include <QAction>
 #include <QCloseEvent>
+#include <QDateTime>
+#include <QDialog>
 #include <QDragEnterEvent>
 #include <QDropEvent>
+#include <QFile>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QInputDialog>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -121,6 +127,10 @@ void MainWindow::buildControllers() {
     connect(exports_.get(), &TimeSeriesExportController::exported, this,
             &MainWindow::timeSeriesExported);
 
+    reports_ = std::make_unique<ReportController>(*this);
+    connect(reports_.get(), &ReportController::failed, this, &MainWindow::showError);
+    connect(reports_.get(), &ReportController::compared, this, &MainWindow::showComparison);
+
     live_ = std::make_unique<LiveSessionController>(*this, *bar_, *series_, *allan_, buffer_);
     connect(bar_, &ConnectionBar::connectRequested, live_.get(),
             &LiveSessionController::connectToPort);
@@ -163,6 +173,13 @@ void MainWindow::buildMenus() {
                     &MainWindow::exportAllanTableDialog);
     file->addAction(tr("Export Time &Series (CSV)\u2026"), this,
                     &MainWindow::exportTimeSeriesDialog);
+    file->addAction(tr("Export for &Estimators (Kalibr, OpenVINS, VINS, ORB-SLAM3)\u2026"), this,
+                    &MainWindow::exportEstimatorDialog);
+    file->addSeparator();
+    // Issue 25: a batch against a datasheet spec, as `imutester-cli report`.
+    file->addAction(tr("&Report\u2026"), reports_.get(), &ReportController::reportDialog);
+    file->addAction(tr("&Compare Recordings\u2026"), reports_.get(),
+                    &ReportController::compareDialog);
     file->addSeparator();
     QAction* quit = file->addAction(tr("&Quit"), this, &QWidget::close);
     quit->setShortcut(QKeySequence::Quit);
@@ -278,6 +295,25 @@ void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
                                  .arg(data_->sampleRateHz));
 }
 
+void MainWindow::showComparison(std::shared_ptr<const judge::BatchReport> batch) {
+    // One comparison window, reused: a new batch replaces the one shown.
+    if (comparison_ == nullptr) {
+        comparison_ = new QDialog(this);
+        comparison_->setWindowTitle(tr("Comparison"));
+        auto* layout = new QVBoxLayout(comparison_);
+        comparisonView_ = new ComparisonView(comparison_);
+        layout->addWidget(comparisonView_);
+        comparison_->resize(1000, 760);
+        connect(comparisonView_, &ComparisonView::unitActivated, this,
+                [this](const QString& file) { openFile(file); });
+    }
+    comparison_->setWindowTitle(
+        tr("Comparison against %1").arg(QString::fromStdString(batch->spec.name)));
+    comparisonView_->setBatch(std::move(batch));
+    comparison_->show();
+    comparison_->raise();
+}
+
 void MainWindow::showError(const QString& message) {
     // One banner, replaced by the next message: never a pile of modal dialogs. A reader's
     // "file:line:column: expected 2 cells, found 4" says what it means for the user first.
@@ -333,6 +369,65 @@ void MainWindow::exportImageDialog() {
     if (!path.isEmpty()) {
         FileOpener::rememberFolder(path);
         (void)exportImage(path, dialog.target(), dialog.size(), dialog.dpi());
+    }
+}
+
+QString MainWindow::exportEstimatorFile(const QString& path, noise::ExportFormat format,
+                                        noise::AxisReduction axes, double inflate) {
+    if (!data_ || allan_->result().channels.empty()) {
+        return tr("Open a recording with gyroscope and accelerometer axes first.");
+    }
+    const QString date = QDateTime::currentDateTimeUtc().toString(Qt::ISODate);
+    try {
+        const std::string text = analysis::estimatorFile(*data_, allan_->result(), format, axes,
+                                                         inflate, date.toStdString());
+        QFile file(path);
+        if (!file.open(QIODevice::WriteOnly | QIODevice::Truncate) ||
+            file.write(text.data(), static_cast<qint64>(text.size())) !=
+                static_cast<qint64>(text.size())) {
+            return tr("Cannot write %1: %2").arg(path, file.errorString());
+        }
+    } catch (const io::InputError& e) {
+        return QString::fromStdString(e.what());
+    }
+    return {};
+}
+
+void MainWindow::exportEstimatorDialog() {
+    bool ok = false;
+    const QStringList formats{QStringLiteral("kalibr"), QStringLiteral("openvins"),
+                              QStringLiteral("vins"), QStringLiteral("orbslam3")};
+    const QString format = QInputDialog::getItem(this, tr("Export for estimators"), tr("Format"),
+                                                 formats, 0, false, &ok);
+    if (!ok) {
+        return;
+    }
+    const QStringList reductions{QStringLiteral("worst"), QStringLiteral("mean"),
+                                 QStringLiteral("x"), QStringLiteral("y"), QStringLiteral("z")};
+    const QString axes =
+        QInputDialog::getItem(this, tr("Export for estimators"), tr("Axes (one figure per sensor)"),
+                              reductions, 0, false, &ok);
+    if (!ok) {
+        return;
+    }
+    const double inflate = QInputDialog::getDouble(this, tr("Export for estimators"),
+                                                   tr("Inflation factor (1: the values as fitted)"),
+                                                   1.0, 1.0, 1000.0, 2, &ok);
+    if (!ok) {
+        return;
+    }
+    const QString path = QFileDialog::getSaveFileName(
+        this, tr("Export for estimators"), FileOpener::lastFolder() + QStringLiteral("/imu.yaml"),
+        tr("YAML (*.yaml)"));
+    if (path.isEmpty()) {
+        return;
+    }
+    FileOpener::rememberFolder(path);
+    const QString error =
+        exportEstimatorFile(path, *noise::parseExportFormat(format.toStdString()),
+                            *noise::parseAxisReduction(axes.toStdString()), inflate);
+    if (!error.isEmpty()) {
+        showError(error);
     }
 }
 

@@ -1,12 +1,15 @@
 #pragma once
 
+#include "ComparisonView.h"
 #include "FileOpener.h"
 #include "ImageExportDialog.h"
 #include "LiveSessionController.h"
 #include "LogOpenDialog.h"
+#include "ReportController.h"
 #include "TimeSeriesBuffer.h"
 #include "TimeSeriesExportController.h"
 #include "TimingController.h"
+#include "noise/EstimatorExport.h"
 
 #include "acquisition/AcquisitionSession.h"
 #include "analysis/DataSet.h"
@@ -18,6 +21,7 @@
 #include <memory>
 #include <optional>
 
+class QDialog;
 class QSplitter;
 
 namespace imutester::ui {
@@ -30,8 +34,8 @@ class TimeSeriesView;
 // The window a technician works in: the connection bar at the top, the stacked time series and
 // the Allan view side by side. A frame: it lays out the views, builds the menus and owns the
 // controllers that do the work (FileOpener, LiveSessionController, TimeSeriesExportController,
-// TimingController), wiring their signals; it shows the data set on screen and the one error
-// banner.
+// TimingController, ReportController), wiring their signals; it shows the data set on screen and
+// the one error banner.
 class MainWindow : public QMainWindow {
     Q_OBJECT
 public:
@@ -83,6 +87,15 @@ public:
     QString exportImage(const QString& path, ImageExportDialog::Target target, QSize size,
                         double dpi);
 
+    // Writes the estimator's file (Kalibr, OpenVINS, VINS, ORB-SLAM3) of the analysed gyroscope
+    // and accelerometer axes on screen (analysis::estimatorFile); returns "" or the error.
+    QString exportEstimatorFile(const QString& path, noise::ExportFormat format,
+                                noise::AxisReduction axes, double inflate);
+    // Shows a judged batch in the comparison window (File > Compare Recordings...).
+    void showComparison(std::shared_ptr<const judge::BatchReport> batch);
+    [[nodiscard]] ComparisonView* comparisonView() const noexcept { return comparisonView_; }
+    // File > Report...: the batch report's controller (its report() runs without dialogs).
+    [[nodiscard]] ReportController* reportController() const noexcept { return reports_.get(); }
     [[nodiscard]] AllanView* allanView() const noexcept { return allan_; }
     [[nodiscard]] TimeSeriesView* timeSeriesView() const noexcept { return series_; }
     [[nodiscard]] const TimeSeriesBuffer& timeSeriesBuffer() const noexcept { return buffer_; }
@@ -106,6 +119,7 @@ public slots:
     void openFileDialog() { opener_->openDialog(); }
     void exportImageDialog();
     void exportAllanTableDialog();
+    void exportEstimatorDialog();
     void exportTimeSeriesDialog() { exports_->exportDialog(); }
     // Writes the time series (all rows, or the range on screen) to path. A long one is written
     // in slices on the GUI thread with its progress and a Cancel in the status bar; the result
@@ -146,6 +160,9 @@ private:
     std::unique_ptr<TimingController> timing_;
     std::unique_ptr<FileOpener> opener_;
     std::unique_ptr<TimeSeriesExportController> exports_;
+    std::unique_ptr<ReportController> reports_; // File > Report..., Compare Recordings...
+    QDialog* comparison_ = nullptr;             // the comparison's window, made when first used
+    ComparisonView* comparisonView_ = nullptr;
     std::unique_ptr<LiveSessionController> live_;
 };
 

@@ -166,7 +166,8 @@ void drawCurves(PdfDocument& pdf, const PlotFrame& f, const std::vector<UnitCurv
         }
         pdf.polyline(xy, 1.0, colour);
         pdf.polyline(model, 0.4, colour, true);
-        const double ly = f.y + f.h - 12.0 - 10.0 * static_cast<double>(k);
+        // Listed top down in axis order, above the plot's bottom edge.
+        const double ly = f.y + f.h - 12.0 - 10.0 * static_cast<double>(curves.size() - 1 - k);
         pdf.line(f.x + 8.0, ly - 2.5, f.x + 22.0, ly - 2.5, 1.0, colour);
         pdf.text(f.x + 26.0, ly, 7.0, c.channel + " (dashed: its fitted model)");
     }

@@ -15,3 +15,5 @@ imutester_add_test(tst_reproduce LABEL gui LIBS imutester_ui TIMEOUT 60)
 imutester_add_test(tst_usability LABEL gui LIBS imutester_ui TIMEOUT 60)
 # The oversampling banners: a restored button state is not echoed as a toggle (a crash).
 imutester_add_test(tst_oversampling_banners LABEL gui LIBS imutester_ui)
+# Issue 25: File > Report... judges a batch against a spec, as imutester-cli report.
+imutester_add_test(tst_report_window LABEL gui LIBS imutester_ui TIMEOUT 120)
