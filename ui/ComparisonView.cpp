@@ -2,6 +2,7 @@
 
 #include "PlotStyle.h"
 
+#include <QCheckBox>
 #include <QComboBox>
 #include <QHBoxLayout>
 #include <QHeaderView>
@@ -43,6 +44,10 @@ ComparisonView::ComparisonView(QWidget* parent)
     label->setBuddy(axis_);
     top->addWidget(label);
     top->addWidget(axis_);
+    models_ = new QCheckBox(tr("Fitted models, with the band of a recording of that length (95 %)"),
+                            this);
+    models_->setAccessibleName(tr("Show the fitted models and their bands"));
+    top->addWidget(models_);
     top->addStretch(1);
     layout->addLayout(top);
     plot_ = new QCustomPlot(this);
@@ -65,6 +70,7 @@ ComparisonView::ComparisonView(QWidget* parent)
     table_->setSelectionBehavior(QAbstractItemView::SelectRows);
     layout->addWidget(table_, 2);
     connect(axis_, &QComboBox::currentTextChanged, this, &ComparisonView::showAxis);
+    connect(models_, &QCheckBox::toggled, this, [this] { showAxis(axis_->currentText()); });
     connect(table_, &QTableWidget::cellDoubleClicked, this, [this](int row, int) {
         if (batch_ && row >= 0 && static_cast<std::size_t>(row) < batch_->units.size()) {
             emit unitActivated(QString::fromStdString(batch_->units[row].file));
@@ -106,12 +112,16 @@ void ComparisonView::showAxis(const QString& channel) {
             if (QString::fromStdString(c.channel) != channel || c.tau.empty()) {
                 continue;
             }
+            const QColor colour = PlotStyle::channelColor(QString(), index++);
             QCPGraph* g = plot_->addGraph();
             g->setName(QString::fromStdString(u.unit));
-            g->setPen(QPen(PlotStyle::channelColor(QString(), index++), 1.6));
+            g->setPen(QPen(colour, 1.6));
             g->setScatterStyle(QCPScatterStyle(QCPScatterStyle::ssDisc, 4));
             g->setData(QVector<double>(c.tau.begin(), c.tau.end()),
                        QVector<double>(c.dev.begin(), c.dev.end()), true);
+            if (models_->isChecked()) {
+                drawModel(c, colour);
+            }
             tauMin = tauMin == 0.0 ? c.tau.front() : std::min(tauMin, c.tau.front());
             tauMax = std::max(tauMax, c.tau.back());
             plot_->yAxis->setLabel(
@@ -123,6 +133,27 @@ void ComparisonView::showAxis(const QString& channel) {
     }
     plot_->rescaleAxes();
     plot_->replot();
+}
+
+void ComparisonView::drawModel(const judge::UnitCurve& c, const QColor& colour) {
+    const judge::ModelBand& b = c.band;
+    const QVector<double> tau(b.tau.begin(), b.tau.end());
+    QCPGraph* model = plot_->addGraph();
+    model->setPen(QPen(colour, 1.0, Qt::DashLine));
+    model->setData(tau, QVector<double>(b.model.begin(), b.model.end()), true);
+    model->removeFromLegend();
+    QCPGraph* low = plot_->addGraph();
+    QCPGraph* high = plot_->addGraph();
+    QColor fill = colour;
+    fill.setAlpha(40);
+    for (QCPGraph* g : {low, high}) {
+        g->setPen(QPen(fill, 0.5));
+        g->removeFromLegend();
+    }
+    low->setData(tau, QVector<double>(b.low.begin(), b.low.end()), true);
+    high->setData(tau, QVector<double>(b.high.begin(), b.high.end()), true);
+    high->setBrush(fill);
+    high->setChannelFillGraph(low);
 }
 
 void ComparisonView::drawLimits(const QString& channel, double tauMin, double tauMax) {

@@ -7,6 +7,7 @@
 
 #include <memory>
 
+class QCheckBox;
 class QComboBox;
 class QCustomPlot;
 class QTableWidget;
@@ -17,6 +18,8 @@ namespace imutester::ui {
 // curve on one plot, one colour per unit with its name, and the spec's limits as dashed lines;
 // below, the table of units x terms in verdict colours with the batch median and spread, and the
 // unit that lies furthest from the rest marked. Double-clicking a unit's row asks to open it.
+// Optionally each unit's fitted model over its points with the band a recording of that model
+// and length falls in (95 %, judge::modelBand).
 // Shows a judge::BatchReport computed elsewhere (ReportController, on a worker).
 class ComparisonView : public QWidget {
     Q_OBJECT
@@ -30,6 +33,7 @@ public:
     [[nodiscard]] QCustomPlot* plot() const noexcept { return plot_; }
     [[nodiscard]] QTableWidget* table() const noexcept { return table_; }
     [[nodiscard]] QComboBox* axisChooser() const noexcept { return axis_; }
+    [[nodiscard]] QCheckBox* modelsShown() const noexcept { return models_; }
 
 signals:
     // A unit's row was double-clicked: its file.
@@ -38,9 +42,11 @@ signals:
 private:
     void fillTable();
     void drawLimits(const QString& channel, double tauMin, double tauMax);
+    void drawModel(const judge::UnitCurve& curve, const QColor& colour);
 
     std::shared_ptr<const judge::BatchReport> batch_;
     QComboBox* axis_ = nullptr;
+    QCheckBox* models_ = nullptr;
     QCustomPlot* plot_ = nullptr;
     QTableWidget* table_ = nullptr;
 };

@@ -96,6 +96,7 @@ UnitCurve curveOf(const analysis::AllanChannelResult& r, noise::RateUnit unit) {
     curve.channel = r.name;
     curve.unit = unit;
     curve.model = r.fit->coefficients;
+    curve.band = modelBand(*r.fit);
     for (const allan::DeviationPoint& p : r.deviation.points) {
         curve.tau.push_back(p.tau);
         curve.dev.push_back(p.dev);

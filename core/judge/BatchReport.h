@@ -1,5 +1,6 @@
 #pragma once
 
+#include "judge/ModelBand.h"
 #include "judge/Spec.h"
 #include "judge/Verdict.h"
 
@@ -21,6 +22,7 @@ struct UnitCurve {
     std::vector<double> low; // the confidence interval of each point
     std::vector<double> high;
     noise::NoiseCoefficients model; // the fitted terms
+    ModelBand band;                 // the model at the fit's points, with its 95 % band
 };
 
 // One unit (a recording) judged against the spec: what the cover table and its page show.

@@ -2,3 +2,4 @@
 imutester_add_test(tst_spec LABEL unit LIBS imutester_judge)
 imutester_add_test(tst_verdict LABEL unit LIBS imutester_judge imutester_noise)
 imutester_add_test(tst_batch_report LABEL unit LIBS imutester_judge)
+imutester_add_test(tst_model_band LABEL unit LIBS imutester_judge imutester_noise imutester_allan)

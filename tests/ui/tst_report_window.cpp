@@ -11,6 +11,7 @@
 #include "noise/ImuNoiseSimulator.h"
 
 #include <QAction>
+#include <QCheckBox>
 #include <QComboBox>
 #include <QFile>
 #include <QJsonArray>
@@ -129,10 +130,29 @@ private slots:
         QVERIFY(!table->item(0, 2)->text().contains("furthest"));
         QCOMPARE(table->item(5, 0)->text(), QString("batch median"));
         QVERIFY(std::abs(table->item(5, 2)->text().toDouble() / 0.0205 - 1.0) < 0.05);
-        // For the docs: IMUTESTER_SCREENSHOTS=folder keeps a picture of the comparison.
+        // For the docs: IMUTESTER_SCREENSHOTS=folder keeps a picture of the comparison (with
+        // the models, below).
         if (const QByteArray shots = qgetenv("IMUTESTER_SCREENSHOTS"); !shots.isEmpty()) {
             view->resize(1000, 760);
             (void)view->grab().save(QString::fromLocal8Bit(shots) + "/comparison.png");
+        }
+        // Each unit's fitted model with its band (three more graphs a unit), the band around the
+        // model (judge::modelBand, checked against 200 simulations in tst_model_band).
+        view->modelsShown()->setChecked(true);
+        QCOMPARE(view->plot()->graphCount(), 6 + 5 * 3);
+        const QCPGraph* model = view->plot()->graph(1);
+        const QCPGraph* low = view->plot()->graph(2);
+        const QCPGraph* high = view->plot()->graph(3);
+        QCOMPARE(model->data()->size(), low->data()->size());
+        for (int i = 0; i < model->data()->size(); ++i) {
+            QVERIFY(low->data()->at(i)->value < model->data()->at(i)->value);
+            QVERIFY(model->data()->at(i)->value < high->data()->at(i)->value);
+        }
+        // The model is the unit's white noise: 0.02 / sqrt(tau) within 5 % at its first point.
+        const double t0 = model->data()->at(0)->key;
+        QVERIFY(std::abs(model->data()->at(0)->value * std::sqrt(t0) / 0.02 - 1.0) < 0.05);
+        if (const QByteArray shots = qgetenv("IMUTESTER_SCREENSHOTS"); !shots.isEmpty()) {
+            (void)view->grab().save(QString::fromLocal8Bit(shots) + "/comparison-models.png");
         }
         // Double-clicking a unit asks to open its file.
         QSignalSpy open(view, &ui::ComparisonView::unitActivated);
