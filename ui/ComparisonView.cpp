@@ -63,6 +63,8 @@ ComparisonView::ComparisonView(QWidget* parent)
     plot_->xAxis->setLabel(tr("tau (s)"));
     plot_->legend->setVisible(true);
     plot_->setMinimumHeight(260);
+    // Ten units' bands are ten translucent fills: drawn without antialiasing they cost a fraction.
+    plot_->setNotAntialiasedElements(QCP::aeFills);
     layout->addWidget(plot_, 3);
     table_ = new QTableWidget(this);
     table_->setAccessibleName(tr("Verdicts of every unit"));
