@@ -148,7 +148,7 @@ private:
                 throw InputError(source_, keyLine, keyColumn, "key '" + key + "' given twice");
             }
             expect(':');
-            v.members.emplace_back(std::move(key), value(depth + 1));
+            v.members.push_back(JsonMember{std::move(key), value(depth + 1)});
             skipSpace();
             if (pos_ < text_.size() && text_[pos_] == ',') {
                 advance();
