@@ -17,3 +17,5 @@ imutester_add_test(tst_usability LABEL gui LIBS imutester_ui TIMEOUT 60)
 imutester_add_test(tst_oversampling_banners LABEL gui LIBS imutester_ui)
 # Issue 23: a header-less text recording timed, named and remembered; units that cannot be right.
 imutester_add_test(tst_text_mapping LABEL gui LIBS imutester_ui TIMEOUT 60)
+# Issue 25: File > Report... judges a batch against a spec, as imutester-cli report.
+imutester_add_test(tst_report_window LABEL gui LIBS imutester_ui TIMEOUT 120)
