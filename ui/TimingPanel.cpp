@@ -56,10 +56,12 @@ QString timingSummary(const logs::TimingQuality& q, bool withActions) {
     if (q.outOfOrder > 0) {
         problems << QObject::tr("%1 out of order").arg(count(q.outOfOrder, "sample", "samples"));
     }
-    if (q.medianIntervalS > 0.0 && q.jitterRmsS >= 0.01 * q.medianIntervalS) {
-        problems << QObject::tr("jitter %1 RMS (%2 % of the interval)")
+    if (q.medianIntervalS > 0.0 && q.jitterMatters()) {
+        problems << QObject::tr("jitter %1 RMS (%2 % of the interval), which changes the first "
+                                "Allan points by %3 %")
                         .arg(seconds(q.jitterRmsS))
-                        .arg(QString::number(100.0 * q.jitterRmsS / q.medianIntervalS, 'g', 3));
+                        .arg(QString::number(100.0 * q.jitterRmsS / q.medianIntervalS, 'g', 3))
+                        .arg(QString::number(100.0 * q.jitterAllanChange, 'g', 2));
     }
     QString text = QObject::tr("The samples are not equidistant: %1.")
                        .arg(problems.join(QStringLiteral(", ")));
@@ -76,7 +78,7 @@ QString timingSummary(const logs::TimingQuality& q, bool withActions) {
             done << QObject::tr("gaps marked, not filled (the analysis treats the samples around "
                                 "them as consecutive)");
         }
-        if (q.medianIntervalS > 0.0 && q.jitterRmsS >= 0.01 * q.medianIntervalS) {
+        if (q.medianIntervalS > 0.0 && q.jitterMatters()) {
             done << QObject::tr("tau0 taken as the median interval");
         }
         if (!done.isEmpty()) {
@@ -122,7 +124,7 @@ void TimingPanel::setQuality(const QString& source, const logs::TimingQuality& q
                           .arg(source.toHtmlEscaped(),
                                summary.isEmpty()
                                    ? tr("Equidistant: no gap, duplicate or out-of-order sample, "
-                                        "jitter under 1 % of the interval.")
+                                        "and no jitter that changes the Allan plot by 1 %.")
                                    : summary.toHtmlEscaped()));
     const QList<QPair<QString, QString>> rows = {
         {tr("Samples"), QString::number(static_cast<qulonglong>(q.samples))},
@@ -131,6 +133,8 @@ void TimingPanel::setQuality(const QString& source, const logs::TimingQuality& q
         {tr("Mean interval"), seconds(q.meanIntervalS)},
         {tr("Jitter (RMS)"), seconds(q.jitterRmsS)},
         {tr("Jitter (largest)"), seconds(q.jitterMaxS)},
+        {tr("Jitter's effect on the first Allan points"),
+         QString::number(100.0 * q.jitterAllanChange, 'g', 2) + QStringLiteral(" %")},
         {tr("Out of order"), QString::number(static_cast<qulonglong>(q.outOfOrder))},
         {tr("Duplicated timestamps"), QString::number(static_cast<qulonglong>(q.duplicates))},
         {tr("Gaps (over 1.5 intervals)"), QString::number(static_cast<qulonglong>(q.gaps))},

@@ -45,6 +45,7 @@ std::string formatJson(const logs::LogTable& t, const logs::TimingQuality& q) {
         .field("mean_interval_s", q.meanIntervalS)
         .field("jitter_rms_s", q.jitterRmsS)
         .field("jitter_max_s", q.jitterMaxS)
+        .field("jitter_allan_change", q.jitterAllanChange)
         .field("duplicates", q.duplicates)
         .field("out_of_order", q.outOfOrder)
         .field("gaps", q.gaps)

@@ -7,6 +7,7 @@
 #include "logs/McapReader.h"
 #include "logs/Ros2SqliteReader.h"
 #include "logs/RosBagReader.h"
+#include "logs/TimingQuality.h"
 #include "logs/ULogReader.h"
 
 #include <algorithm>
@@ -165,6 +166,9 @@ LogContents csvContents(const std::string& path, const std::optional<TimeUnit>& 
     info.name = "csv";
     info.type = "csv (time " + std::string(timeUnitName(how.unit)) + ", unit from " + how.how + ")";
     info.messages = t.rows();
+    if (const double interval = nominalIntervalS(t.time); interval > 0.0) {
+        info.nominalRateHz = 1.0 / interval;
+    }
     info.firstNs = t.originNs;
     const double spanNs = std::min(t.time.back() * 1e9, 9e18);
     if (__builtin_add_overflow(t.originNs, static_cast<std::int64_t>(spanNs), &info.lastNs)) {

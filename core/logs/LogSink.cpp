@@ -1,6 +1,7 @@
 #include "logs/LogSink.h"
 
 #include "io/InputError.h"
+#include "logs/TimingQuality.h"
 
 #include <algorithm>
 #include <cmath>
@@ -211,6 +212,7 @@ void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
     lastAnyNs_ = std::max(lastAnyNs_, ns);
     anyMessage_ = true;
     if (read_ == nullptr) {
+        t.timesNs.push_back(ns);
         return;
     }
     if (timeSource_.empty()) {
@@ -240,7 +242,10 @@ void LogSink::message(std::size_t handle, std::int64_t logTimeNs,
 
 void LogSink::dropout(std::int64_t durationNs, const std::string& reason) {
     if (read_ != nullptr) {
-        gapsNs_.emplace_back(lastAnyNs_, durationNs);
+        // At the read topic's last sample, on its own clock (its header.stamp or timestamp
+        // field): the log time of the other topics can be another clock (issue 23: a dropout
+        // "at 1174.04 s" on a 0-6 s axis).
+        gapsNs_.emplace_back(timesNs_.empty() ? lastAnyNs_ : timesNs_.back(), durationNs);
         gapReasons_.push_back(reason);
     }
 }
@@ -260,6 +265,17 @@ LogContents LogSink::contents() const {
     c.format = format_;
     for (const Topic& t : topics_) {
         c.topics.push_back(t.info);
+        if (t.timesNs.size() >= 2) {
+            // The times as the read topic's table holds them: seconds since its first sample.
+            std::vector<double> seconds;
+            seconds.reserve(t.timesNs.size());
+            for (const std::int64_t ns : t.timesNs) {
+                seconds.push_back(secondsBetween(t.timesNs.front(), ns));
+            }
+            if (const double interval = nominalIntervalS(seconds); interval > 0.0) {
+                c.topics.back().nominalRateHz = 1.0 / interval;
+            }
+        }
         if (t.info.undecoded > 0) {
             c.warnings.push_back(t.info.name + ": " + std::to_string(t.info.undecoded) +
                                  " messages did not decode with their definition (skipped)");

@@ -51,6 +51,9 @@ private:
         int stampSec = -1; // header.stamp seconds and nanoseconds
         int stampNsec = -1;
         bool seen = false;
+        // Listing only: the decoded messages' times, for the topic's nominal rate (the estimator
+        // of the analysis, nominalIntervalS); 8 bytes a message while the log is listed.
+        std::vector<std::int64_t> timesNs;
     };
 
     void select(Topic& t);

@@ -32,6 +32,9 @@ double TopicInfo::spanS() const noexcept {
 }
 
 double TopicInfo::rateHz() const noexcept {
+    if (nominalRateHz > 0.0) {
+        return nominalRateHz;
+    }
     const double span = spanS();
     return messages > 1 && span > 0.0 ? static_cast<double>(messages - 1) / span : 0.0;
 }

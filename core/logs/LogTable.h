@@ -32,9 +32,14 @@ struct TopicInfo {
         fields; // the numeric fields, flattened ("gyro_rad[0]", "angular_velocity.x")
     std::vector<std::string> axes; // standard axis names the topic has ("gx", ..., "mz")
 
+    // 1 / the median interval of its timestamps (nominalIntervalS, TimingQuality.h), as the
+    // analysis takes it; 0 when not measured.
+    double nominalRateHz = 0.0;
+
     [[nodiscard]] bool isImu() const noexcept { return !axes.empty(); }
     [[nodiscard]] double spanS() const noexcept;
-    // (messages - 1) / span, or 0 with fewer than two messages.
+    // nominalRateHz when measured, else (messages - 1) / span, or 0 with fewer than two
+    // messages.
     [[nodiscard]] double rateHz() const noexcept;
 };
 

@@ -37,10 +37,26 @@ struct TimingQuality {
     std::vector<double> histogramCentres;
     std::vector<std::size_t> histogram;
     std::vector<std::string> actions; // what the app does about each problem, one line each
+    // What the jitter does to an Allan plot: the largest relative change of the first three
+    // overlapping Allan deviations (m = 1, 2, 4) of a reference white rate noise when it is
+    // integrated over the timestamps' own intervals instead of tau0 each (gaps left out).
+    double jitterAllanChange = 0.0;
 
-    // No out-of-order, duplicate or gap, and RMS jitter under 1 % of the interval.
+    // The jitter changes the first Allan points by 1 % or more (jitterAllanChange).
+    [[nodiscard]] bool jitterMatters() const noexcept;
+    // No out-of-order, duplicate or gap, and no jitter that matters.
     [[nodiscard]] bool equidistant() const noexcept;
 };
+
+// The nominal sample interval of timestamps timesS (seconds, any order): the median of the
+// positive intervals in time order, to the nanosecond; 0 when there is none. The one estimator
+// of a log's rate: the topic picker, the analysis's tau0 and the status bar (issue 23: they
+// said 199.657 and 204.583 Hz of one topic).
+[[nodiscard]] double nominalIntervalS(std::span<const double> timesS);
+
+// TimingQuality::jitterAllanChange of the intervals of sorted timestamps with nominal interval
+// tau0 (the first 2^17 intervals; a gap's interval counts as tau0).
+[[nodiscard]] double jitterAllanChange(std::span<const double> sortedS, double tau0);
 
 // Measures the timestamps timesS (seconds, in the file's order). Log dropouts (LogTable::gaps)
 // are added to the gap count by analyseTable.

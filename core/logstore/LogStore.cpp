@@ -87,6 +87,8 @@ void addTiming(std::vector<std::pair<std::string, std::string>>& a, const logs::
         figures += ' ';
         figures += std::to_string(n);
     }
+    figures += ' ';
+    figures += logs::numberText(q.jitterAllanChange);
     a.emplace_back("timing_figures", figures);
     std::string histogram;
     for (std::size_t i = 0; i < q.histogram.size() && i < q.histogramCentres.size(); ++i) {
@@ -213,7 +215,7 @@ std::optional<logs::TimingQuality> storedTiming(const store::SampleStore& store)
             if (key == "timing_figures") {
                 in >> q.samples >> q.medianIntervalS >> q.rateHz >> q.meanIntervalS >>
                     q.jitterRmsS >> q.jitterMaxS >> q.longestGapS >> q.missingSamples >>
-                    q.outOfOrder >> q.duplicates >> q.gaps >> q.bursts;
+                    q.outOfOrder >> q.duplicates >> q.gaps >> q.bursts >> q.jitterAllanChange;
                 figures = !in.fail();
             } else if (key == "timing_histogram") {
                 std::string bin;

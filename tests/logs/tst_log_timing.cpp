@@ -38,6 +38,7 @@ private slots:
     void jitterMeasured();
     void repairSortsAndDropsDuplicates();
     void logDropoutsCountAsGaps();
+    void dropoutInATimestampGapIsOneGap();
 };
 
 void TestLogTiming::regularSeriesIsEquidistant() {
@@ -86,8 +87,39 @@ void TestLogTiming::jitterMeasured() {
     // Half the intervals are 2e-4 off the median: RMS = 2e-4 / sqrt(2).
     QVERIFY(std::fabs(q.jitterRmsS - 2e-4 / std::sqrt(2.0)) < 1e-12);
     QVERIFY(std::fabs(q.jitterMaxS - 2e-4) < 1e-12);
-    QVERIFY(!q.equidistant()); // 1.4 % RMS
-    QVERIFY(anyActionHas(q, "jitter"));
+    // The median is one of the two intervals, 1 % above the mean: the analysis's tau0 is 1 % off
+    // what the timestamps say, and white noise integrated over them 1 % lower.
+    QVERIFY2(std::fabs(q.jitterAllanChange - 0.01) < 0.002,
+             qPrintable(QString::number(q.jitterAllanChange)));
+
+    // Issue 23: 1.4 % RMS about a median that is the mean moves the first Allan points by far
+    // under 1 %: no warning.
+    std::vector<double> even(201);
+    const double cycle[] = {0.0098, 0.0100, 0.0102, 0.0100};
+    for (std::size_t k = 1; k < even.size(); ++k) {
+        even[k] = even[k - 1] + cycle[k % 4];
+    }
+    const logs::TimingQuality e = logs::analyseTiming(even);
+    QVERIFY(std::fabs(e.jitterRmsS - 1.4142e-4) < 1e-7);
+    // Expected 1 - sqrt(1 + 2e-4) = 1e-4, and the scatter of 200 reference samples, about
+    // 2 j sqrt(2 / 200) = 3e-3 at most.
+    QVERIFY2(e.jitterAllanChange < 4e-3, qPrintable(QString::number(e.jitterAllanChange)));
+    QVERIFY(e.equidistant());
+    QVERIFY(!anyActionHas(e, "jitter"));
+
+    // Intervals alternating 0.007 and 0.013 s (tau0 the upper median, 0.013): the white noise
+    // integrated over them has mean(dt^2) / tau0^2 = (0.538^2 + 1) / 2 of the variance at
+    // m = 1, its deviation about 1 - sqrt(0.645) = 20 % lower.
+    std::vector<double> wide(201);
+    for (std::size_t k = 1; k < wide.size(); ++k) {
+        wide[k] = wide[k - 1] + (k % 2 == 0 ? 0.013 : 0.007);
+    }
+    const logs::TimingQuality w = logs::analyseTiming(wide);
+    const double expected = 1.0 - std::sqrt((std::pow(0.007 / 0.013, 2) + 1.0) / 2.0);
+    QVERIFY2(std::fabs(w.jitterAllanChange - expected) < 0.05,
+             qPrintable(QString::number(w.jitterAllanChange)));
+    QVERIFY(!w.equidistant());
+    QVERIFY(anyActionHas(w, "which changes the first Allan points by"));
 }
 
 void TestLogTiming::repairSortsAndDropsDuplicates() {
@@ -112,6 +144,24 @@ void TestLogTiming::logDropoutsCountAsGaps() {
     QCOMPARE(q.gaps, std::size_t{1});
     QCOMPARE(q.longestGapS, 0.15);
     QVERIFY(anyActionHas(q, "ULog dropout of 150 ms at byte 900 at 0.25 s: marked as a gap"));
+}
+
+// Issue 23: a dropout where the timestamps skip too is one gap ("2 gaps", then "1 gap" and the
+// dropout before), at a time since the first sample.
+void TestLogTiming::dropoutInATimestampGapIsOneGap() {
+    logs::LogTable table;
+    table.time = regular(50, 0.01);
+    for (std::size_t k = 25; k < table.time.size(); ++k) {
+        table.time[k] += 0.15;
+    }
+    table.columns = {std::vector<double>(50, 1.0)};
+    table.gaps = {{0.24, 0.15, "ULog dropout of 150 ms at byte 900"}};
+    const logs::TimingQuality q = logs::analyseTable(table);
+    QCOMPARE(q.gaps, std::size_t{1});
+    QVERIFY(anyActionHas(q, "1 gap (longest 0.16 s"));
+    QVERIFY(!anyActionHas(q, "2 gaps"));
+    QVERIFY(anyActionHas(q, "ULog dropout of 150 ms at byte 900 at 0.24 s: the gap of the "
+                            "timestamps there"));
 }
 
 QTEST_GUILESS_MAIN(TestLogTiming)
