@@ -140,6 +140,13 @@ double coefficientVariance(const MatrixXd& a, std::vector<Index> free, Index j) 
 NoiseModelFit fitMeasured(std::span<const allan::VariancePoint> measured, std::size_t samples,
                           double tau0, const NoiseFitOptions& options);
 
+// What to do about too few tau: a longer recording, or a wider tau range when the caller set
+// one (the words of no front end: the window has no range, the command line its options).
+std::string fewTausAdvice(const NoiseFitOptions& options) {
+    return options.tauMin > 0.0 || options.tauMax > 0.0 ? ": record longer or widen the tau range"
+                                                        : ": record longer";
+}
+
 } // namespace
 
 void checkFitInput(std::span<const double> rate, double tau0) {
@@ -196,8 +203,7 @@ NoiseModelFit fitNoiseModel(const allan::PhaseSeries& series, const NoiseFitOpti
     }
     if (factors.size() < 3) {
         throw io::InputError("the fit needs at least three octave-spaced tau in its range, got " +
-                             std::to_string(factors.size()) +
-                             ": record longer or widen --tau-min/--tau-max");
+                             std::to_string(factors.size()) + fewTausAdvice(options));
     }
     const std::vector<allan::VariancePoint> measured =
         allan::computeVariances(series, allan::Statistic::Oadev, factors);
@@ -224,8 +230,7 @@ NoiseModelFit fitNoiseModel(std::span<const allan::VariancePoint> oadev, std::si
     }
     if (measured.size() < 3) {
         throw io::InputError("the fit needs at least three octave-spaced tau in its range, got " +
-                             std::to_string(measured.size()) +
-                             ": record longer or widen --tau-min/--tau-max");
+                             std::to_string(measured.size()) + fewTausAdvice(options));
     }
     return fitMeasured(measured, samples, tau0, options);
 }
@@ -268,7 +273,7 @@ FitDesign fitDesign(std::span<const allan::VariancePoint> measured, double tau0,
     if (p <= k) {
         throw io::InputError("the fit of " + std::to_string(k) + " terms needs more than " +
                              std::to_string(k) + " octave-spaced tau, got " + std::to_string(p) +
-                             ": record longer or widen --tau-min/--tau-max");
+                             fewTausAdvice(options));
     }
     d.basis.resize(p, k);
     for (Index i = 0; i < p; ++i) {

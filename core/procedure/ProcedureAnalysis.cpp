@@ -395,10 +395,12 @@ void verdicts(const std::vector<oversampling::OversamplingAnalysis>& repeats, do
         reason += v.resultsMinimumColumn + 1 == cols
                       ? "max"
                       : std::to_string(result.factors[v.resultsMinimumColumn]);
+        // "The best cell" only for a row that is applicable: the wizard says there is no best
+        // cell when none is (issue 23), so a row that is not is only the lowest.
         if (i != result.best.row) {
-            reason += ", " + formatNumber(v.resultsMinimum / bestRowMinimum) + "x the best";
+            reason += ", " + formatNumber(v.resultsMinimum / bestRowMinimum) + "x the lowest";
         } else {
-            reason += ", the best cell";
+            reason += v.applicable ? ", the best cell" : ", the lowest of the rows";
         }
         if (v.predictionConsistent) {
             reason += "; the plot predicts its own spread";

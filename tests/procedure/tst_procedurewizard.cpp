@@ -267,6 +267,8 @@ void TestProcedureWizard::noApplicableRowNamesNoBestCell() {
     const QString verdicts = wizard.findChild<QLabel*>("verdicts")->text();
     QVERIFY2(!verdicts.contains("Best cell"), qPrintable(verdicts));
     QVERIFY(verdicts.contains("no best cell"));
+    // Issue 23: no row is called "the best cell" either (f2's reason said so).
+    QVERIFY2(verdicts.count("best cell", Qt::CaseInsensitive) == 1, qPrintable(verdicts));
     QTableWidget* table = wizard.resultsTable();
     for (int i = 0; i < table->rowCount(); ++i) {
         for (int j = 0; j < table->columnCount(); ++j) {
