@@ -14,11 +14,13 @@
 #include "Version.h"
 
 #include <QAction>
+#include <QApplication>
 #include <QCloseEvent>
 #include <QDragEnterEvent>
 #include <QDropEvent>
 #include <QFileDialog>
 #include <QFileInfo>
+#include <QKeyEvent>
 #include <QMenuBar>
 #include <QMessageBox>
 #include <QMimeData>
@@ -67,6 +69,7 @@ MainWindow::MainWindow(QWidget* parent)
     buildMenus();
     restoreSettings();
     updateTitle();
+    qApp->installEventFilter(this);
 }
 
 // The controllers stop their threads and wait for their workers as they go (live_ first).
@@ -304,6 +307,29 @@ void MainWindow::togglePause() {
 
 // ---- Images and the Allan table -------------------------------------------------------------
 
+ExportContext MainWindow::exportContext() const {
+    ExportContext context;
+    if (session()) {
+        const QString recording = recordingPath();
+        context.source = recording.isEmpty() ? bar_->port() : recording;
+    } else if (data_) {
+        context.source = QString::fromStdString(data_->source);
+    }
+    for (const analysis::AllanChannelResult& ch : allan_->result().channels) {
+        if (ch.error.empty()) {
+            context.channels << QString::fromStdString(ch.name);
+        }
+    }
+    return context;
+}
+
+QString MainWindow::proposedExportName(const QString& suffix) const {
+    const analysis::AllanJobResult& result = allan_->result();
+    const std::string_view stat = allan::statisticName(result.settings.statistic);
+    return exportContext().proposedName(
+        result, QString::fromLatin1(stat.data(), static_cast<qsizetype>(stat.size())), suffix);
+}
+
 QString MainWindow::exportImage(const QString& path, ImageExportDialog::Target target, QSize size,
                                 double dpi) {
     QList<QCustomPlot*> plots;
@@ -313,7 +339,21 @@ QString MainWindow::exportImage(const QString& path, ImageExportDialog::Target t
     if (target != ImageExportDialog::Target::TimeSeries) {
         plots << allan_->plot();
     }
-    const QString error = PlotExporter::exportImage(plots, path, size, dpi);
+    const ExportContext context = exportContext();
+    const QString title = target == ImageExportDialog::Target::TimeSeries
+                              ? context.title(tr("time series"))
+                              : context.title(allan_->result());
+    const QString error = PlotExporter::exportImage(plots, path, size, dpi, title);
+    if (!error.isEmpty()) {
+        showError(error);
+    } else {
+        statusBar()->showMessage(tr("Wrote %1").arg(path), 5000);
+    }
+    return error;
+}
+
+QString MainWindow::exportAllanTable(const QString& path) {
+    const QString error = PlotExporter::exportAllanTable(allan_->result(), path, exportContext());
     if (!error.isEmpty()) {
         showError(error);
     } else {
@@ -328,7 +368,8 @@ void MainWindow::exportImageDialog() {
         return;
     }
     const QString path = QFileDialog::getSaveFileName(
-        this, tr("Export image"), FileOpener::lastFolder() + QStringLiteral("/allan.png"),
+        this, tr("Export image"),
+        FileOpener::lastFolder() + QLatin1Char('/') + proposedExportName(QStringLiteral("png")),
         tr("PNG (*.png);;JPEG (*.jpg *.jpeg);;PDF (*.pdf);;SVG (*.svg)"));
     if (!path.isEmpty()) {
         FileOpener::rememberFolder(path);
@@ -337,17 +378,34 @@ void MainWindow::exportImageDialog() {
 }
 
 void MainWindow::exportAllanTableDialog() {
-    const QString path = QFileDialog::getSaveFileName(
-        this, tr("Export Allan table"), FileOpener::lastFolder() + QStringLiteral("/allan.csv"),
-        tr("CSV (*.csv);;JSON (*.json)"));
+    const QString path = QFileDialog::getSaveFileName(this, tr("Export Allan table"),
+                                                      FileOpener::lastFolder() + QLatin1Char('/') +
+                                                          proposedExportName(QStringLiteral("csv")),
+                                                      tr("CSV (*.csv);;JSON (*.json)"));
     if (path.isEmpty()) {
         return;
     }
     FileOpener::rememberFolder(path);
-    const QString error = PlotExporter::exportAllanTable(allan_->result(), path);
-    if (!error.isEmpty()) {
-        showError(error);
+    (void)exportAllanTable(path);
+}
+
+bool MainWindow::eventFilter(QObject* watched, QEvent* event) {
+    if (event->type() != QEvent::ShortcutOverride || !watched->isWidgetType() ||
+        static_cast<QWidget*>(watched)->window() != this) {
+        return QMainWindow::eventFilter(watched, event);
     }
+    const auto* key = static_cast<QKeyEvent*>(event);
+    if ((key->modifiers() & Qt::ControlModifier) == 0) {
+        return QMainWindow::eventFilter(watched, event);
+    }
+    const QKeySequence pressed(key->keyCombination());
+    for (const QAction* action : menuBar()->findChildren<QAction*>()) {
+        if (action->isEnabled() && action->shortcut() == pressed) {
+            event->ignore(); // not the line edit's: the shortcut goes to the action
+            return true;
+        }
+    }
+    return QMainWindow::eventFilter(watched, event);
 }
 
 } // namespace imutester::ui

@@ -4,6 +4,7 @@
 #include "ImageExportDialog.h"
 #include "LiveSessionController.h"
 #include "LogOpenDialog.h"
+#include "PlotExporter.h"
 #include "TimeSeriesBuffer.h"
 #include "TimeSeriesExportController.h"
 #include "TimingController.h"
@@ -79,9 +80,15 @@ public:
     // Milliseconds between live Allan refreshes (default 3000).
     void setAnalysisInterval(int ms) { live_->setAnalysisInterval(ms); }
 
-    // Writes an image of a plot or the whole view; returns "" or the error shown.
+    // Writes an image of a plot or the whole view, titled with the source, the date and the
+    // channels (exportContext); returns "" or the error shown.
     QString exportImage(const QString& path, ImageExportDialog::Target target, QSize size,
                         double dpi);
+    // Writes the Allan table and fit (CSV or JSON) with the source and the date.
+    QString exportAllanTable(const QString& path);
+    // What the exports say about the data on screen, and the names they propose.
+    [[nodiscard]] ExportContext exportContext() const;
+    [[nodiscard]] QString proposedExportName(const QString& suffix) const;
 
     [[nodiscard]] AllanView* allanView() const noexcept { return allan_; }
     [[nodiscard]] TimeSeriesView* timeSeriesView() const noexcept { return series_; }
@@ -117,6 +124,9 @@ public slots:
     void togglePause();
 
 protected:
+    // The window's Ctrl shortcuts win over a focused line edit's own bindings (Ctrl+E, Ctrl+K
+    // move and cut in the Port box on X11): issue 23.
+    bool eventFilter(QObject* watched, QEvent* event) override;
     void dragEnterEvent(QDragEnterEvent* event) override;
     void dropEvent(QDropEvent* event) override;
     void closeEvent(QCloseEvent* event) override;

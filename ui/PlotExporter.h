@@ -2,9 +2,11 @@
 
 #include "analysis/AllanJob.h"
 
+#include <QDateTime>
 #include <QList>
 #include <QSize>
 #include <QString>
+#include <QStringList>
 
 #include <cstddef>
 #include <memory>
@@ -17,18 +19,39 @@ namespace imutester::ui {
 
 class TimeSeriesBuffer;
 
+// What an export says about where its numbers come from (issue 23): the source (a file, a log's
+// topic, a port), when it was exported, and the channels shown. In the image's title and the
+// tables' headers.
+struct ExportContext {
+    QString source; // "" when unknown
+    QDateTime exported = QDateTime::currentDateTimeUtc();
+    QStringList channels;
+
+    // "source — OADEV of gx, gy, gz (deg/s) — exported 2026-12-21 09:40 UTC".
+    [[nodiscard]] QString title(const analysis::AllanJobResult& result) const;
+    // "source — what — exported ..." (the time series' title).
+    [[nodiscard]] QString title(const QString& what) const;
+    // A file name to propose: the source's base name, the statistic and the units
+    // ("board7_oadev_deg-s.png"), so that one board's export does not overwrite the last's.
+    [[nodiscard]] QString proposedName(const analysis::AllanJobResult& result, const QString& what,
+                                       const QString& suffix) const;
+};
+
 // Writes plots and tables to files. Image format from the file's suffix: .png, .jpg/.jpeg
 // (raster at size pixels, tagged with dpi), .pdf and .svg (vector, size at dpi). Several plots
 // are laid side by side (the whole view), each in proportion to its width on screen.
 // Functions return an empty string on success, else the message to show (file and reason).
 class PlotExporter {
 public:
+    // A title, when given, is a line above the plots.
     [[nodiscard]] static QString exportImage(const QList<QCustomPlot*>& plots, const QString& path,
-                                             QSize size, double dpi);
+                                             QSize size, double dpi, const QString& title = {});
     // The Allan points of every channel: CSV (one row per channel and tau) or JSON (the same
-    // fields as `imutester-cli adev --format json`, one object per channel), from the suffix.
+    // fields as `imutester-cli adev --format json`, one object per channel), from the suffix;
+    // both with the source, the date and each channel's noise terms (its fit) or fit error.
     [[nodiscard]] static QString exportAllanTable(const analysis::AllanJobResult& result,
-                                                  const QString& path);
+                                                  const QString& path,
+                                                  const ExportContext& context = {});
     // Time and every column of buffer over [tBegin, tEnd] (all when not given) as CSV,
     // physical units unless raw. At once (TimeSeriesExport in one slice).
     [[nodiscard]] static QString exportTimeSeries(const TimeSeriesBuffer& buffer,

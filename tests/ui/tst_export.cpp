@@ -1,20 +1,28 @@
 // Export from the real window: every image format, the Allan table, the time series.
 #include "AllanView.h"
+#include "ConnectionBar.h"
 #include "MainWindow.h"
 #include "PlotExporter.h"
 #include "TimeSeriesView.h"
 
+#include <QApplication>
+#include <QComboBox>
+#include <QDialog>
 #include <QDir>
 #include <QFile>
+#include <QFileInfo>
 #include <QImage>
 #include <QJsonArray>
 #include <QJsonDocument>
 #include <QJsonObject>
+#include <QKeyEvent>
+#include <QLineEdit>
 #include <QSignalSpy>
 #include <QStandardPaths>
 #include <QSvgRenderer>
 #include <QTemporaryDir>
 #include <QTest>
+#include <QTimer>
 #include <QToolButton>
 #include <QXmlStreamReader>
 
@@ -27,6 +35,9 @@ private slots:
     void images_data();
     void images();
     void allanTable();
+    void exportsSayWhatWhereAndWhen();
+    void wholeViewKeepsTheAllanLegend();
+    void exportShortcutFromThePortBox();
     void timeSeries();
     void longTimeSeriesInSlices();
 
@@ -147,11 +158,191 @@ void TestExport::allanTable() {
     QFile cf(csv);
     QVERIFY(cf.open(QIODevice::ReadOnly | QIODevice::Text));
     const QStringList lines = QString::fromUtf8(cf.readAll()).split('\n', Qt::SkipEmptyParts);
-    QCOMPARE(static_cast<std::size_t>(lines.size()), points + 2); // comment and header rows
-    QVERIFY(lines[1].startsWith(QStringLiteral("channel,unit,tau,m,n,dev")));
-    const QStringList first = lines[2].split(',');
+    // The comment lines (what, the source, the date, each channel's fit), then the header.
+    qsizetype header = 0;
+    while (header < lines.size() && lines[header].startsWith(QLatin1Char('#'))) {
+        ++header;
+    }
+    QCOMPARE(static_cast<std::size_t>(lines.size() - header - 1), points);
+    QVERIFY(lines[header].startsWith(QStringLiteral("channel,unit,tau,m,n,dev")));
+    const QStringList first = lines[header + 1].split(',');
     QCOMPARE(first[0], QStringLiteral("gx"));
     QCOMPARE(first[5].toDouble(), result.channels[0].deviation.points[0].dev);
+}
+
+namespace {
+void keepForTheReport(const QString& path);
+} // namespace
+
+// Issue 23 item 6: the table says its source, date and fit; the image its title; the names
+// proposed come from the source and the unit, not allan.png for every board.
+void TestExport::exportsSayWhatWhereAndWhen() {
+    const analysis::AllanJobResult& result = window_->allanView()->result();
+    const QString csv = dir_.filePath(QStringLiteral("told.csv"));
+    const QString json = dir_.filePath(QStringLiteral("told.json"));
+    QCOMPARE(window_->exportAllanTable(csv), QString());
+    QCOMPARE(window_->exportAllanTable(json), QString());
+    QFile cf(csv);
+    QVERIFY(cf.open(QIODevice::ReadOnly | QIODevice::Text));
+    const QString text = QString::fromUtf8(cf.readAll());
+    QVERIFY2(text.contains(QStringLiteral("# source: ") + QStringLiteral(IMUTESTER_TEST_DATA) +
+                           QStringLiteral("/ui/white_noise_100hz.csv\n")),
+             qPrintable(text.left(400)));
+    const QString today = QDateTime::currentDateTimeUtc().toString(QStringLiteral("yyyy-MM-dd"));
+    QVERIFY(text.contains(QStringLiteral("# exported: ") + today));
+    // Each channel's fit: its five terms, N as the window's table has it.
+    const analysis::AllanChannelResult& gx = result.channels.at(0);
+    QVERIFY(gx.fit.has_value());
+    const QString fitLine = text.section(QStringLiteral("# fit gx: "), 1).section('\n', 0, 0);
+    for (const char* term : {"Q ", ", N ", ", B ", ", K ", ", R "}) {
+        QVERIFY2(fitLine.contains(QLatin1String(term)), qPrintable(fitLine));
+    }
+
+    QFile jf(json);
+    QVERIFY(jf.open(QIODevice::ReadOnly));
+    const QJsonObject doc = QJsonDocument::fromJson(jf.readAll()).object();
+    QVERIFY(doc.value(QStringLiteral("source")).toString().endsWith("white_noise_100hz.csv"));
+    QVERIFY(doc.value(QStringLiteral("exported")).toString().startsWith(today));
+    const QJsonObject n = doc.value(QStringLiteral("channels"))
+                              .toArray()[0]
+                              .toObject()
+                              .value(QStringLiteral("fit"))
+                              .toObject()
+                              .value(QStringLiteral("terms"))
+                              .toObject()
+                              .value(QStringLiteral("N"))
+                              .toObject();
+    QCOMPARE(n.value(QStringLiteral("value")).toDouble(), (*gx.fit)[noise::NoiseTerm::N].value);
+    QCOMPARE(n.value(QStringLiteral("resolved")).toBool(), (*gx.fit)[noise::NoiseTerm::N].resolved);
+
+    // Names from the source, the statistic and the unit.
+    const QString png = window_->proposedExportName(QStringLiteral("png"));
+    QVERIFY2(png.startsWith(QStringLiteral("white_noise_100hz_oadev")) && png.endsWith(".png"),
+             qPrintable(png));
+    QVERIFY(!png.contains(QLatin1Char('/')));
+    QVERIFY(window_->proposedExportName(QStringLiteral("csv")).endsWith(QStringLiteral(".csv")));
+
+    // The image's title: source, channels, date (an SVG keeps it as its <title>).
+    const QString svg = dir_.filePath(QStringLiteral("titled.svg"));
+    QCOMPARE(
+        window_->exportImage(svg, ui::ImageExportDialog::Target::AllanPlot, QSize(900, 600), 96.0),
+        QString());
+    QFile sf(svg);
+    QVERIFY(sf.open(QIODevice::ReadOnly));
+    const QString title = QString::fromUtf8(sf.readAll())
+                              .section(QStringLiteral("<title>"), 1)
+                              .section(QStringLiteral("</title>"), 0, 0);
+    QVERIFY2(title.contains(QStringLiteral("white_noise_100hz.csv")) &&
+                 title.contains(QStringLiteral("OADEV of gx")) && title.contains(today),
+             qPrintable(title));
+    // And on the picture: dark pixels (the title's text) in the band above the plot.
+    const QString titled = dir_.filePath(QStringLiteral("titled.png"));
+    QCOMPARE(window_->exportImage(titled, ui::ImageExportDialog::Target::AllanPlot, QSize(900, 600),
+                                  96.0),
+             QString());
+    QImage image;
+    QVERIFY(image.load(titled));
+    int dark = 0;
+    for (int y = 0; y < 14; ++y) {
+        for (int x = 0; x < image.width(); ++x) {
+            dark += qGray(image.pixel(x, y)) < 100;
+        }
+    }
+    QVERIFY2(dark > 50, qPrintable(QString::number(dark)));
+    keepForTheReport(titled);
+}
+
+// Issue 23 item 6: the whole view at the Allan plot's own size lays the Allan plot out at its
+// screen size at least (scaled down), so its legend keeps every column.
+void TestExport::wholeViewKeepsTheAllanLegend() {
+    QCustomPlot* plot = window_->allanView()->plot();
+    plot->replot();
+    const QSize screen = plot->size();
+    const QString path = dir_.filePath(QStringLiteral("whole-at-screen.png"));
+    QCOMPARE(window_->exportImage(path, ui::ImageExportDialog::Target::WholeView, screen, 96.0),
+             QString());
+    // The legend's place in the last painting (the export's) is kept until the plot replots: it
+    // had the width its columns need (laid out at a part of its width before, it was cut).
+    const QRect legend = plot->legend->outerRect();
+    QVERIFY2(legend.left() >= 0 && legend.width() >= plot->legend->minimumOuterSizeHint().width(),
+             qPrintable(QStringLiteral("legend %1 px from %2, needs %3 px")
+                            .arg(legend.width())
+                            .arg(legend.left())
+                            .arg(plot->legend->minimumOuterSizeHint().width())));
+    keepForTheReport(path);
+    plot->replot();
+}
+
+namespace {
+
+// With IMUTESTER_SHOTS set (a folder), a copy of an exported image for the report.
+void keepForTheReport(const QString& path) {
+    const QString folder = qEnvironmentVariable("IMUTESTER_SHOTS");
+    if (!folder.isEmpty()) {
+        const QString copy = folder + QStringLiteral("/export-") + QFileInfo(path).fileName();
+        QFile::remove(copy);
+        QFile::copy(path, copy);
+    }
+}
+
+// A line edit as X11's key bindings make every one (and the Port box's): it claims Ctrl+E (End)
+// for itself, so a window shortcut on it never fires unless the window takes it first. The
+// offscreen platform has Windows' bindings, where a line edit leaves Ctrl+E alone.
+class EmacsLineEdit : public QLineEdit {
+public:
+    using QLineEdit::QLineEdit;
+
+protected:
+    bool event(QEvent* e) override {
+        if (e->type() == QEvent::ShortcutOverride) {
+            const auto* key = static_cast<QKeyEvent*>(e);
+            if (key->key() == Qt::Key_E && key->modifiers() == Qt::ControlModifier) {
+                e->accept();
+                return true;
+            }
+        }
+        return QLineEdit::event(e);
+    }
+};
+
+// Presses Ctrl+E on target; the class of the modal dialog it opened ("" for none), rejected.
+QString modalOpenedByCtrlE(QWidget* target) {
+    QString opened;
+    QTimer poll;
+    QObject::connect(&poll, &QTimer::timeout, [&opened] {
+        if (QWidget* modal = QApplication::activeModalWidget()) {
+            opened = QString::fromLatin1(modal->metaObject()->className());
+            static_cast<QDialog*>(modal)->reject();
+        }
+    });
+    poll.start(20);
+    QTest::keyClick(target, Qt::Key_E, Qt::ControlModifier);
+    poll.stop();
+    return opened;
+}
+
+} // namespace
+
+// Issue 23 item 6: Ctrl+E opens the image export wherever the focus is, the Port box (where it
+// lands after opening a file) included: there a line edit takes Ctrl+E as End on X11.
+void TestExport::exportShortcutFromThePortBox() {
+    window_->activateWindow();
+    QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+    auto* port = window_->connectionBar()->findChild<QComboBox*>(QStringLiteral("portCombo"));
+    QVERIFY(port != nullptr && port->lineEdit() != nullptr);
+    port->lineEdit()->setFocus();
+    QVERIFY(QTest::qWaitFor([&] { return port->lineEdit()->hasFocus(); }, 2000));
+    QCOMPARE(modalOpenedByCtrlE(port->lineEdit()),
+             QStringLiteral("imutester::ui::ImageExportDialog"));
+    // A field that claims Ctrl+E, as the Port box does on X11.
+    auto* field = new EmacsLineEdit(window_->connectionBar());
+    field->show();
+    window_->activateWindow(); // back from the dialog
+    QVERIFY(QTest::qWaitForWindowActive(window_.get()));
+    field->setFocus();
+    QVERIFY(QTest::qWaitFor([&] { return field->hasFocus(); }, 2000));
+    QCOMPARE(modalOpenedByCtrlE(field), QStringLiteral("imutester::ui::ImageExportDialog"));
+    delete field;
 }
 
 void TestExport::timeSeries() {
