@@ -27,8 +27,29 @@ constexpr ReferenceSlope kSlopes[] = {
     {1.0, "+1", "+1 rate ramp", Qt::DashDotDotLine},
 };
 
-// What the noise identification's alpha (S_y(f) ~ f^alpha) is called (SP 1065, Table 5).
-QString noiseName(int alpha) {
+// What the noise identification's alpha (S_y(f) ~ f^alpha) is called (SP 1065, Table 5), in
+// the words of the sensor: a gyroscope's or accelerometer's samples are rates, so white FM is
+// their white rate noise, the angle (velocity) random walk of IEEE Std 952.
+QString noiseName(int alpha, noise::Sensor sensor) {
+    const bool gyro = sensor == noise::Sensor::Gyroscope;
+    if (gyro || sensor == noise::Sensor::Accelerometer) {
+        switch (alpha) {
+        case 2:
+            return gyro ? QObject::tr("angle quantization") : QObject::tr("velocity quantization");
+        case 1:
+            return gyro ? QObject::tr("flicker angle noise")
+                        : QObject::tr("flicker velocity noise");
+        case 0:
+            return gyro ? QObject::tr("white rate noise, angle random walk")
+                        : QObject::tr("white acceleration noise, velocity random walk");
+        case -1:
+            return QObject::tr("flicker rate noise, bias instability");
+        case -2:
+            return gyro ? QObject::tr("rate random walk") : QObject::tr("acceleration random walk");
+        default:
+            return QString();
+        }
+    }
     switch (alpha) {
     case 2:
         return QObject::tr("white PM");
@@ -47,6 +68,19 @@ QString noiseName(int alpha) {
 }
 
 } // namespace
+
+bool segmentCrossesRect(const QLineF& line, const QRectF& rect) {
+    if (rect.contains(line.p1()) || rect.contains(line.p2())) {
+        return true;
+    }
+    const QLineF edges[] = {{rect.topLeft(), rect.topRight()},
+                            {rect.topRight(), rect.bottomRight()},
+                            {rect.bottomRight(), rect.bottomLeft()},
+                            {rect.bottomLeft(), rect.topLeft()}};
+    return std::any_of(std::begin(edges), std::end(edges), [&](const QLineF& e) {
+        return line.intersects(e) == QLineF::BoundedIntersection;
+    });
+}
 
 AllanPlot::AllanPlot(QWidget* parent)
     : QCustomPlot(parent) {
@@ -72,6 +106,14 @@ AllanPlot::AllanPlot(QWidget* parent)
     plotLayout()->setRowStretchFactor(1, 0.001);
     legend->setFillOrder(QCPLayoutGrid::foColumnsFirst);
     legend->setWrap(3);
+    // As many columns as the width holds: fewer rows leave the axes their height (issue 23).
+    connect(this, &QCustomPlot::beforeReplot, this, &AllanPlot::fitLegendColumns);
+    // The slope labels keep off the curves at every size (the tables' tab resizes the plot).
+    connect(this, &QCustomPlot::afterLayout, this, [this] {
+        if (!labelPlaces_.empty() && axisRect()->rect() != placedFor_) {
+            placeSlopeLabels();
+        }
+    });
     legend->setBorderPen(Qt::NoPen);
     legend->setMargins(QMargins(4, 0, 4, 2));
     PlotStyle::apply(this);
@@ -94,10 +136,45 @@ AllanPlot::AllanPlot(QWidget* parent)
     });
 }
 
+void AllanPlot::fitLegendColumns() {
+    // The grid's cells in their order; the empty ones a previous wrap left are no items.
+    std::vector<int> widths;
+    for (int i = 0; i < legend->itemCount(); ++i) {
+        if (const QCPAbstractLegendItem* item = legend->item(i)) {
+            widths.push_back(item->minimumOuterSizeHint().width());
+        }
+    }
+    const int count = static_cast<int>(widths.size());
+    if (count == 0) {
+        return;
+    }
+    const int room = viewport().width() - legend->margins().left() - legend->margins().right();
+    int columns = 1;
+    for (int k = count; k > 1; --k) {
+        int total = legend->columnSpacing() * (k - 1);
+        for (int c = 0; c < k; ++c) {
+            int widest = 0;
+            for (int i = c; i < count; i += k) {
+                widest = std::max(widest, widths[static_cast<std::size_t>(i)]);
+            }
+            total += widest;
+        }
+        if (total <= room) {
+            columns = k;
+            break;
+        }
+    }
+    if (columns != legend->wrap()) {
+        legend->setWrap(columns);
+        legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, true); // rearranges the items
+    }
+}
+
 void AllanPlot::clearDrawing() {
     overlays_.clear();
     slopeGraphs_.clear();
     slopeLabels_.clear();
+    labelPlaces_.clear();
     clearGraphs();
     clearItems();
     for (QCPErrorBars* b : bars_) {
@@ -110,6 +187,7 @@ void AllanPlot::clearDrawing() {
 QStringList AllanPlot::draw(const analysis::AllanJobResult& result, const Layers& layers,
                             const SensorOf& sensorOf) {
     shown_ = &result;
+    sensorOf_ = sensorOf;
     clearDrawing();
     Extent extent;
     QStringList units;
@@ -286,6 +364,41 @@ void AllanPlot::describe() {
     setAccessibleDescription(parts.isEmpty() ? tr("No curves") : parts.join(QStringLiteral("; ")));
 }
 
+std::optional<QPointF> AllanPlot::freeLabelPlace(QPointF at, QSizeF size, bool rightOf,
+                                                 std::vector<QRectF>& taken) const {
+    const QRectF area = axisRect()->rect();
+    if (area.width() <= 50) {
+        return at; // not laid out yet: pixels mean nothing
+    }
+    // The curves as pixel segments.
+    std::vector<QLineF> segments;
+    for (const QCPGraph* g : curves_) {
+        for (int i = 1; i < g->dataCount(); ++i) {
+            segments.emplace_back(xAxis->coordToPixel(g->dataMainKey(i - 1)),
+                                  yAxis->coordToPixel(g->dataMainValue(i - 1)),
+                                  xAxis->coordToPixel(g->dataMainKey(i)),
+                                  yAxis->coordToPixel(g->dataMainValue(i)));
+        }
+    }
+    for (int step = 0; step <= 16; ++step) {
+        // 0, up, down, two up, two down, ... half a label's height at a time.
+        const double dy = (step % 2 == 1 ? -1.0 : 1.0) * ((step + 1) / 2) * size.height() * 0.5;
+        const QPointF p(at.x(), at.y() + dy);
+        const QRectF rect(rightOf ? p.x() : p.x() - size.width(), p.y() - size.height(),
+                          size.width(), size.height());
+        if (!area.contains(rect) ||
+            std::any_of(taken.begin(), taken.end(),
+                        [&](const QRectF& r) { return r.intersects(rect); }) ||
+            std::any_of(segments.begin(), segments.end(),
+                        [&](const QLineF& l) { return segmentCrossesRect(l, rect); })) {
+            continue;
+        }
+        taken.push_back(rect);
+        return p;
+    }
+    return std::nullopt;
+}
+
 void AllanPlot::drawSlopes() {
     // The fan is anchored on the first curve: left of the anchor the falling slopes, right of it
     // the rising ones, so each guide lies where its noise dominates a typical IMU curve. The
@@ -336,7 +449,6 @@ void AllanPlot::drawSlopes() {
     QFont f = font();
     f.setPointSizeF(f.pointSizeF() * 0.85);
     const QFontMetricsF metrics(f);
-    std::vector<QRectF> taken;
     for (const ReferenceSlope& s : kSlopes) {
         // The falling guides run from the leftmost tau to the anchor, the rising ones onwards.
         double a = t0;
@@ -357,32 +469,37 @@ void AllanPlot::drawSlopes() {
         g->setPen(QPen(color, 1, s.pen));
         g->setData({a, b}, {d0 * std::pow(a / t0, s.slope), d0 * std::pow(b / t0, s.slope)}, true);
         slopeGraphs_.push_back(g);
-        // Only the slope at the guide's end, where the curve is not: its meaning is in the legend.
-        // A label that would overlap another is left out.
+        // Only the slope at the guide's end: its meaning is in the legend. The label goes where
+        // no curve and no other label is (issue 23: they sat on the curves), moved up or down
+        // from the guide's end, again whenever the axes change size (placeSlopeLabels); one
+        // that finds no room is hidden.
         const double lx = s.slope < 0.0 ? a : b;
-        const double ly = d0 * std::pow(lx / t0, s.slope);
         const QString text = QString::fromUtf8(s.label);
-        const QPointF at(xAxis->coordToPixel(lx), yAxis->coordToPixel(ly));
         const QSizeF size = metrics.size(Qt::TextSingleLine, text) + QSizeF(4, 2);
-        const QRectF rect =
-            s.slope < 0.0 ? QRectF(at.x(), at.y() - size.height(), size.width(), size.height())
-                          : QRectF(at.x() - size.width(), at.y() - size.height(), size.width(),
-                                   size.height());
-        const bool laidOut = axisRect()->width() > 50; // pixels mean something
-        if (laidOut && std::any_of(taken.begin(), taken.end(),
-                                   [&](const QRectF& r) { return r.intersects(rect); })) {
-            continue;
-        }
-        taken.push_back(rect);
         auto* label = new QCPItemText(this);
         label->setClipToAxisRect(true);
-        label->position->setCoords(lx, ly);
         label->setPositionAlignment((s.slope < 0.0 ? Qt::AlignLeft : Qt::AlignRight) |
                                     Qt::AlignBottom);
         label->setText(text);
         label->setColor(color.darker(100));
         label->setFont(f);
         slopeLabels_.push_back(label);
+        labelPlaces_.push_back({label, lx, d0 * std::pow(lx / t0, s.slope), size, s.slope < 0.0});
+    }
+    placeSlopeLabels();
+}
+
+void AllanPlot::placeSlopeLabels() {
+    placedFor_ = axisRect()->rect();
+    std::vector<QRectF> taken;
+    for (const LabelPlace& p : labelPlaces_) {
+        const std::optional<QPointF> at =
+            freeLabelPlace(QPointF(xAxis->coordToPixel(p.tau), yAxis->coordToPixel(p.dev)), p.size,
+                           p.rightOf, taken);
+        p.label->setVisible(at.has_value());
+        if (at) {
+            p.label->position->setCoords(p.tau, yAxis->pixelToCoord(at->y()));
+        }
     }
 }
 
@@ -419,7 +536,8 @@ QString AllanPlot::pointToolTip(const QString& channel, int index) const {
             lines << tr("no confidence interval for this point");
         }
         lines << tr("n = %1 terms").arg(p.n);
-        const QString noise = noiseName(p.alpha);
+        const QString noise =
+            noiseName(p.alpha, sensorOf_ ? sensorOf_(ch.name) : noise::Sensor::Other);
         if (p.edf > 0.0 && !noise.isEmpty()) {
             lines << tr("noise: \u03b1 = %1 (%2)").arg(p.alpha).arg(noise);
         }
@@ -452,6 +570,9 @@ QString AllanPlot::pointToolTipAt(QPointF pixel) const {
 std::vector<QRectF> AllanPlot::slopeLabelRects() const {
     std::vector<QRectF> rects;
     for (const QCPItemText* label : slopeLabels_) {
+        if (!label->visible()) {
+            continue;
+        }
         const QPointF at = label->position->pixelPosition();
         const QSizeF size =
             QFontMetricsF(label->font()).size(Qt::TextSingleLine, label->text()) + QSizeF(4, 2);

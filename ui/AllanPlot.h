@@ -3,16 +3,22 @@
 #include "analysis/AllanJob.h"
 
 #include <QHash>
+#include <QLineF>
 #include <QRectF>
 #include <QStringList>
 #include <qcustomplot.h>
 
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 namespace imutester::ui {
+
+// True when the segment line touches rect (an end inside, or crossing an edge): a label there
+// would sit on a curve.
+[[nodiscard]] bool segmentCrossesRect(const QLineF& line, const QRectF& rect);
 
 // The Allan view's log-log stability plot: one curve per channel with its confidence interval
 // as error bars, the reference slopes of IEEE Std 952 with their labels, the overlays of the
@@ -78,13 +84,34 @@ private:
     void setRanges(const Extent& extent);
     void drawOverlays(bool repaired, bool model);
     void drawSlopes();
+    // Places the slope labels off the curves and each other at the axes' current size.
+    void placeSlopeLabels();
+    // The legend's columns: as many as the plot's width holds.
+    void fitLegendColumns();
+    // Where a slope label of size fits near at (its anchor: bottom left when rightOf, else
+    // bottom right) off every curve and every rect in taken (which it joins); nullopt when
+    // there is no room.
+    [[nodiscard]] std::optional<QPointF> freeLabelPlace(QPointF at, QSizeF size, bool rightOf,
+                                                        std::vector<QRectF>& taken) const;
     [[nodiscard]] QString pointToolTipAt(QPointF pixel) const;
 
     const analysis::AllanJobResult* shown_ = nullptr; // the drawn result, owned by the caller
+    SensorOf sensorOf_;                               // the tooltips' words for the noise
     QHash<QString, QCPGraph*> curves_;
     std::vector<QCPErrorBars*> bars_;
     std::vector<QCPGraph*> slopeGraphs_;
     std::vector<QCPItemText*> slopeLabels_;
+    // Where each slope label belongs (its guide's end) and its size, to place it again when the
+    // axes change size; placedFor_ the axes' rect it was placed for.
+    struct LabelPlace {
+        QCPItemText* label = nullptr;
+        double tau = 0.0;
+        double dev = 0.0;
+        QSizeF size;
+        bool rightOf = true;
+    };
+    std::vector<LabelPlace> labelPlaces_;
+    QRect placedFor_;
     QHash<QString, QCPGraph*> overlays_;
     // Where the slope fan is anchored (kept over draws, see drawSlopes).
     struct SlopeAnchor {

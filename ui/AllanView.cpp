@@ -20,6 +20,12 @@
 #include <memory>
 
 namespace imutester::ui {
+namespace {
+
+constexpr int kPlotAxesMinimum = 250; // the Allan plot's axes, in px, with the tables open
+constexpr int kTablesMinimum = 120;   // the tab bar, the header and two rows
+
+} // namespace
 
 AllanView::AllanView(QWidget* parent)
     : QWidget(parent) {
@@ -145,8 +151,13 @@ void AllanView::fitTables(int index) {
         readoutsHeight_ = split_->sizes().value(1);
         wanted = std::max(tables_->termsHeight(), split_->sizes().value(1));
     }
-    // At most 60 % of the pane while the plot keeps 260 px, and half of it in any case.
+    // At most 60 % of the pane while the plot keeps 260 px, and half of it in any case; and
+    // never so much that the plot's axes get under kPlotAxesMinimum (its legend and labels
+    // around them): the tables scroll instead (issue 23: 100 px of axes at 1280 x 800).
     wanted = std::min(wanted, std::max(total / 2, std::min(total * 3 / 5, total - 260)));
+    plot_->replot(QCustomPlot::rpImmediateRefresh); // its layout at its size now
+    const int decorations = std::max(0, plot_->height() - plot_->axisRect()->height());
+    wanted = std::min(wanted, std::max(kTablesMinimum, total - kPlotAxesMinimum - decorations));
     split_->setSizes({total - wanted, wanted});
 }
 

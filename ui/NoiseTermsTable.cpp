@@ -127,9 +127,14 @@ void NoiseTermsTable::showTerms(const analysis::AllanJobResult& result) {
                 text =
                     tr("%1 %2").arg(formatEstimate(t.value * factor, t.sigma * factor), unitText);
             } else {
-                text = tr("below %1 %2").arg(formatValue3(t.upperLimit * factor), unitText);
+                // "<", not "below": five columns fit a 1600 px window (issue 23).
+                text = tr("< %1 %2").arg(formatValue3(t.upperLimit * factor), unitText);
             }
             auto* item = new QTableWidgetItem(text);
+            if (!t.resolved) {
+                item->setData(Qt::AccessibleTextRole,
+                              tr("below %1 %2").arg(formatValue3(t.upperLimit * factor), unitText));
+            }
             if (!t.resolved) {
                 item->setForeground(palette().color(QPalette::PlaceholderText));
                 item->setToolTip(tr("Not resolved: below two standard errors; the 97.7 % upper "

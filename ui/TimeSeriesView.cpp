@@ -98,6 +98,7 @@ TimeSeriesView::TimeSeriesView(QWidget* parent)
     connect(pause_, &QPushButton::toggled, this, &TimeSeriesView::setPaused);
     connect(raw_check_, &QCheckBox::toggled, this, &TimeSeriesView::setRawCounts);
     connect(plot_, &QCustomPlot::mouseMove, this, &TimeSeriesView::mouseMoved);
+    plot_->installEventFilter(this);
     rebuild();
 }
 
@@ -344,6 +345,22 @@ int TimeSeriesView::drawnPoints(const QString& channel) const {
 
 QString TimeSeriesView::readout() const {
     return readout_->text();
+}
+
+bool TimeSeriesView::eventFilter(QObject* watched, QEvent* event) {
+    if (watched == plot_ && event->type() == QEvent::Leave) {
+        clearCursor();
+    }
+    return QWidget::eventFilter(watched, event);
+}
+
+void TimeSeriesView::clearCursor() {
+    readout_->clear();
+    for (QCPItemStraightLine* c : cursors_) {
+        c->point1->setCoords(-1e30, 0); // off every axis, as before the first move
+        c->point2->setCoords(-1e30, 1);
+    }
+    plot_->replot(QCustomPlot::rpQueuedReplot);
 }
 
 void TimeSeriesView::mouseMoved(QMouseEvent* event) {

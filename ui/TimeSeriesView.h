@@ -54,6 +54,10 @@ public:
     [[nodiscard]] double lastRefreshMs() const noexcept { return lastRefreshMs_; }
     [[nodiscard]] QString readout() const;
 
+protected:
+    // The mouse leaving the plot clears the readout and hides the cursor (issue 23).
+    bool eventFilter(QObject* watched, QEvent* event) override;
+
 private:
     struct Trace {
         int column = -1;
@@ -63,6 +67,7 @@ private:
     void redraw();
     void userRangeChanged();
     void mouseMoved(QMouseEvent* event);
+    void clearCursor();
 
     QComboBox* window_combo_ = nullptr;
     QPushButton* pause_ = nullptr;

@@ -13,5 +13,7 @@ endif()
 imutester_add_test(tst_reproduce LABEL gui LIBS imutester_ui TIMEOUT 60)
 # Issue 15: the window as a technician first meets it (widths, units, banners, zoom, a11y).
 imutester_add_test(tst_usability LABEL gui LIBS imutester_ui TIMEOUT 60)
+# Issue 23: a technician's second day (the plot's room, numbers that agree, labels off the data).
+imutester_add_test(tst_second_day LABEL gui LIBS imutester_ui TIMEOUT 60)
 # The oversampling banners: a restored button state is not echoed as a toggle (a crash).
 imutester_add_test(tst_oversampling_banners LABEL gui LIBS imutester_ui)

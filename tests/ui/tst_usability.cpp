@@ -20,6 +20,7 @@
 #include <QFile>
 #include <QMouseEvent>
 #include <QScreen>
+#include <QScrollBar>
 #include <QSettings>
 #include <QSignalSpy>
 #include <QSplitter>
@@ -537,6 +538,16 @@ void TestUsability::noiseTermsTableShowsEveryRowAndHeader() {
     auto* tabs = window.allanView()->findChild<QTabWidget*>(QStringLiteral("allanTables"));
     QVERIFY(tabs != nullptr);
     QCOMPARE(tabs->currentIndex(), 0);
+    // Issue 23: at 760 px the plot keeps 250 px of axes first, and the terms scroll to the rows
+    // they cannot show; a taller window shows all nine.
+    tabs->setCurrentWidget(terms);
+    QTest::qWait(20);
+    QVERIFY(window.allanView()->plot()->axisRect()->height() >= 250);
+    QVERIFY(terms->viewport()->height() >= 9 * terms->rowHeight(0) ||
+            terms->verticalScrollBar()->maximum() > 0);
+    tabs->setCurrentIndex(0);
+    window.resize(1280, 1000);
+    QTest::qWait(20);
     const int plotBefore = split->sizes().value(0);
     tabs->setCurrentWidget(terms);
     QTest::qWait(20);
