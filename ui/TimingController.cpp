@@ -38,6 +38,10 @@ void TimingController::followData(const analysis::DataSet& data) {
     // measured when the panel is asked for.
     logTiming_.reset();
     banner_.hide();
+    // An open panel holds the previous source's figures: they would contradict the new banner.
+    if (auto* panel = window_.findChild<TimingPanel*>(); panel != nullptr) {
+        panel->hide();
+    }
     store_.reset();
     source_.clear();
     if (!data.channels.empty() && data.channels.front().store &&

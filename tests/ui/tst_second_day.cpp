@@ -294,6 +294,8 @@ void TestSecondDay::jitterWarnsOnlyWhenItMovesThePlot() {
     QVERIFY2(window.timingBannerText().isEmpty(), qPrintable(window.timingBannerText()));
 
     QVERIFY(openLogThroughPicker(window, large, rate));
+    // The panel of the previous file does not stay open beside the new file's banner.
+    QVERIFY(!window.findChild<ui::TimingPanel*>()->isVisible());
     const QString banner = window.timingBannerText();
     QVERIFY2(banner.contains(QStringLiteral("which changes the first Allan points by")),
              qPrintable(banner));
