@@ -165,8 +165,19 @@ void AllanPlot::fitLegendColumns() {
         }
     }
     if (columns != legend->wrap()) {
+        // Taken out under the old wrap (a linear index means a cell by the wrap), put back
+        // under the new one, in their order.
+        QList<QCPLayoutElement*> items;
+        for (int i = 0; i < legend->elementCount(); ++i) {
+            if (legend->elementAt(i) != nullptr) {
+                items << legend->takeAt(i);
+            }
+        }
+        legend->simplify();
         legend->setWrap(columns);
-        legend->setFillOrder(QCPLayoutGrid::foColumnsFirst, true); // rearranges the items
+        for (QCPLayoutElement* item : items) {
+            legend->addElement(item);
+        }
     }
 }
 

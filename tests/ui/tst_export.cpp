@@ -264,7 +264,8 @@ void TestExport::wholeViewKeepsTheAllanLegend() {
     // The legend's place in the last painting (the export's) is kept until the plot replots: it
     // had the width its columns need (laid out at a part of its width before, it was cut).
     const QRect legend = plot->legend->outerRect();
-    QVERIFY2(legend.left() >= 0 && legend.width() >= plot->legend->minimumOuterSizeHint().width(),
+    QVERIFY2(legend.left() >= 0 && legend.right() < screen.width() &&
+                 legend.width() >= plot->legend->minimumOuterSizeHint().width(),
              qPrintable(QStringLiteral("legend %1 px from %2, needs %3 px")
                             .arg(legend.width())
                             .arg(legend.left())
