@@ -3,6 +3,7 @@
 
 #include "cli/ArgParser.h"
 #include "io/InputError.h"
+#include "protocol/UnitName.h"
 #include "sim/Board.h"
 
 #include <cerrno>
@@ -43,6 +44,7 @@ cli::ArgParser makeParser() {
          {"gyro-odr", true, "HZ", "L3G4200D output data rate (default 800)"},
          {"mag-odr", true, "HZ", "HMC5883L output data rate, 0.75 to 75 (default 15)"},
          {"seed", true, "K", "noise seed (default 1)"},
+         {"name", true, "UNIT", "the unit name announced in the banner (NAME command)"},
          {"duration", true, "S", "stop after S seconds of simulated time (default: run on)"},
          {"speed", true, "FACTOR", "run simulated time FACTOR times faster (default 1)"},
          {"corrupt", true, "FRACTION", "damage this fraction of data lines (default 0)"},
@@ -151,6 +153,11 @@ SimOptions readOptions(const cli::ArgParser& args) {
     }
     if (config.pollHz > 10000.0) {
         throw io::InputError("--poll-rate must be at most 10000 Hz");
+    }
+    config.name = args.valueOr("name", "");
+    if (const std::string problem = protocol::unitNameProblem(config.name);
+        !config.name.empty() && !problem.empty()) {
+        throw io::InputError("--name '" + config.name + "': " + problem);
     }
     o.speed = args.positiveNumberOr("speed", 1.0);
     o.duration = args.numberOr("duration", 0.0);

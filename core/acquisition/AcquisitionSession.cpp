@@ -2,6 +2,7 @@
 
 #include "io/ShortestNumber.h"
 #include "io/TextTable.h"
+#include "protocol/UnitName.h"
 #include "recording/Recorder.h"
 #include "recording/RecordingError.h"
 #include "serial/Ports.h"
@@ -10,9 +11,13 @@
 #include "store/SampleStore.h"
 
 #include <algorithm>
+#include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <vector>
+
+#include <unistd.h>
 
 namespace imutester::acquisition {
 namespace {
@@ -180,6 +185,9 @@ public:
             done = true;
             return;
         }
+        if (!s_.recorder_ && !s_.settings_.recordingFolder.empty() && !openNamed()) {
+            return;
+        }
         if (auto* r = s_.recorder_.get()) {
             if (!r->headerWritten()) {
                 writeHeader(*r);
@@ -205,6 +213,25 @@ public:
         if (s_.paused_.load(std::memory_order_relaxed) || !s_.samples_.push(sample)) {
             ++consumerDropped;
         }
+    }
+
+    // The recording in SessionSettings::recordingFolder, named by the unit the banner gave (or
+    // the fallback); false (and the session failed) when it cannot be created.
+    bool openNamed() {
+        std::string unit = s_.settings_.fallbackUnit;
+        if (const auto& board = decoder->board(); board && !board->unit.empty()) {
+            unit = board->unit;
+        }
+        const std::string path = s_.namedRecordingPath(unit);
+        try {
+            s_.openOutputs(path, s_.settings_.storeInFolder ? store::storeFolderBeside(path)
+                                                            : std::string());
+        } catch (const recording::RecordingError& e) {
+            done = true;
+            s_.fail(StopReason::RecordingError, e.what());
+            return false;
+        }
+        return true;
     }
 
     // A board that comes back (or answers ID) with other rates or scale factors than the
@@ -236,6 +263,7 @@ public:
     void writeHeader(recording::Recorder& r) {
         recording::RecordingMetadata m;
         m.port = s_.settings_.port.port;
+        m.unit = s_.settings_.fallbackUnit;
         m.baud = s_.settings_.port.baud;
         m.protocol =
             s_.settings_.format == protocol::StreamFormat::Generic ? "generic" : "imutester-v1";
@@ -244,6 +272,9 @@ public:
         m.startTime = now();
         if (const auto& board = decoder->board()) {
             recordedBoard = *board;
+            if (!board->unit.empty()) {
+                m.unit = board->unit;
+            }
             m.banner = board->line;
             m.pollHz = board->pollHz;
             m.accelOdrHz = board->accelOdrHz;
@@ -294,31 +325,69 @@ void AcquisitionSession::setStateCallback(
     callback_ = std::move(callback);
 }
 
+void AcquisitionSession::openOutputs(const std::string& path, const std::string& storePath) {
+    if (!path.empty()) {
+        recorder_ = std::make_unique<recording::Recorder>(path);
+        const std::lock_guard lock(mutex_);
+        recordingPath_ = path;
+    }
+    if (storePath.empty()) {
+        return;
+    }
+    // Raw counts as int32 (protocol v1); a generic board's numbers as printed, in float64.
+    const store::ValueType axis = settings_.format == protocol::StreamFormat::ImutesterV1
+                                      ? store::ValueType::Int32
+                                      : store::ValueType::Float64;
+    std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
+                                           {"t_us", store::ValueType::Int64}};
+    for (const std::string_view name : protocol::kAxisNames) {
+        columns.push_back({std::string(name), axis});
+    }
+    try {
+        store_ = std::make_unique<store::StoreWriter>(storePath, std::move(columns));
+        // A cache of the CSV (which is synced): no fdatasync of gigabytes at the stop.
+        store_->setSyncOnFinish(false);
+        const std::lock_guard lock(mutex_);
+        history_ = store_->store();
+    } catch (const store::StoreError& e) {
+        storeFailed(e.what());
+    }
+}
+
+std::string AcquisitionSession::namedRecordingPath(const std::string& unit) const {
+    const std::string folder = settings_.recordingFolder + "/";
+    const std::string base = unit.empty() ? std::string("board") : unit;
+    std::string path = folder + protocol::recordingFileName(base, startStamp_);
+    for (int k = 2; ::access(path.c_str(), F_OK) == 0 ||
+                    ::access(store::storeFolderBeside(path).c_str(), F_OK) == 0;
+         ++k) {
+        path = folder + protocol::recordingFileName(base, startStamp_ + "-" + std::to_string(k));
+    }
+    return path;
+}
+
 void AcquisitionSession::start() {
     if (started_) {
         return;
     }
-    if (!settings_.recordingPath.empty()) {
-        recorder_ = std::make_unique<recording::Recorder>(settings_.recordingPath);
-    }
-    if (!settings_.storePath.empty()) {
-        // Raw counts as int32 (protocol v1); a generic board's numbers as printed, in float64.
-        const store::ValueType axis = settings_.format == protocol::StreamFormat::ImutesterV1
-                                          ? store::ValueType::Int32
-                                          : store::ValueType::Float64;
-        std::vector<store::ColumnSpec> columns{{"seq", store::ValueType::Int64},
-                                               {"t_us", store::ValueType::Int64}};
-        for (const std::string_view name : protocol::kAxisNames) {
-            columns.push_back({std::string(name), axis});
+    const std::time_t t = std::chrono::system_clock::to_time_t(std::chrono::system_clock::now());
+    std::tm utc{};
+    ::gmtime_r(&t, &utc);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y%m%d-%H%M%S", &utc);
+    startStamp_ = stamp;
+    if (!settings_.recordingFolder.empty()) {
+        // Named by the unit at the first row; a folder that cannot take it is refused now.
+        if (::access(settings_.recordingFolder.c_str(), W_OK | X_OK) != 0) {
+            throw recording::RecordingError(settings_.recordingFolder +
+                                            ": cannot write "
+                                            "recordings there: " +
+                                            std::strerror(errno));
         }
-        try {
-            store_ = std::make_unique<store::StoreWriter>(settings_.storePath, std::move(columns));
-            // A cache of the CSV (which is synced): no fdatasync of gigabytes at the stop.
-            store_->setSyncOnFinish(false);
-            history_ = store_->store();
-        } catch (const store::StoreError& e) {
-            storeFailed(e.what());
-        }
+    } else if (!settings_.recordingPath.empty()) {
+        openOutputs(settings_.recordingPath, settings_.storePath);
+    } else if (!settings_.storePath.empty()) {
+        openOutputs({}, settings_.storePath);
     }
     started_ = true;
     setState(SessionState::Connecting, settings_.port.port);
@@ -363,7 +432,21 @@ std::optional<protocol::BoardInfo> AcquisitionSession::board() const {
 }
 
 std::shared_ptr<const store::SampleStore> AcquisitionSession::history() const {
+    const std::lock_guard lock(mutex_);
     return history_;
+}
+
+std::string AcquisitionSession::unit() const {
+    const std::lock_guard lock(mutex_);
+    if (board_ && !board_->unit.empty()) {
+        return board_->unit;
+    }
+    return settings_.fallbackUnit;
+}
+
+std::string AcquisitionSession::recordingPath() const {
+    const std::lock_guard lock(mutex_);
+    return recordingPath_;
 }
 
 store::StoreSource AcquisitionSession::recordingSource() const {
@@ -375,7 +458,7 @@ store::StoreSource AcquisitionSession::recordingSource() const {
         return {};
     }
     io::TextTable t;
-    t.source = settings_.recordingPath;
+    t.source = recorder_->path();
     t.delimiter = ',';
     const std::string_view columns = recording::kRecordingColumns;
     for (std::size_t begin = 0; begin <= columns.size();) {
@@ -392,7 +475,7 @@ store::StoreSource AcquisitionSession::recordingSource() const {
     }
     t.rows = store_->rows();
     try {
-        store::StoreSource source = store::describeSource(settings_.recordingPath);
+        store::StoreSource source = store::describeSource(recorder_->path());
         source.attributes = store::tableAttributes(t);
         return source;
     } catch (const store::StoreError&) {

@@ -61,7 +61,16 @@ struct SessionSettings {
     serial::PortSettings port;
     protocol::StreamFormat format = protocol::StreamFormat::ImutesterV1;
     protocol::GenericConfig generic;
-    std::string recordingPath; // the CSV; empty only for benchmarks
+    std::string recordingPath; // the CSV; empty only for benchmarks (or with recordingFolder)
+    // Instead of recordingPath: the folder in which the recording is named by the board's unit
+    // and the start time, "<unit>-<yyyyMMdd-HHmmss>.csv" (UTC; "-2", "-3" ... added if taken),
+    // its store beside it when storeInFolder: created when the first row is recorded (the
+    // banner has come by then, or the header wait passed). recordingPath() says which file.
+    std::string recordingFolder;
+    bool storeInFolder = true;
+    // The unit name of a board whose banner names none (protocol::fallbackUnitName, or
+    // "sim-<seed>" for a simulated board); empty: the recording names no unit.
+    std::string fallbackUnit;
     // The history store (a folder, store::SampleStore): every recorded row, for the plots and
     // the live analysis to read. Empty: none. Its failure (disk full, the folder gone) is
     // reported (counters().storeError) and ends the store, not the acquisition or the CSV.
@@ -126,6 +135,11 @@ public:
     [[nodiscard]] SessionCounters counters() const;
     // The board's banner, once received.
     [[nodiscard]] std::optional<protocol::BoardInfo> board() const;
+    // The board's unit name: its banner's name=, else SessionSettings::fallbackUnit.
+    [[nodiscard]] std::string unit() const;
+    // The recording being written: SessionSettings::recordingPath, or the file named in
+    // recordingFolder once created (empty before).
+    [[nodiscard]] std::string recordingPath() const;
     // The history store, once start() created it (null without SessionSettings::storePath or
     // when it could not be created: counters().storeError says why). Its rows grow while the
     // session runs; readers on any thread see a consistent prefix.
@@ -165,6 +179,11 @@ private:
     void pushMarker(Chunk::Kind kind, const std::string& text);
     void sleepUnlessStopped(std::chrono::milliseconds delay);
     void storeFailed(const std::string& message);
+    // Creates the recording and its store at path (recordingFolder: on the worker thread at the
+    // first row); the recording's failure throws recording::RecordingError.
+    void openOutputs(const std::string& path, const std::string& storePath);
+    // The free "<unit>-<stamp>[-k].csv" in recordingFolder.
+    [[nodiscard]] std::string namedRecordingPath(const std::string& unit) const;
     // What the finished store is a cache of: the recording with its table's attributes, or
     // nothing when the store does not hold exactly the recording's rows.
     [[nodiscard]] store::StoreSource recordingSource() const;
@@ -174,7 +193,8 @@ private:
     std::function<void(SessionState, const std::string&)> callback_;
     std::unique_ptr<recording::Recorder> recorder_;     // used by the worker thread only
     std::unique_ptr<store::StoreWriter> store_;         // used by the worker thread only
-    std::shared_ptr<const store::SampleStore> history_; // set in start(), then constant
+    std::shared_ptr<const store::SampleStore> history_; // set once, guarded by mutex_
+    std::string startStamp_;                            // yyyyMMdd-HHmmss (UTC) of start()
     std::string storeError_;                            // guarded by mutex_
     serial::SpscRing<Chunk> bytes_;                     // reader -> worker
     serial::SpscRing<protocol::Sample> samples_;        // worker -> consumer
@@ -192,6 +212,7 @@ private:
 
     mutable std::mutex mutex_; // guards the members below
     std::string lastError_;
+    std::string recordingPath_;
     SessionCounters published_;
     std::optional<protocol::BoardInfo> board_;
     std::deque<std::string> commands_;

@@ -1,4 +1,5 @@
 #include "protocol/LineProtocol.h"
+#include "protocol/UnitName.h"
 
 #include <charconv>
 #include <cstdlib>
@@ -228,6 +229,10 @@ std::optional<BoardInfo> parseBanner(std::string_view payload, std::string_view 
     info.scale.accelGPerLsb = numberField(info, "accel_lsb_g", defaults.accelGPerLsb);
     info.scale.gyroDpsPerLsb = numberField(info, "gyro_lsb_dps", defaults.gyroDpsPerLsb);
     info.scale.magGaussPerLsb = numberField(info, "mag_lsb_gauss", defaults.magGaussPerLsb);
+    // A name that is not a unit name stays in fields (and the header's banner line) only.
+    if (const std::string name = info.field("name"); unitNameProblem(name).empty()) {
+        info.unit = name;
+    }
     return info;
 }
 

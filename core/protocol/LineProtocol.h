@@ -67,6 +67,7 @@ struct BoardInfo {
     double gyroOdrHz = 0.0;
     double magOdrHz = 0.0;
     ScaleFactors scale;
+    std::string unit; // the banner's name=<unit> when it is a valid unit name, else empty
 
     [[nodiscard]] std::string field(const std::string& key) const;
 };

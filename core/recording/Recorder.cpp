@@ -121,6 +121,9 @@ void Recorder::writeHeader(const RecordingMetadata& m) {
     b += "# IMUTester recording\n";
     b += "# format: imutester-recording 1\n";
     b += "# port: " + oneLine(m.port) + "\n";
+    if (!m.unit.empty()) {
+        b += "# unit: " + oneLine(m.unit) + "\n";
+    }
     if (m.baud > 0) {
         b += "# baud: " + std::to_string(m.baud) + "\n";
     }

@@ -15,6 +15,7 @@ namespace imutester::recording {
 // What a recording's header says about where its numbers came from.
 struct RecordingMetadata {
     std::string port;
+    std::string unit; // the board's unit name, or the session's fallback; empty: none
     int baud = 0;
     std::string protocol = "imutester-v1"; // or "generic"
     std::string banner;                    // the board's banner line, empty if none was received

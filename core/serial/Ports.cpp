@@ -55,6 +55,26 @@ std::vector<PortInfo> listPorts() {
     return out;
 }
 
+std::string usbSerialNumber(const std::string& path) {
+    if (path.empty() || isPseudoTerminal(path)) {
+        return {};
+    }
+    // A link (/dev/serial/by-id/...) is asked about the device it points to.
+    char* real = ::realpath(path.c_str(), nullptr);
+    const std::string device = real != nullptr ? std::string(real) : path;
+    std::free(real);
+    sp_port* port = nullptr;
+    if (sp_get_port_by_name(device.c_str(), &port) != SP_OK) {
+        return {};
+    }
+    std::string serial;
+    if (sp_get_port_transport(port) == SP_TRANSPORT_USB) {
+        serial = text(sp_get_port_usb_serial(port));
+    }
+    sp_free_port(port);
+    return serial;
+}
+
 bool isPseudoTerminal(const std::string& path) {
     struct stat st {};
     if (::stat(path.c_str(), &st) != 0 || !S_ISCHR(st.st_mode)) {

@@ -23,6 +23,10 @@ struct PortInfo {
 // The ports libserialport finds (pseudo-terminals are not listed: give their path).
 [[nodiscard]] std::vector<PortInfo> listPorts();
 
+// The USB serial number of the adapter behind path (libserialport's sp_get_port_usb_serial),
+// or empty: not USB, none given, a pseudo-terminal, or no such port.
+[[nodiscard]] std::string usbSerialNumber(const std::string& path);
+
 // True when path (or the file a link points to) is a pseudo-terminal slave (/dev/pts/N).
 [[nodiscard]] bool isPseudoTerminal(const std::string& path);
 

@@ -1,6 +1,7 @@
 #include "sim/Board.h"
 
 #include "io/ShortestNumber.h"
+#include "protocol/UnitName.h"
 
 #include <algorithm>
 #include <charconv>
@@ -155,6 +156,9 @@ void Board::appendBanner(std::string& out) const {
     fields += ",gyro_lsb_dps=" + io::shortestNumber(scale.gyroDpsPerLsb);
     fields += ",mag=HMC5883L,mag_range_ga=1.3,mag_odr_hz=" + io::shortestNumber(config_.magOdrHz);
     fields += ",mag_lsb_gauss=" + io::shortestNumber(scale.magGaussPerLsb);
+    if (!config_.name.empty()) {
+        fields += ",name=" + config_.name;
+    }
     protocol::appendBanner(out, fields);
 }
 
@@ -364,6 +368,23 @@ std::string Board::odrReply(const char* sensor, double hz) const {
     return std::string("ODR,") + sensor + "," + io::shortestNumber(hz);
 }
 
+void Board::nameCommand(const std::vector<std::string_view>& words, std::string& out) {
+    if (words.size() == 1) {
+        protocol::appendReply(out, true, "NAME," + config_.name);
+        return;
+    }
+    if (words.size() > 2) {
+        protocol::appendReply(out, false, "NAME,one word expected");
+        return;
+    }
+    if (const std::string problem = protocol::unitNameProblem(words[1]); !problem.empty()) {
+        protocol::appendReply(out, false, "NAME," + problem);
+        return;
+    }
+    config_.name = std::string(words[1]);
+    protocol::appendReply(out, true, "NAME," + config_.name);
+}
+
 void Board::command(std::string_view line, std::string& out) {
     if (const std::size_t star = line.rfind('*'); star != std::string_view::npos) {
         line = line.substr(0, star);
@@ -379,6 +400,8 @@ void Board::command(std::string_view line, std::string& out) {
     double value = 0.0;
     if (verb == "ID" && words.size() == 1) {
         appendBanner(out);
+    } else if (verb == "NAME") {
+        nameCommand(words, out);
     } else if (verb == "RATE" && words.size() == 2 && number(words[1], value)) {
         if (value < 0.1 || value > 10000.0) {
             protocol::appendReply(out, false, "RATE,out of range 0.1..10000 Hz");

@@ -7,6 +7,9 @@
 #include "support/ScriptedTransport.h"
 #include "support/WaitFor.h"
 
+#include <QFileInfo>
+#include <QRegularExpression>
+#include <QTemporaryDir>
 #include <QtTest>
 
 #include <atomic>
@@ -50,6 +53,8 @@ private slots:
     void diskFullStopsCleanly();
     void pauseKeepsRecording();
     void commandsReachTheBoard();
+    void recordingInAFolderIsNamedByTheUnit_data();
+    void recordingInAFolderIsNamedByTheUnit();
     void recordingOpensFromTheSessionsStore_data();
     void recordingOpensFromTheSessionsStore();
 
@@ -220,6 +225,64 @@ void TestAcquisitionSession::pauseKeepsRecording() {
     QCOMPARE(session.takeSamples(buffer), std::size_t{0});
     QCOMPARE(session.counters().consumerDropped, std::uint64_t{500});
     QCOMPARE(io::loadTextTable(settings.recordingPath).rows, std::size_t{500});
+}
+
+void TestAcquisitionSession::recordingInAFolderIsNamedByTheUnit_data() {
+    QTest::addColumn<QString>("boardName");
+    QTest::addColumn<QString>("command");
+    QTest::addColumn<QString>("unit");
+    QTest::newRow("named at power-up") << "GY80-017"
+                                       << ""
+                                       << "GY80-017";
+    QTest::newRow("named by NAME") << ""
+                                   << "NAME GY80-018"
+                                   << "GY80-018";
+    QTest::newRow("no name: the fallback") << ""
+                                           << ""
+                                           << "sim-1";
+}
+
+// Issue 24: with recordingFolder the file is <unit>-<yyyyMMdd-HHmmss>.csv, the store beside it,
+// the header says the unit; a board without a name gets the session's fallback.
+void TestAcquisitionSession::recordingInAFolderIsNamedByTheUnit() {
+    QFETCH(QString, boardName);
+    QFETCH(QString, command);
+    QFETCH(QString, unit);
+    sim::BoardConfig board;
+    board.name = boardName.toStdString();
+    QTemporaryDir folder;
+    SessionSettings settings;
+    settings.port.port = kSimulatedPortName;
+    settings.recordingFolder = folder.path().toStdString();
+    settings.fallbackUnit = "sim-1";
+    if (!command.isEmpty()) {
+        settings.startupCommands = {command.toStdString()};
+    }
+    settings.stopAfterDeviceSeconds = 1.0;
+    AcquisitionSession session(settings, simulatedTransportFactory(board, 20.0));
+    session.start();
+    QVERIFY(session.recordingPath().empty()); // named at the first row
+    QVERIFY(test::waitFor([&] { return session.finished(); }, kWait));
+    session.stop();
+    QCOMPARE(session.stopReason(), StopReason::Duration);
+    QCOMPARE(QString::fromStdString(session.unit()), unit);
+    const QString path = QString::fromStdString(session.recordingPath());
+    QCOMPARE(QFileInfo(path).absolutePath(), QFileInfo(folder.path()).absoluteFilePath());
+    QVERIFY2(QRegularExpression("^" + unit + "-\\d{8}-\\d{6}\\.csv$")
+                 .match(QFileInfo(path).fileName())
+                 .hasMatch(),
+             qPrintable(path));
+    QVERIFY(QFileInfo(path + ".store").isDir());
+    const io::TextTable t = io::loadTextTable(path.toStdString());
+    QCOMPARE(QString::fromStdString(t.headerValue("unit")), unit);
+    QCOMPARE(t.rows, std::size_t{1000});
+    // A second session of the same unit in the same second gets a file of its own.
+    AcquisitionSession again(settings, simulatedTransportFactory(board, 20.0));
+    again.start();
+    QVERIFY(test::waitFor([&] { return again.finished(); }, kWait));
+    again.stop();
+    QVERIFY(again.recordingPath() != session.recordingPath());
+    QVERIFY(QFileInfo::exists(QString::fromStdString(again.recordingPath())));
 }
 
 void TestAcquisitionSession::commandsReachTheBoard() {

@@ -1,3 +1,4 @@
 imutester_add_test(tst_line_protocol LABEL unit LIBS imutester_protocol)
 imutester_add_test(tst_stream_decoder LABEL unit LIBS imutester_protocol)
 imutester_add_test(tst_generic_parser LABEL unit LIBS imutester_protocol)
+imutester_add_test(tst_unit_name LABEL unit LIBS imutester_protocol)

@@ -55,6 +55,8 @@ class TestRecorder : public QObject {
 private slots:
     void loadsWithTheTextTableLoader();
     void flushesWithinTheInterval();
+    void unitIsInTheHeader();
+    void recordingWithoutUnitStillOpens();
     void suspendAndResumeContinueTheSameFile();
     void writeErrors_data();
     void writeErrors();
@@ -88,6 +90,7 @@ void TestRecorder::loadsWithTheTextTableLoader() {
     QCOMPARE(t.columns[1][989], 999000.0);
     QCOMPARE(t.columns[2][3], -47.0);
     QCOMPARE(t.headerValue("port"), std::string("/dev/ttyUSB0"));
+    QCOMPARE(t.headerValue("unit"), std::string()); // none given: no unit line (as before 24)
     QCOMPARE(t.headerValue("baud"), std::string("921600"));
     QCOMPARE(t.headerValue("board"), std::string("IMUTESTER,1,board=GY-80,poll_hz=1000*3A"));
     QCOMPARE(t.headerValue("mag_odr_hz"), std::string("15"));
@@ -100,6 +103,32 @@ void TestRecorder::loadsWithTheTextTableLoader() {
     QCOMPARE(t.annotations[0].row, std::size_t{500});
     QVERIFY(t.annotations[0].text.starts_with("gap: after seq 499"));
     QVERIFY(t.warnings.empty());
+}
+
+// Issue 24: the board's unit name is kept in the header, where a reader finds it.
+void TestRecorder::unitIsInTheHeader() {
+    const std::string path = dir_.filePath("unit.csv").toStdString();
+    {
+        Recorder r(path);
+        RecordingMetadata m = metadata();
+        m.unit = "GY80-017";
+        r.writeHeader(m);
+        r.append(sample(1));
+    }
+    QVERIFY(readFile(path).find("\n# port: /dev/ttyUSB0\n# unit: GY80-017\n") != std::string::npos);
+    const io::TextTable t = io::loadTextTable(path);
+    QCOMPARE(t.headerValue("unit"), std::string("GY80-017"));
+    QCOMPARE(t.rows, std::size_t{1});
+}
+
+// Issue 24: a recording made before units (no "# unit:" line) opens as before.
+void TestRecorder::recordingWithoutUnitStillOpens() {
+    const io::TextTable t = io::loadTextTable(IMUTESTER_TEST_DATA "/ui/white_noise_100hz.csv");
+    QVERIFY(t.warnings.empty());
+    QVERIFY(t.rows > 1000);
+    QCOMPARE(t.headerValue("unit"), std::string());
+    QCOMPARE(t.headerValue("poll_hz"), std::string("100"));
+    QCOMPARE(t.names.size(), std::size_t{11});
 }
 
 void TestRecorder::flushesWithinTheInterval() {

@@ -74,6 +74,7 @@ private slots:
     void commands_data();
     void commands();
     void rateCommandChangesTheTimestampSpacing();
+    void nameCommandIsAnnouncedInTheBanner();
     void sameSeedSameLines();
     void corruptionDamagesExactlyTheMarkedLines();
 };
@@ -238,6 +239,37 @@ void TestBoard::commands_data() {
                               << "ERR,POSE,expected ROLL PITCH YAW in degrees";
     QTest::newRow("unknown") << "FLY"
                              << "ERR,unknown command: FLY";
+    // Issue 24: the unit name (docs/protocol.md, "Unit name").
+    QTest::newRow("name") << "name GY80-017"
+                          << "OK,NAME,GY80-017";
+    QTest::newRow("name asked, none set") << "NAME"
+                                          << "OK,NAME,";
+    QTest::newRow("name too long") << "NAME ABCDEFGHIJKLMNOPQ"
+                                   << "ERR,NAME,too long (17 characters, at most 16)";
+    QTest::newRow("name bad character") << "NAME GY80/017"
+                                        << "ERR,NAME,character 5 is not one of A-Z a-z 0-9 . _ -";
+    QTest::newRow("name two words") << "NAME GY80 017"
+                                    << "ERR,NAME,one word expected";
+}
+
+// Issue 24: a name set by NAME is announced in the next banner and parsed as the board's unit;
+// a refused one leaves the name as it was.
+void TestBoard::nameCommandIsAnnouncedInTheBanner() {
+    BoardConfig config;
+    config.name = "first";
+    Board board(config);
+    std::string out;
+    board.command("NAME GY80-017", out);
+    board.command("NAME bad/name", out);
+    board.command("ID", out);
+    Collector sink;
+    protocol::StreamDecoder decoder(sink);
+    decoder.feed(out);
+    QCOMPARE(decoder.counters().malformed.total(), std::uint64_t{0});
+    QVERIFY(decoder.board().has_value());
+    QCOMPARE(decoder.board()->unit, std::string("GY80-017"));
+    QCOMPARE(decoder.board()->field("name"), std::string("GY80-017"));
+    QCOMPARE(board.config().name, std::string("GY80-017"));
 }
 
 void TestBoard::commands() {
