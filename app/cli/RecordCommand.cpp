@@ -8,14 +8,21 @@
 #include "io/InputError.h"
 #include "io/JsonWriter.h"
 #include "protocol/BoardStatus.h"
+#include "protocol/UnitName.h"
+#include "recording/RecordingError.h"
 #include "serial/Ports.h"
 #include "store/TableImport.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cstdlib>
+#include <memory>
 #include <ostream>
 #include <thread>
+#include <vector>
 
 #include <sys/resource.h>
+#include <sys/stat.h>
 
 namespace imutester::cli {
 namespace {
@@ -71,21 +78,31 @@ protocol::GenericConfig genericConfig(const ArgParser& args) {
 acquisition::SessionSettings sessionSettings(const ArgParser& args) {
     acquisition::SessionSettings settings;
     readBoardLink(args, settings);
-    settings.recordingPath = requiredValue(args, "output", "the CSV recording to write");
     settings.appVersion = kVersion;
-    // The store beside the recording, as the window writes it: finished as the CSV's cache when
-    // the session ends, so that opening the recording reads it instead of parsing the text.
-    if (!args.has("no-store")) {
-        settings.storePath = store::storeFolderBeside(settings.recordingPath);
+    settings.fallbackUnit =
+        protocol::fallbackUnitName(settings.port.port, serial::usbSerialNumber(settings.port.port));
+    if (const auto folder = args.value("output-dir")) {
+        if (args.has("output")) {
+            throw io::InputError("--output and --output-dir: give one (--output-dir names each "
+                                 "board's file by its unit and start time)");
+        }
+        settings.recordingFolder = *folder;
+        settings.storeInFolder = !args.has("no-store");
+    } else {
+        settings.recordingPath = requiredValue(
+            args, "output", "the CSV recording to write; or --output-dir DIR, one per board");
+        // The store beside the recording, as the window writes it: finished as the CSV's cache
+        // when the session ends, so that opening the recording reads it instead of parsing it.
+        if (!args.has("no-store")) {
+            settings.storePath = store::storeFolderBeside(settings.recordingPath);
+        }
     }
-    settings.stopAfterDeviceSeconds = args.numberOr("duration", 0.0);
-    if (settings.stopAfterDeviceSeconds < 0.0) {
-        throw io::InputError("--duration must not be negative");
-    }
+    settings.stopAfterDeviceSeconds = args.durationSecondsOr("duration", 0.0);
     if (args.choiceOr("protocol", {"v1", "generic"}, "v1") == "generic") {
         settings.format = protocol::StreamFormat::Generic;
         settings.generic = genericConfig(args);
         settings.storePath.clear(); // a generic board's store could not stand for its CSV
+        settings.storeInFolder = false;
     }
     if (const auto commands = args.value("commands")) {
         std::size_t start = 0;
@@ -106,12 +123,27 @@ acquisition::SessionSettings sessionSettings(const ArgParser& args) {
 }
 
 // The summary on standard output: text, or one JSON object.
+// A board of a bench: its port, unit and file head its summary.
+struct BoardIdentity {
+    std::string port;
+    std::string unit;
+    std::string error; // why it recorded nothing, empty when it recorded
+};
+
 void writeSummary(std::ostream& out, const std::string& format,
                   const acquisition::SessionCounters& c, double cpuPercent,
-                  const std::string& output) {
+                  const std::string& output, const BoardIdentity* board = nullptr) {
     if (format == "json") {
         io::JsonWriter json;
         json.beginObject();
+        if (board != nullptr) {
+            json.field("port", board->port);
+            json.field("unit", board->unit);
+            json.field("output", output);
+            if (!board->error.empty()) {
+                json.field("error", board->error);
+            }
+        }
         json.field("rows", static_cast<std::int64_t>(c.recordedRows));
         json.key("malformed").beginObject();
         for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
@@ -129,6 +161,12 @@ void writeSummary(std::ostream& out, const std::string& format,
         json.endObject();
         out << json.str() << '\n';
     } else {
+        if (board != nullptr) {
+            out << "board " << board->unit << " on " << board->port << '\n';
+            if (!board->error.empty()) {
+                out << "failed: " << board->error << '\n';
+            }
+        }
         out << "rows " << c.recordedRows << " to " << output << "\nmalformed lines "
             << c.decoder.malformed.total();
         for (std::size_t k = 0; k < protocol::kMalformedKindCount; ++k) {
@@ -166,13 +204,105 @@ void reportSessionWarnings(std::ostream& err, const acquisition::AcquisitionSess
     }
 }
 
+// The same port given twice would be two sessions fighting over one device: refused. A port that
+// exists is compared by the device it names (a link and its target are the same port).
+void rejectRepeatedPorts(const std::vector<std::string>& ports) {
+    std::vector<std::string> seen;
+    for (const std::string& port : ports) {
+        char* real = ::realpath(port.c_str(), nullptr);
+        const std::string device = real != nullptr ? std::string(real) : port;
+        std::free(real);
+        if (std::find(seen.begin(), seen.end(), device) != seen.end()) {
+            throw io::InputError("--port " + port + " given twice (each board once)");
+        }
+        seen.push_back(device);
+    }
+}
+
+// Several boards in one process: one session, one recording and store (named by the unit and
+// the start time in --output-dir) and one summary line each. A board that fails does not stop
+// the others; the exit status is 1 when any failed.
+int recordBench(CommandContext& context, const ArgParser& args, const std::string& format,
+                const std::vector<std::string>& ports) {
+    if (ports.empty()) {
+        throw io::InputError("--port is required (imutester-cli ports lists them)");
+    }
+    rejectRepeatedPorts(ports);
+    const std::string folder = args.valueOr("output-dir", "");
+    if (struct stat st{}; ::stat(folder.c_str(), &st) != 0 || !S_ISDIR(st.st_mode)) {
+        throw io::InputError("--output-dir " + folder + ": no such folder (create it first)");
+    }
+    std::vector<std::unique_ptr<acquisition::AcquisitionSession>> sessions;
+    std::vector<acquisition::SessionSettings> settings;
+    for (const std::string& port : ports) {
+        settings.push_back(sessionSettings(args));
+        settings.back().port.port = port;
+        settings.back().fallbackUnit =
+            protocol::fallbackUnitName(port, serial::usbSerialNumber(port));
+    }
+    catchInterrupts();
+    const double cpuStart = cpuSeconds();
+    const auto wallStart = std::chrono::steady_clock::now();
+    std::vector<std::string> startErrors(ports.size());
+    for (std::size_t i = 0; i < ports.size(); ++i) {
+        sessions.push_back(std::make_unique<acquisition::AcquisitionSession>(settings[i]));
+        try {
+            sessions.back()->start();
+        } catch (const recording::RecordingError& e) {
+            startErrors[i] = e.what();
+        }
+    }
+    const auto allFinished = [&] {
+        for (std::size_t i = 0; i < sessions.size(); ++i) {
+            if (startErrors[i].empty() && !sessions[i]->finished()) {
+                return false;
+            }
+        }
+        return true;
+    };
+    while (!allFinished() && !interrupted()) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+    for (auto& session : sessions) {
+        session->stop();
+    }
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wallStart).count();
+    const double cpuPercent = wall > 0.0 ? 100.0 * (cpuSeconds() - cpuStart) / wall : 0.0;
+    int status = kExitOk;
+    for (std::size_t i = 0; i < sessions.size(); ++i) {
+        const acquisition::AcquisitionSession& session = *sessions[i];
+        BoardIdentity board{ports[i], session.unit(), startErrors[i]};
+        const acquisition::StopReason reason = session.stopReason();
+        if (board.error.empty() && (reason == acquisition::StopReason::PortError ||
+                                    reason == acquisition::StopReason::RecordingError ||
+                                    (reason == acquisition::StopReason::GaveUp &&
+                                     settings[i].stopAfterDeviceSeconds > 0.0))) {
+            board.error = session.lastError();
+        }
+        if (!board.error.empty()) {
+            context.err << "imutester-cli record: " << ports[i] << ": " << board.error << '\n';
+            status = kExitFailure;
+        }
+        const acquisition::SessionCounters c = session.counters();
+        const std::string output = session.recordingPath();
+        writeSummary(context.out, format, c, cpuPercent, output, &board);
+        reportSessionWarnings(context.err, session, c, output);
+    }
+    return status;
+}
+
 int runRecord(CommandContext& context) {
     ArgParser args(
         "record",
-        {{"port", true, "PORT", "serial port or pseudo-terminal, e.g. /dev/ttyUSB0"},
+        {{"port", true, "PORT",
+          "serial port or pseudo-terminal, e.g. /dev/ttyUSB0; repeat it for several boards", true},
          {"baud", true, "B", "baud rate (default 115200; custom rates such as 921600 work)"},
-         {"duration", true, "S", "stop after S seconds of device time (default: until Ctrl-C)"},
+         {"duration", true, "S",
+          "stop after S of device time: seconds, or 90s, 15m, 8h, 2d (default: until Ctrl-C)"},
          {"output", true, "FILE", "the CSV recording to write"},
+         {"output-dir", true, "DIR",
+          "record each board to DIR/<unit>-<yyyyMMdd-HHmmss>.csv (needed for several --port)"},
          {"format", true, "text|json", "summary format (default text)"},
          {"protocol", true, "v1|generic", "line protocol (default v1)"},
          {"map", true, "AXIS=FIELD,...", "generic mode: field of each axis, seq and t"},
@@ -190,12 +320,23 @@ int runRecord(CommandContext& context) {
                        "every 250 ms). Reconnects with backoff\nwhen the board goes away and "
                        "marks the gap. Ends with a summary:\n"
                        "{\"rows\": n, \"malformed\": {kind: count}, \"gaps\": n, \"rate_hz\": "
-                       "x}\n\n"
+                       "x}\n\nSeveral boards: imutester-cli record --port A --port B ... "
+                       "--output-dir DIR\n[--duration 8h]: one recording per board, named "
+                       "<unit>-<yyyyMMdd-HHmmss>.csv, and one\nsummary per board (with port, unit "
+                       "and output; error for a board that failed).\n"
+                       "\n"
                     << args.usage();
         return kExitOk;
     }
     rejectPositional(args);
     const std::string format = args.choiceOr("format", {"text", "json"}, "text");
+    const std::vector<std::string> ports = args.values("port");
+    if (ports.size() > 1 && !args.has("output-dir")) {
+        throw io::InputError("several --port need --output-dir DIR (one recording per board)");
+    }
+    if (args.has("output-dir")) {
+        return recordBench(context, args, format, ports);
+    }
     const acquisition::SessionSettings settings = sessionSettings(args);
     const std::string& output = settings.recordingPath;
 
@@ -236,7 +377,9 @@ int runRecord(CommandContext& context) {
 }
 
 const bool registered = registerCommand(
-    {"record", "record --port P [--baud B] [--duration S] --output F.csv [--format json]",
+    {"record",
+     "record --port P [--port P2 ...] [--baud B] [--duration S] (--output F.csv | --output-dir "
+     "DIR) [--format json]",
      "record a board to a crash-safe CSV (reconnects, marks gaps, counts malformed lines)",
      runRecord});
 

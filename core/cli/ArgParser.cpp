@@ -62,7 +62,7 @@ void ArgParser::parse(std::span<const std::string> args) {
             throw io::InputError("unknown option '--" + name + "' for '" + command_ +
                                  "' (see --help)");
         }
-        if (values_.count(name) != 0) {
+        if (values_.count(name) != 0 && !spec->repeatable) {
             throw io::InputError("option '--" + name + "' given twice");
         }
         if (!spec->takesValue) {
@@ -72,10 +72,10 @@ void ArgParser::parse(std::span<const std::string> args) {
             values_[name] = "";
             continue;
         }
-        if (inlineValue) {
-            values_[name] = *inlineValue;
-        } else if (i + 1 < args.size()) {
-            values_[name] = args[++i];
+        if (inlineValue || i + 1 < args.size()) {
+            const std::string v = inlineValue ? *inlineValue : args[++i];
+            values_.try_emplace(name, v);
+            repeated_[name].push_back(v);
         } else {
             throw io::InputError("option '--" + name + "' needs a value" +
                                  (spec->valueName.empty() ? "" : " (" + spec->valueName + ")"));
@@ -145,6 +145,56 @@ std::string ArgParser::choiceOr(const std::string& name, const std::vector<std::
         throw io::InputError("--" + name + " must be one of " + list + ", got '" + *v + "'");
     }
     return *v;
+}
+
+std::vector<std::string> ArgParser::values(const std::string& name) const {
+    const auto it = repeated_.find(name);
+    return it == repeated_.end() ? std::vector<std::string>{} : it->second;
+}
+
+double ArgParser::durationSecondsOr(const std::string& name, double fallback) const {
+    const auto v = value(name);
+    if (!v) {
+        return fallback;
+    }
+    std::string number = *v;
+    double unit = 1.0;
+    if (!number.empty()) {
+        switch (number.back()) {
+        case 's':
+            unit = 1.0;
+            break;
+        case 'm':
+            unit = 60.0;
+            break;
+        case 'h':
+            unit = 3600.0;
+            break;
+        case 'd':
+            unit = 86400.0;
+            break;
+        default:
+            unit = 0.0;
+            break;
+        }
+        if (unit != 0.0) {
+            number.pop_back();
+        } else {
+            unit = 1.0;
+        }
+    }
+    const std::string expected =
+        "--" + name + ": expected a duration such as 30, 90s, 15m, 8h or 2d, got '" + *v + "'";
+    double seconds = 0.0;
+    try {
+        seconds = parseFiniteNumber(number, "--" + name);
+    } catch (const io::InputError&) {
+        throw io::InputError(expected);
+    }
+    if (!(seconds >= 0.0)) {
+        throw io::InputError(expected);
+    }
+    return seconds * unit;
 }
 
 std::vector<std::string> ArgParser::listOr(const std::string& name,

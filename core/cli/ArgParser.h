@@ -15,6 +15,7 @@ struct OptionSpec {
     bool takesValue = true; // false: a flag
     std::string valueName;  // shown in usage, e.g. "HZ"
     std::string help;
+    bool repeatable = false; // may be given more than once (values() has them all)
 };
 
 // Parses "--name value", "--name=value" and flags; everything else is positional.
@@ -38,6 +39,11 @@ public:
     [[nodiscard]] std::string choiceOr(const std::string& name,
                                        const std::vector<std::string>& choices,
                                        const std::string& fallback) const;
+    // Every value of a repeatable option, in the order given (empty when it is absent).
+    [[nodiscard]] std::vector<std::string> values(const std::string& name) const;
+    // A duration in seconds: a number with an optional unit s, m, h or d ("8h", "90m", "2.5");
+    // it must not be negative.
+    [[nodiscard]] double durationSecondsOr(const std::string& name, double fallback) const;
     // Comma-separated list.
     [[nodiscard]] std::vector<std::string> listOr(const std::string& name,
                                                   const std::vector<std::string>& fallback) const;
@@ -53,7 +59,8 @@ private:
 
     std::string command_;
     std::vector<OptionSpec> specs_;
-    std::map<std::string, std::string> values_;
+    std::map<std::string, std::string> values_; // the first value of each option given
+    std::map<std::string, std::vector<std::string>> repeated_;
     std::vector<std::string> positional_;
 };
 

@@ -17,6 +17,9 @@ private slots:
     void integers_data();
     void integers();
     void optionsAndPositionals();
+    void repeatableOption();
+    void durations_data();
+    void durations();
 };
 
 void TestArgParser::numbers_data() {
@@ -91,6 +94,58 @@ void TestArgParser::optionsAndPositionals() {
     cli::ArgParser twice("adev", {{"quiet", false, "", "quiet"}});
     const std::vector<std::string> again{"--quiet", "--quiet"};
     QVERIFY_THROWS_EXCEPTION(io::InputError, twice.parse(again));
+}
+
+// Issue 24: record --port A --port B ...; any other option given twice is still refused.
+void TestArgParser::repeatableOption() {
+    cli::ArgParser parser("record",
+                          {{"port", true, "PORT", "port", true}, {"baud", true, "B", "baud"}});
+    const std::vector<std::string> args{"--port", "/dev/ttyUSB0", "--port=/dev/ttyUSB1", "--port",
+                                        "/tmp/b"};
+    parser.parse(args);
+    QCOMPARE(parser.values("port"),
+             (std::vector<std::string>{"/dev/ttyUSB0", "/dev/ttyUSB1", "/tmp/b"}));
+    QCOMPARE(parser.valueOr("port", ""), std::string("/dev/ttyUSB0"));
+    QVERIFY(parser.values("baud").empty());
+    cli::ArgParser once("record",
+                        {{"port", true, "PORT", "port", true}, {"baud", true, "B", "baud"}});
+    const std::vector<std::string> twice{"--baud", "9600", "--baud", "115200"};
+    QVERIFY_THROWS_EXCEPTION(io::InputError, once.parse(twice));
+}
+
+void TestArgParser::durations_data() {
+    QTest::addColumn<QString>("text");
+    QTest::addColumn<double>("seconds"); // -1: refused
+    QTest::newRow("plain seconds") << "2.5" << 2.5;
+    QTest::newRow("seconds") << "90s" << 90.0;
+    QTest::newRow("minutes") << "15m" << 900.0;
+    QTest::newRow("hours") << "8h" << 28800.0;
+    QTest::newRow("days") << "2d" << 172800.0;
+    QTest::newRow("zero") << "0" << 0.0;
+    QTest::newRow("negative") << "-1h" << -1.0;
+    QTest::newRow("unit only") << "h" << -1.0;
+    QTest::newRow("unknown unit") << "8w" << -1.0;
+    QTest::newRow("not finite") << "infh" << -1.0;
+}
+
+void TestArgParser::durations() {
+    QFETCH(QString, text);
+    QFETCH(double, seconds);
+    cli::ArgParser parser("record", {{"duration", true, "S", "how long"}});
+    const std::vector<std::string> args{"--duration", text.toStdString()};
+    parser.parse(args);
+    if (seconds >= 0.0) {
+        QCOMPARE(parser.durationSecondsOr("duration", -5.0), seconds);
+        return;
+    }
+    try {
+        (void)parser.durationSecondsOr("duration", 0.0);
+        QFAIL("accepted");
+    } catch (const io::InputError& e) {
+        QCOMPARE(std::string(e.what()),
+                 "--duration: expected a duration such as 30, 90s, 15m, 8h or 2d, got '" +
+                     text.toStdString() + "'");
+    }
 }
 
 QTEST_APPLESS_MAIN(TestArgParser)

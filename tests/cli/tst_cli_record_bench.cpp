@@ -1,0 +1,198 @@
+// imutester-cli record with several boards in one process (issue 24): imutester-sim processes on
+// pseudo-terminals, one recording per board named by its unit, each equal row for row to what its
+// simulator sent, and the bad inputs of a bench (the same port twice, a port that is not there).
+#include "support/CliRun.h"
+
+#include "io/TextTable.h"
+
+#include <QDir>
+#include <QFileInfo>
+#include <QJsonDocument>
+#include <QJsonObject>
+#include <QProcess>
+#include <QRegularExpression>
+#include <QTemporaryDir>
+#include <QTest>
+
+#include <memory>
+#include <vector>
+
+using imutester::test::runCli;
+
+class TestCliRecordBench : public QObject {
+    Q_OBJECT
+
+private slots:
+    void init();
+    void cleanup();
+    void boardsRecordEachToItsOwnFile_data();
+    void boardsRecordEachToItsOwnFile();
+    void samePortTwiceIsRefused();
+    void missingPortIsReportedWhileTheOthersRecord();
+    void severalPortsNeedAnOutputDir();
+
+private:
+    // Starts imutester-sim on a pseudo-terminal linked at dir/<link>, logging what it sends.
+    QString startSim(const QString& link, const QStringList& extra);
+    // The recording's rows equal the simulator's log from the recording's first row on, with no
+    // hole in seq.
+    static void compareWithLog(const QString& recording, const QString& log);
+
+    std::unique_ptr<QTemporaryDir> dir_;
+    std::vector<std::unique_ptr<QProcess>> sims_;
+};
+
+void TestCliRecordBench::init() {
+    dir_ = std::make_unique<QTemporaryDir>();
+    QVERIFY(dir_->isValid());
+    QVERIFY(QDir(dir_->path()).mkdir("out"));
+}
+
+void TestCliRecordBench::cleanup() {
+    for (auto& sim : sims_) {
+        sim->terminate();
+        sim->waitForFinished(5000);
+    }
+    sims_.clear();
+}
+
+QString TestCliRecordBench::startSim(const QString& link, const QStringList& extra) {
+    auto sim = std::make_unique<QProcess>();
+    sim->setProgram(QStringLiteral(IMUTESTER_BIN_DIR "/imutester-sim"));
+    const QString path = dir_->filePath(link);
+    sim->setArguments(QStringList{"--link", path, "--log", dir_->filePath(link + ".log")} + extra);
+    sim->start();
+    if (!sim->waitForStarted() || !sim->waitForReadyRead(10000) ||
+        !sim->readLine().startsWith("/dev/pts/")) {
+        return {};
+    }
+    sims_.push_back(std::move(sim));
+    return path;
+}
+
+void TestCliRecordBench::compareWithLog(const QString& recording, const QString& log) {
+    const imutester::io::TextTable rec = imutester::io::loadTextTable(recording.toStdString());
+    const imutester::io::TextTable sent = imutester::io::loadTextTable(log.toStdString());
+    QVERIFY2(rec.warnings.empty(), recording.toLocal8Bit());
+    QVERIFY(rec.rows > 1000); // 2 s at 1 kHz, less what came before the banner
+    const auto& recSeq = rec.columns[rec.indexOf("seq")];
+    const auto& sentSeq = sent.columns[sent.indexOf("seq")];
+    std::size_t first = 0;
+    while (first < sent.rows && sentSeq[first] != recSeq[0]) {
+        ++first;
+    }
+    QVERIFY2(first < sent.rows, "the recording's first row is not in the simulator's log");
+    QVERIFY(first + rec.rows <= sent.rows);
+    for (const char* name : {"seq", "t_us", "ax", "ay", "az", "gx", "gy", "gz", "mx", "my", "mz"}) {
+        const auto& r = rec.columns[rec.indexOf(name)];
+        const auto& s = sent.columns[sent.indexOf(name)];
+        for (std::size_t i = 0; i < rec.rows; ++i) {
+            if (r[i] != s[first + i]) {
+                QFAIL(qPrintable(QStringLiteral("%1 row %2 column %3: recorded %4, sent %5")
+                                     .arg(recording)
+                                     .arg(i)
+                                     .arg(name)
+                                     .arg(r[i])
+                                     .arg(s[first + i])));
+            }
+        }
+    }
+    for (std::size_t i = 1; i < rec.rows; ++i) {
+        QCOMPARE(recSeq[i] - recSeq[i - 1], 1.0);
+    }
+}
+
+void TestCliRecordBench::boardsRecordEachToItsOwnFile_data() {
+    QTest::addColumn<int>("boards");
+    QTest::newRow("two") << 2;
+    QTest::newRow("eight") << 8;
+}
+
+// Each board named (or not: the last falls back to its port's name), each file equal to its
+// board's log, one summary line per board.
+void TestCliRecordBench::boardsRecordEachToItsOwnFile() {
+    QFETCH(int, boards);
+    QStringList args{"record",       "--duration",         "2", "--format", "json",
+                     "--output-dir", dir_->filePath("out")};
+    QStringList units;
+    for (int b = 0; b < boards; ++b) {
+        const bool named = b + 1 < boards;
+        const QString unit = named ? QStringLiteral("GY80-%1").arg(b + 1, 3, 10, QChar('0'))
+                                   : QStringLiteral("bench%1").arg(b);
+        const QStringList extra = named ? QStringList{"--name", unit, "--seed", QString::number(b)}
+                                        : QStringList{"--seed", QString::number(b)};
+        const QString port = startSim(QStringLiteral("bench%1").arg(b), extra);
+        QVERIFY(!port.isEmpty());
+        args << "--port" << port;
+        units << unit;
+    }
+    const auto r = runCli(args, 60000);
+    QVERIFY2(r.status == 0, r.err.constData());
+    const QList<QByteArray> lines = r.out.trimmed().split('\n');
+    QCOMPARE(lines.size(), boards);
+    for (int b = 0; b < boards; ++b) {
+        const QJsonObject summary = QJsonDocument::fromJson(lines[b]).object();
+        QCOMPARE(summary["unit"].toString(), units[b]);
+        QCOMPARE(summary["gaps"].toInt(), 0);
+        QCOMPARE(summary["missing"].toInt(), 0);
+        const QString output = summary["output"].toString();
+        const QString name = QFileInfo(output).fileName();
+        QVERIFY2(
+            QRegularExpression("^" + QRegularExpression::escape(units[b]) + "-\\d{8}-\\d{6}\\.csv$")
+                .match(name)
+                .hasMatch(),
+            qPrintable(name));
+        QVERIFY(QFileInfo(output + ".store").isDir());
+        const imutester::io::TextTable rec = imutester::io::loadTextTable(output.toStdString());
+        QCOMPARE(rec.headerValue("unit"), units[b].toStdString());
+        QCOMPARE(static_cast<qint64>(rec.rows), summary["rows"].toInteger());
+        compareWithLog(output, dir_->filePath(QStringLiteral("bench%1.log").arg(b)));
+    }
+}
+
+void TestCliRecordBench::samePortTwiceIsRefused() {
+    const QString port = startSim("twice", {});
+    QVERIFY(!port.isEmpty());
+    const auto r = runCli({"record", "--port", port, "--port", port, "--output-dir",
+                           dir_->filePath("out"), "--duration", "1"});
+    QCOMPARE(r.status, 2);
+    QCOMPARE(r.err.trimmed(), QByteArray("imutester-cli record: --port " + port.toLocal8Bit() +
+                                         " given twice (each board once)"));
+    QVERIFY(QDir(dir_->filePath("out")).isEmpty());
+}
+
+// A port that is not there fails at connect; the other board's recording is whole.
+void TestCliRecordBench::missingPortIsReportedWhileTheOthersRecord() {
+    const QString port = startSim("present", {"--name", "PRESENT-1"});
+    QVERIFY(!port.isEmpty());
+    const QString missing = dir_->filePath("absent");
+    const auto r = runCli({"record", "--port", missing, "--port", port, "--output-dir",
+                           dir_->filePath("out"), "--duration", "2", "--format", "json"},
+                          60000);
+    QCOMPARE(r.status, 1);
+    const QList<QByteArray> errors = r.err.trimmed().split('\n');
+    QCOMPARE(errors.size(), 1);
+    QVERIFY2(errors[0].startsWith("imutester-cli record: " + missing.toLocal8Bit() + ": "),
+             errors[0].constData());
+    const QList<QByteArray> lines = r.out.trimmed().split('\n');
+    QCOMPARE(lines.size(), 2);
+    const QJsonObject failed = QJsonDocument::fromJson(lines[0]).object();
+    QCOMPARE(failed["port"].toString(), missing);
+    QCOMPARE(failed["unit"].toString(), QStringLiteral("absent"));
+    QCOMPARE(failed["rows"].toInt(), 0);
+    QVERIFY(!failed["error"].toString().isEmpty());
+    const QJsonObject ok = QJsonDocument::fromJson(lines[1]).object();
+    QCOMPARE(ok["unit"].toString(), QStringLiteral("PRESENT-1"));
+    QVERIFY(!ok.contains("error"));
+    compareWithLog(ok["output"].toString(), dir_->filePath("present.log"));
+}
+
+void TestCliRecordBench::severalPortsNeedAnOutputDir() {
+    const auto r = runCli({"record", "--port", "a", "--port", "b", "--output", "x.csv"});
+    QCOMPARE(r.status, 2);
+    QCOMPARE(r.err.trimmed(), QByteArray("imutester-cli record: several --port need --output-dir "
+                                         "DIR (one recording per board)"));
+}
+
+QTEST_GUILESS_MAIN(TestCliRecordBench)
+#include "tst_cli_record_bench.moc"
