@@ -22,8 +22,8 @@ struct BoardConfig {
     std::uint64_t seed = 1;
     double corruptFraction = 0.0; // fraction of data lines damaged on the wire
     double moveSeconds = 0.5;     // duration of the "moving" phase when the pose changes
-    std::string name; // the unit name (NAME command, banner name=); empty: none. Kept in
-                      // memory only: the firmware's EEPROM side is not modelled here.
+    std::string name{}; // the unit name (NAME command, banner name=); empty: none. Kept in
+                        // memory only: the firmware's EEPROM side is not modelled here.
 };
 
 // A board orientation: roll about x, then pitch about y, then yaw about z, in degrees
