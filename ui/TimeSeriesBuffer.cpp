@@ -17,6 +17,9 @@ namespace imutester::ui {
 namespace {
 
 constexpr std::size_t kBlock = display::BlockPyramid::kBlock;
+// The time index keeps the time of every 1024th row (issue 24: 8 bytes per 1024 rows, not 64);
+// a time is found within its 1024 rows by a binary search in the store's t_us column.
+constexpr std::size_t kTimeStride = kBlock * display::BlockPyramid::kFanOut;
 constexpr std::size_t kUpdateRows = 65536; // rows read from the store at once in update()
 using Extremes = std::pair<double, double>;
 // In large pages, not zeroed: a 30-million-row column's blocks are 7.5 MB, read straight in.
@@ -90,6 +93,9 @@ void TimeSeriesBuffer::addColumn(std::string name, std::string unit, noise::Sens
     c.unit = std::move(unit);
     c.sensor = sensor;
     c.scale = scale;
+    // Issue 24: the base blocks of 64 only for the newest rows, older ones derived again from
+    // the rows when a range drawn needs them: memory grows by the coarse levels alone.
+    c.pyramid.setBounded(true);
     columns_.push_back(std::move(c));
 }
 
@@ -194,8 +200,8 @@ void TimeSeriesBuffer::resetFromDataSet(const analysis::DataSet& data) {
         }
         c.pyramid.appendBlocks(std::span<const Extremes>(extremes).first(blocks));
     }
-    for (std::size_t i = 0; i < blocks; ++i) {
-        blockTime_.push_back(static_cast<double>(i * kBlock) / rateHz_);
+    for (std::size_t i = 0; i < blocks * kBlock; i += kTimeStride) {
+        blockTime_.push_back(static_cast<double>(i) / rateHz_);
     }
     rows_ = blocks * kBlock;
     while (true) {
@@ -236,18 +242,20 @@ std::size_t TimeSeriesBuffer::update() {
     const std::size_t begin = rows_;
     const std::size_t end = std::min(available, begin + kUpdateRows);
     const std::size_t n = end - begin;
-    // Time index: one entry per 64 rows.
+    // Time index: one entry per kTimeStride rows.
     if (timeColumn_ >= 0) {
         scratch_.resize(n);
         store_->read(static_cast<std::size_t>(timeColumn_), begin, std::span<double>(scratch_));
         if (begin == 0) {
             t0Us_ = scratch_.front();
         }
-        for (std::size_t i = (begin + kBlock - 1) / kBlock * kBlock; i < end; i += kBlock) {
+        for (std::size_t i = (begin + kTimeStride - 1) / kTimeStride * kTimeStride; i < end;
+             i += kTimeStride) {
             blockTime_.push_back((scratch_[i - begin] - t0Us_) * 1e-6);
         }
     } else {
-        for (std::size_t i = (begin + kBlock - 1) / kBlock * kBlock; i < end; i += kBlock) {
+        for (std::size_t i = (begin + kTimeStride - 1) / kTimeStride * kTimeStride; i < end;
+             i += kTimeStride) {
             blockTime_.push_back(static_cast<double>(i) / rateHz_);
         }
     }
@@ -284,8 +292,7 @@ std::size_t TimeSeriesBuffer::update() {
 std::size_t TimeSeriesBuffer::memoryBytes() const noexcept {
     std::size_t bytes = sizeof(*this) + blockTime_.capacity() * sizeof(double);
     for (const Column& c : columns_) {
-        // Each level is 1/16 of the one below: about 16/15 of the base level.
-        bytes += (c.pyramid.blocks() * 16 / 15 + 1) * sizeof(std::pair<double, double>);
+        bytes += c.pyramid.memoryBytes();
     }
     return bytes;
 }
@@ -315,8 +322,8 @@ double TimeSeriesBuffer::timeAt(std::size_t i) const {
     if (timeColumn_ < 0) {
         return rateHz_ > 0.0 ? static_cast<double>(i) / rateHz_ : 0.0;
     }
-    if (i % kBlock == 0 && i / kBlock < blockTime_.size()) {
-        return blockTime_[i / kBlock];
+    if (i % kTimeStride == 0 && i / kTimeStride < blockTime_.size()) {
+        return blockTime_[i / kTimeStride];
     }
     return (views_[static_cast<std::size_t>(timeColumn_)].at(i) - t0Us_) * 1e-6;
 }
@@ -342,7 +349,7 @@ std::pair<double, double> TimeSeriesBuffer::extremes(int column, std::size_t beg
 }
 
 // The first row in [from, to) with time >= t (to when none): the time index narrows it to one
-// block of 64 rows, searched in the rows.
+// stride of 1024 rows, searched in the rows.
 std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size_t to) const {
     if (from >= to) {
         return to;
@@ -355,8 +362,8 @@ std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size
         return r >= static_cast<double>(to) ? to : static_cast<std::size_t>(r);
     }
     // Blocks whose first row is before t: the answer is in the last of them or right after.
-    const std::size_t firstBlock = from / kBlock;
-    const std::size_t lastBlock = std::min(blockTime_.size(), (to + kBlock - 1) / kBlock);
+    const std::size_t firstBlock = from / kTimeStride;
+    const std::size_t lastBlock = std::min(blockTime_.size(), (to + kTimeStride - 1) / kTimeStride);
     std::size_t block = firstBlock; // the first block in [firstBlock, lastBlock) at or after t
     for (std::size_t end = lastBlock; block < end;) {
         const std::size_t mid = block + (end - block) / 2;
@@ -366,8 +373,8 @@ std::size_t TimeSeriesBuffer::rowAtOrAfter(double t, std::size_t from, std::size
             end = mid;
         }
     }
-    std::size_t lo = block == 0 ? 0 : (block - 1) * kBlock;
-    std::size_t hi = std::min(to, block * kBlock + 1);
+    std::size_t lo = block == 0 ? 0 : (block - 1) * kTimeStride;
+    std::size_t hi = std::min(to, block * kTimeStride + 1);
     lo = std::max(lo, from);
     // Binary search within [lo, hi) for the first time >= t.
     while (lo < hi) {
@@ -428,7 +435,11 @@ void TimeSeriesBuffer::decimate(int column, double tBegin, double tEnd, int pixe
         for (std::size_t b = 1; b < buckets; ++b) {
             i = rowAtOrAfter(t0 + width * static_cast<double>(b), i, end);
             if (buckets_.snapped) {
-                const std::size_t snapped = (i + kBlock / 2) / kBlock * kBlock;
+                // Buckets of 16 level-1 blocks or more snap to those: no base block (which a
+                // bounded pyramid may have to derive from the rows) is needed for them.
+                const std::size_t grain =
+                    count >= buckets * 16 * kTimeStride ? kTimeStride : kBlock;
+                const std::size_t snapped = (i + grain / 2) / grain * grain;
                 i = std::clamp(snapped, bounds.back(), end);
             }
             bounds.push_back(i);

@@ -23,9 +23,11 @@ namespace imutester::ui {
 
 // What the time-series plots draw, on the GUI thread. The rows live where they are: in the
 // session's store (live, or a file imported into a store) or, for a small in-memory data set,
-// in its vectors; this object keeps only a min/max pyramid per channel over blocks of 64 rows
-// and the time of every 64th row, so memory grows by about 1.5 bytes a row for ten channels and
-// any zoom of any length of history draws from the pixels, not the rows. Values are the stored
+// in its vectors; this object keeps only a bounded min/max pyramid per channel (blocks of 1024
+// rows and up, blocks of 64 for the newest rows, older ones derived again from the rows when
+// drawn: display::BlockPyramid) and the time of every 1024th row, so memory grows by about 0.18
+// bytes a row for ten channels (issue 24: 0.6 MiB an hour at 1 kHz) and any zoom of any length
+// of history draws from the pixels, not the rows. Values are the stored
 // ones (raw counts from the board); scale turns them into physical units.
 class TimeSeriesBuffer {
 public:
@@ -86,7 +88,8 @@ public:
     // two points (min, max) per bucket, or the samples themselves when there are fewer than two
     // per bucket. factor multiplies the values (1 for raw, scale for physical). Buckets wider
     // than 16 blocks of the pyramid start and end on block boundaries (less than 1/32 of a
-    // bucket away from equal time spans: invisible), so they come from the pyramid alone.
+    // bucket away from equal time spans: invisible), so they come from the pyramid alone; those
+    // wider than 16 blocks of 1024 on boundaries of 1024, which need no base block derived.
     void decimate(int column, double tBegin, double tEnd, int pixels, double factor,
                   QVector<QCPGraphData>& out) const;
     // The extremes of a column over rows [begin, end), exact (for tests and readouts).

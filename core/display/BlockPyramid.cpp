@@ -7,6 +7,8 @@ namespace imutester::display {
 
 void BlockPyramid::clear() {
     levels_.clear();
+    derived_.clear();
+    slotOf_.clear();
     partial_ = {0.0, 0.0};
     rows_ = 0;
 }
@@ -59,6 +61,7 @@ void BlockPyramid::appendBlocks(std::span<const std::pair<double, double>> block
         }
         levels_.push_back(std::move(up));
     }
+    releaseOldBlocks();
 }
 
 void BlockPyramid::pushBlock(std::pair<double, double> extremes) {
@@ -66,6 +69,7 @@ void BlockPyramid::pushBlock(std::pair<double, double> extremes) {
         levels_.emplace_back();
     }
     levels_[0].push_back(extremes);
+    releaseOldBlocks();
     std::size_t index = levels_[0].size() - 1;
     for (std::size_t level = 1;; ++level) {
         index >>= kShift;
@@ -97,32 +101,46 @@ void BlockPyramid::pushBlock(std::pair<double, double> extremes) {
     }
 }
 
-std::pair<double, double> BlockPyramid::blockRange(std::size_t a, std::size_t b) const noexcept {
-    double lo = levels_[0][a].first;
-    double hi = levels_[0][a].second;
-    const auto take = [&](const ChunkedVector<std::pair<double, double>>& level, std::size_t x,
-                          std::size_t y) {
-        for (std::size_t i = x; i < y; ++i) {
-            lo = std::min(lo, level[i].first);
-            hi = std::max(hi, level[i].second);
-        }
-    };
-    // Bottom up: at each level the pieces before the first and after the last whole block of
-    // the level above (fewer than 16 each), then the whole blocks one level up. A block one
-    // level up is whole when all its 16 blocks below lie in [a, b), so none is partial.
-    for (std::size_t level = 0; level < levels_.size(); ++level) {
-        const std::size_t upA = (a + kFanOut - 1) >> kShift;
-        const std::size_t upB = b >> kShift;
-        if (level + 1 == levels_.size() || upA >= upB) {
-            take(levels_[level], a, b);
-            break;
-        }
-        take(levels_[level], a, upA << kShift);
-        take(levels_[level], upB << kShift, b);
-        a = upA;
-        b = upB;
+void BlockPyramid::setBounded(bool bounded) {
+    clear();
+    bounded_ = bounded;
+}
+
+std::size_t BlockPyramid::memoryBytes() const noexcept {
+    std::size_t bytes = 0;
+    for (const auto& level : levels_) {
+        bytes += level.capacity() * sizeof(std::pair<double, double>);
     }
-    return {lo, hi};
+    // The derived chunks and their index (a node and a bucket each, about).
+    bytes += derived_.capacity() * sizeof(Derived) + slotOf_.size() * 4 * sizeof(std::size_t);
+    return bytes;
+}
+
+void BlockPyramid::releaseOldBlocks() {
+    if (!bounded_ || levels_.empty()) {
+        return;
+    }
+    const std::size_t n = levels_[0].size();
+    // Keep the newest whole chunk and the growing one: a live plot's last minute needs no row.
+    if (n >= 2 * kHeldBlocks) {
+        levels_[0].releaseBefore((n / kHeldBlocks - 1) * kHeldBlocks);
+    }
+}
+
+BlockPyramid::Derived& BlockPyramid::derivedSlot(std::size_t chunk) const {
+    Derived* slot = nullptr;
+    if (derived_.size() < kCachedChunks) {
+        slot = &derived_.emplace_back();
+    } else {
+        slot =
+            &*std::min_element(derived_.begin(), derived_.end(),
+                               [](const Derived& x, const Derived& y) { return x.used < y.used; });
+        slotOf_.erase(slot->chunk);
+    }
+    slotOf_[chunk] = static_cast<std::size_t>(slot - derived_.data());
+    slot->chunk = chunk;
+    slot->used = ++uses_;
+    return *slot;
 }
 
 } // namespace imutester::display

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <memory>
 #include <vector>
@@ -31,16 +32,29 @@ public:
     [[nodiscard]] T& back() noexcept { return (*this)[size_ - 1]; }
     [[nodiscard]] std::size_t size() const noexcept { return size_; }
     [[nodiscard]] bool empty() const noexcept { return size_ == 0; }
-    // Elements allocated (whole chunks).
-    [[nodiscard]] std::size_t capacity() const noexcept { return chunks_.size() * kChunk; }
+    // Elements allocated (whole chunks still held).
+    [[nodiscard]] std::size_t capacity() const noexcept {
+        return (chunks_.size() - released_) * kChunk;
+    }
+    // Frees the chunks wholly before element i (they must not be read again); indices of the
+    // others stay as they were.
+    void releaseBefore(std::size_t i) noexcept {
+        for (; released_ < std::min(i >> Shift, chunks_.size()); ++released_) {
+            chunks_[released_].reset();
+        }
+    }
+    // The first element still held (a multiple of kChunk).
+    [[nodiscard]] std::size_t firstHeld() const noexcept { return released_ << Shift; }
     void clear() noexcept {
         chunks_.clear();
         size_ = 0;
+        released_ = 0;
     }
 
 private:
     std::vector<std::unique_ptr<T[]>> chunks_;
     std::size_t size_ = 0;
+    std::size_t released_ = 0; // chunks freed at the front
 };
 
 } // namespace imutester::display

@@ -178,8 +178,11 @@ void TestTimeSeriesBuffer::storeBufferEqualsScan() {
     QCOMPARE(e, std::size_t{20001});
     QVERIFY(extremesEqualAScan(buffer, axes, rng, 300));
     // The memory it holds: the pyramids and the time index, not the rows (200000 rows x 10
-    // columns would be 16 MB as doubles).
-    QVERIFY2(buffer.memoryBytes() < 600000, qPrintable(QString::number(buffer.memoryBytes())));
+    // columns would be 16 MB as doubles). Bounded (issue 24), the pyramids count whole chunks
+    // allocated (16 KiB per level and column at least) and the base blocks derived again for
+    // the 300 ranges asked above (at most 2048 x 272 bytes a column): more than the 533 KB of
+    // the unbounded pyramid of so few rows, but not growing by 0.25 bytes a row.
+    QVERIFY2(buffer.memoryBytes() < 1'500'000, qPrintable(QString::number(buffer.memoryBytes())));
 }
 
 void TestTimeSeriesBuffer::decimationKeepsExtremes() {
