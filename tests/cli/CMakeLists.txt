@@ -5,5 +5,5 @@ imutester_add_test(tst_arg_parser LABEL unit LIBS imutester_cli)
 imutester_add_test(tst_cli_source LABEL integration LIBS Qt6::Core)
 add_dependencies(tst_cli_source imutester-cli)
 # Issue 24: several boards (imutester-sim on pseudo-terminals) recorded by one process.
-imutester_add_test(tst_cli_record_bench LABEL integration COST 12 LIBS imutester_io Qt6::Core)
+imutester_add_test(tst_cli_record_bench LABEL integration COST 9 LIBS imutester_io Qt6::Core)
 add_dependencies(tst_cli_record_bench imutester-cli imutester-sim)

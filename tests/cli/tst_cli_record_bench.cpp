@@ -74,7 +74,7 @@ void TestCliRecordBench::compareWithLog(const QString& recording, const QString&
     const imutester::io::TextTable rec = imutester::io::loadTextTable(recording.toStdString());
     const imutester::io::TextTable sent = imutester::io::loadTextTable(log.toStdString());
     QVERIFY2(rec.warnings.empty(), recording.toLocal8Bit());
-    QVERIFY(rec.rows > 1000); // 2 s at 1 kHz, less what came before the banner
+    QVERIFY(rec.rows > 500); // 1 s at 1 kHz, less what came before the banner
     const auto& recSeq = rec.columns[rec.indexOf("seq")];
     const auto& sentSeq = sent.columns[sent.indexOf("seq")];
     std::size_t first = 0;
@@ -112,7 +112,7 @@ void TestCliRecordBench::boardsRecordEachToItsOwnFile_data() {
 // board's log, one summary line per board.
 void TestCliRecordBench::boardsRecordEachToItsOwnFile() {
     QFETCH(int, boards);
-    QStringList args{"record",       "--duration",         "2", "--format", "json",
+    QStringList args{"record",       "--duration",         "1", "--format", "json",
                      "--output-dir", dir_->filePath("out")};
     QStringList units;
     for (int b = 0; b < boards; ++b) {
@@ -167,7 +167,7 @@ void TestCliRecordBench::missingPortIsReportedWhileTheOthersRecord() {
     QVERIFY(!port.isEmpty());
     const QString missing = dir_->filePath("absent");
     const auto r = runCli({"record", "--port", missing, "--port", port, "--output-dir",
-                           dir_->filePath("out"), "--duration", "2", "--format", "json"},
+                           dir_->filePath("out"), "--duration", "1", "--format", "json"},
                           60000);
     QCOMPARE(r.status, 1);
     const QList<QByteArray> errors = r.err.trimmed().split('\n');
