@@ -7,6 +7,8 @@
 #include "TimeSeriesView.h"
 
 #include "analysis/LiveAnalysis.h"
+#include "protocol/UnitName.h"
+#include "serial/Ports.h"
 #include "serial/SimulatedTransport.h"
 #include "store/TableImport.h"
 
@@ -118,6 +120,13 @@ acquisition::SessionSettings LiveSessionController::settingsForNewRecording(cons
     // of it is kept in memory (issue 12), so no samples are handed over.
     settings.storePath = store::storeFolderBeside(recordingPath_.toStdString());
     settings.keepSamples = false;
+    // The unit the header names when the board announces none (issue 24): the simulated board
+    // by its name or seed, a port by its base name and USB serial number.
+    settings.fallbackUnit =
+        simulated
+            ? "sim-" + (simConfig_.name.empty() ? std::to_string(simConfig_.seed) : simConfig_.name)
+            : protocol::fallbackUnitName(settings.port.port,
+                                         serial::usbSerialNumber(settings.port.port));
     settings.recordingNotes.emplace_back(
         "device", simulated ? "simulated board (the application's built-in simulator, no sensor)"
                             : "serial port " + port.toStdString());
