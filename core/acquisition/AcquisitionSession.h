@@ -140,8 +140,9 @@ public:
     // The recording being written: SessionSettings::recordingPath, or the file named in
     // recordingFolder once created (empty before).
     [[nodiscard]] std::string recordingPath() const;
-    // The history store, once start() created it (null without SessionSettings::storePath or
-    // when it could not be created: counters().storeError says why). Its rows grow while the
+    // The history store, once start() created it (with recordingFolder: once the first row
+    // named the recording), null without SessionSettings::storePath or when it could not be
+    // created (counters().storeError says why). Its rows grow while the
     // session runs; readers on any thread see a consistent prefix.
     [[nodiscard]] std::shared_ptr<const store::SampleStore> history() const;
 
