@@ -4,6 +4,7 @@
 #include "protocol/FrameV2.h"
 #include "protocol/LineProtocol.h"
 #include "protocol/Sample.h"
+#include "protocol/UnitName.h"
 
 #include <algorithm>
 #include <charconv>
@@ -159,6 +160,9 @@ void Board::appendBanner(std::string& out) const {
     fields += ",mag=HMC5883L,mag_range_ga=1.3,mag_odr_hz=" + io::shortestNumber(config_.magOdrHz);
     fields += ",mag_lsb_gauss=" + io::shortestNumber(scale.magGaussPerLsb);
     fields += freshFlags_ ? ",fresh=on" : ",fresh=off";
+    if (!config_.name.empty()) {
+        fields += ",name=" + config_.name;
+    }
     protocol::appendBanner(out, fields, protocol_);
     if (protocol_ == 2) {
         out += '\0';
@@ -389,6 +393,23 @@ std::string Board::odrReply(const char* sensor, double hz) const {
     return std::string("ODR,") + sensor + "," + io::shortestNumber(hz);
 }
 
+void Board::nameCommand(const std::vector<std::string_view>& words, std::string& out) {
+    if (words.size() == 1) {
+        reply(out, true, "NAME," + config_.name);
+        return;
+    }
+    if (words.size() > 2) {
+        reply(out, false, "NAME,one word expected");
+        return;
+    }
+    if (const std::string problem = protocol::unitNameProblem(words[1]); !problem.empty()) {
+        reply(out, false, "NAME," + problem);
+        return;
+    }
+    config_.name = std::string(words[1]);
+    reply(out, true, "NAME," + config_.name);
+}
+
 void Board::command(std::string_view line, std::string& out) {
     if (const std::size_t star = line.rfind('*'); star != std::string_view::npos) {
         line = line.substr(0, star);
@@ -404,6 +425,8 @@ void Board::command(std::string_view line, std::string& out) {
     double value = 0.0;
     if (verb == "ID" && words.size() == 1) {
         appendBanner(out);
+    } else if (verb == "NAME") {
+        nameCommand(words, out);
     } else if (verb == "RATE" && words.size() == 2 && number(words[1], value)) {
         if (value < 0.1 || value > 10000.0) {
             reply(out, false, "RATE,out of range 0.1..10000 Hz");
