@@ -240,16 +240,23 @@ void StreamDecoder::line(std::string_view text) {
         deliver(sample_, seqDelta, tDelta, resync);
         return;
     }
+    std::string_view remnant;
     if (const std::size_t zero = text.rfind('\0'); zero != std::string_view::npos) {
         // Protocol v2's zeros: what precedes the last one is a frame or its remnant (a v1
         // reader meets them until the board's banner says v2), or the zero after a v2 text line.
         if (text.find_first_not_of('\0') < zero) {
-            malformed(MalformedKind::Garbage, text.substr(0, zero));
+            remnant = text.substr(0, zero);
         }
         text.remove_prefix(zero + 1);
     }
     DataLine data;
     const ParsedLine parsed = parseLine(text, data);
+    if (!remnant.empty()) {
+        malformed(MalformedKind::Garbage, remnant);
+        if (parsed.type == LineType::Malformed) {
+            return; // a remnant and a damaged rest are one damaged line, counted once
+        }
+    }
     switch (parsed.type) {
     case LineType::Empty:
         return;
@@ -341,6 +348,13 @@ void StreamDecoder::deliver(Sample& sample, std::uint64_t seqDelta, std::uint64_
         }
         counters_.lastSeq += seqDelta;
         counters_.lastTUs += tDelta;
+    }
+    if (expectRestart_) {
+        // The first sample after a banner or a reconnect: the settings may be new (the banner
+        // answering the startup commands' ID), so the rate's run starts here, not with the
+        // samples taken at the old rate before it.
+        counters_.firstSeq = counters_.lastSeq;
+        counters_.firstTUs = counters_.lastTUs;
     }
     haveLast_ = true;
     expectRestart_ = false;

@@ -91,6 +91,7 @@ private slots:
     void damagedFramesCostOnlyThemselves();
     void frameCutByReconnectIsPartial();
     void bannersSwitchTheFraming();
+    void aZeroInALineCountsTheLineOnce();
 };
 
 void TestStreamDecoder::splitAnywhereGivesTheSameSamples_data() {
@@ -162,7 +163,10 @@ void TestStreamDecoder::tooLongLineIsCountedOnceAndTheNextLineSurvives() {
     QCOMPARE(decoder.counters().malformed.total(), std::uint64_t{1});
     QCOMPARE(sink.samples.size(), std::size_t{2});
     // Too long within one chunk.
-    decoder.feed(std::string(kMaxLineBytes + 10, 'x') + "\n" + dataLine(2, 2000));
+    std::string tooLong(kMaxLineBytes + 10, 'x'); // appended, not summed: GCC 12's -O3
+    tooLong += '\n';                              // -Warray-bounds misreads the sum
+    tooLong += dataLine(2, 2000);
+    decoder.feed(tooLong);
     QCOMPARE(decoder.counters().malformed.count(MalformedKind::TooLong), std::uint64_t{2});
     QCOMPARE(sink.samples.size(), std::size_t{3});
 }
@@ -425,6 +429,31 @@ void TestStreamDecoder::bannersSwitchTheFraming() {
     QCOMPARE(int(c.samples.size()), 4 + 2);
     QCOMPARE(c.samples[0].tUs, std::uint64_t{3 * 1250});
     QVERIFY(d.counters().malformed.total() >= 1);
+}
+
+// The fuzzer's find (fuzz_protocol_line_parser, 2026-12-21): a v1 line with a zero in it and a
+// damaged rest was counted twice, a frame remnant and a malformed line; one line is one count.
+void TestStreamDecoder::aZeroInALineCountsTheLineOnce() {
+    const std::string bytes("D\0,899\x11\x01\n+OK,eq", 15);
+    Collector c;
+    StreamDecoder d(c);
+    d.connectionStarted();
+    feedInPieces(d, bytes, 2);
+    d.connectionEnded();
+    QCOMPARE(d.counters().lines, std::uint64_t{1});
+    // The line and the cut "+OK,eq" at the end: two, not three.
+    QCOMPARE(d.counters().malformed.total(), std::uint64_t{2});
+    QCOMPARE(int(c.samples.size()), 0);
+
+    // A frame's remnant before a good line: the remnant counts, the line is read.
+    Collector good;
+    StreamDecoder d2(good);
+    std::string remnantThenLine = "xyz";
+    remnantThenLine += '\0';
+    remnantThenLine += dataLine(0, 0);
+    feedInPieces(d2, remnantThenLine, 3);
+    QCOMPARE(d2.counters().malformed.total(), std::uint64_t{1});
+    QCOMPARE(int(good.samples.size()), 1);
 }
 
 QTEST_GUILESS_MAIN(TestStreamDecoder)
