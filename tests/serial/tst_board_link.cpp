@@ -207,6 +207,10 @@ void TestBoardLink::simulatorKilledMidLineLeavesALoadableRecording() {
     QTest::qWait(300);
     ::kill(static_cast<pid_t>(sim.processId()), SIGKILL);
     sim.waitForFinished();
+    // A killed simulator leaves its link behind, to a pseudo-terminal number that the next
+    // simulator of a suite running beside this one may take: the recorder, retrying for its
+    // second, would then record that board. Remove what the simulator would have removed.
+    QFile::remove(link_);
     const Summary s = finishRecord(record);
     QCOMPARE(s.exitCode, 0);
     QCOMPARE(s.json["rows"].toInt(), 2000);
