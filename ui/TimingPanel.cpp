@@ -134,7 +134,10 @@ void TimingPanel::setQuality(const QString& source, const logs::TimingQuality& q
         {tr("Jitter (RMS)"), seconds(q.jitterRmsS)},
         {tr("Jitter (largest)"), seconds(q.jitterMaxS)},
         {tr("Jitter's effect on the first Allan points"),
-         QString::number(100.0 * q.jitterAllanChange, 'g', 2) + QStringLiteral(" %")},
+         // Rounding leftovers (4e-13 %) say nothing: under 0.001 % is none that shows.
+         100.0 * q.jitterAllanChange < 0.001
+             ? tr("under 0.001 %")
+             : QString::number(100.0 * q.jitterAllanChange, 'g', 2) + QStringLiteral(" %")},
         {tr("Out of order"), QString::number(static_cast<qulonglong>(q.outOfOrder))},
         {tr("Duplicated timestamps"), QString::number(static_cast<qulonglong>(q.duplicates))},
         {tr("Gaps (over 1.5 intervals)"), QString::number(static_cast<qulonglong>(q.gaps))},

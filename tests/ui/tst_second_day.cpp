@@ -75,15 +75,28 @@ QString writeNineAxes(const QTemporaryDir& dir, int rows) {
     return path;
 }
 
+// The window's size in the tests that take screenshots: 1600 x 1000, or IMUTESTER_SHOTS_SIZE
+// ("1280x800"), so that the pictures (and the checks beside them) can be made at both sizes.
+QSize shotSize() {
+    const QStringList wh = qEnvironmentVariable("IMUTESTER_SHOTS_SIZE").split(QLatin1Char('x'));
+    if (wh.size() == 2 && wh[0].toInt() > 0 && wh[1].toInt() > 0) {
+        return {wh[0].toInt(), wh[1].toInt()};
+    }
+    return {1600, 1000};
+}
+
 // With IMUTESTER_SHOTS set (a folder; run under Xvfb with QT_QPA_PLATFORM=xcb), the screen as
-// it is now, for the report's screenshots; nothing otherwise.
+// it is now, for the report's screenshots, named with the window's size; nothing otherwise.
 void shoot(QWidget& window, const QString& name) {
     const QString folder = qEnvironmentVariable("IMUTESTER_SHOTS");
     if (folder.isEmpty() || window.screen() == nullptr) {
         return;
     }
     QTest::qWait(300);
-    window.screen()->grabWindow(0).save(folder + QLatin1Char('/') + name + QStringLiteral(".png"));
+    window.screen()->grabWindow(0).save(QStringLiteral("%1/%2-%3x%4.png")
+                                            .arg(folder, name)
+                                            .arg(window.width())
+                                            .arg(window.height()));
 }
 
 bool openAndAnalyse(ui::MainWindow& window, const QString& path) {
@@ -175,7 +188,7 @@ void TestSecondDay::allanPlotKeepsItsRoom() {
     QCustomPlot* plot = view->plot();
     plot->replot();
     const QRect axes = plot->axisRect()->rect();
-    shoot(window, QStringLiteral("noise-terms-%1x%2").arg(width).arg(height));
+    shoot(window, QStringLiteral("noise-terms"));
     QVERIFY2(axes.height() >= 250,
              qPrintable(QStringLiteral("axes %1 px high of %2, legend %3, tables %4")
                             .arg(axes.height())
@@ -239,6 +252,7 @@ void TestSecondDay::aDropoutInAGapIsOneGap() {
     options.dropout = true; // after sample 950 of 1900: the first after the lost stretch
     lw::writeFile(path.toStdString(), lw::ulog(samplesWithAGap(), options));
     ui::MainWindow window;
+    window.resize(shotSize());
     window.show();
     QString pickerRate;
     QVERIFY(openLogThroughPicker(window, path, pickerRate));
@@ -252,7 +266,7 @@ void TestSecondDay::aDropoutInAGapIsOneGap() {
     QVERIFY2(figures.contains(QStringLiteral("Gaps (over 1.5 intervals): 1")), qPrintable(figures));
     auto* panel = window.findChild<ui::TimingPanel*>();
     QVERIFY(panel != nullptr);
-    shoot(window, QStringLiteral("timing-dropout-1600x1000"));
+    shoot(window, QStringLiteral("timing-dropout"));
     QString actions;
     for (const QLabel* l : panel->findChildren<QLabel*>()) {
         if (l->text().contains(QStringLiteral("dropout"))) {
@@ -278,6 +292,7 @@ void TestSecondDay::jitterWarnsOnlyWhenItMovesThePlot() {
     const QString large = dir_.filePath(QStringLiteral("jitter_large.ulg"));
     lw::writeFile(large.toStdString(), lw::ulog(jitteredSamples(0.24)));
     ui::MainWindow window;
+    window.resize(shotSize());
     window.show();
     QString rate;
     QVERIFY(openLogThroughPicker(window, small, rate));
@@ -303,7 +318,7 @@ void TestSecondDay::jitterWarnsOnlyWhenItMovesThePlot() {
     const double percent =
         banner.section(QStringLiteral("points by "), 1).section(QLatin1Char(' '), 0, 0).toDouble();
     QVERIFY2(percent >= 1.0 && percent <= 3.5, qPrintable(banner));
-    shoot(window, QStringLiteral("jitter-banner-1600x1000"));
+    shoot(window, QStringLiteral("jitter-banner"));
 }
 
 // Item 8: a gyroscope's point is "white rate noise, angle random walk", not "white FM"; a fit
@@ -335,7 +350,7 @@ void TestSecondDay::wordsOfTheSensorAndOfTheWindow() {
 // Item 9: the slope labels keep off every curve; the cursor readout goes when the mouse leaves.
 void TestSecondDay::slopeLabelsAndReadoutKeepOffTheData() {
     ui::MainWindow window;
-    window.resize(1600, 1000);
+    window.resize(shotSize());
     window.show();
     QVERIFY(QTest::qWaitForWindowExposed(&window));
     QVERIFY(openAndAnalyse(window, writeNineAxes(dir_, 3000)));
@@ -345,7 +360,7 @@ void TestSecondDay::slopeLabelsAndReadoutKeepOffTheData() {
     view->showResult(view->result());
     plot->replot();
     const std::vector<QRectF> labels = view->slopeLabelRects();
-    shoot(window, QStringLiteral("slope-labels-1600x1000"));
+    shoot(window, QStringLiteral("slope-labels"));
     QVERIFY(labels.size() >= 2);
     for (const QRectF& r : labels) {
         for (const analysis::AllanChannelResult& ch : view->result().channels) {
@@ -373,11 +388,11 @@ void TestSecondDay::slopeLabelsAndReadoutKeepOffTheData() {
                      Qt::NoButton, Qt::NoModifier);
     QApplication::sendEvent(seriesPlot, &move);
     QVERIFY2(series->readout().startsWith(QStringLiteral("t = ")), qPrintable(series->readout()));
-    shoot(window, QStringLiteral("readout-inside-1600x1000"));
+    shoot(window, QStringLiteral("readout-inside"));
     QEvent leave(QEvent::Leave);
     QApplication::sendEvent(seriesPlot, &leave);
     QCOMPARE(series->readout(), QString());
-    shoot(window, QStringLiteral("readout-left-1600x1000"));
+    shoot(window, QStringLiteral("readout-left"));
 }
 
 QTEST_MAIN(TestSecondDay)
