@@ -7,6 +7,7 @@
 #include "protocol/LineProtocol.h"
 #include "protocol/StreamDecoder.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <cstdlib>
@@ -64,8 +65,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
     }
     decoder.connectionEnded();
     const DecoderCounters& c = decoder.counters();
+    // Every zero ends a frame, whole or damaged, and every newline a text line: a damaged
+    // stretch counts once per delimiter at most (besides one per 16 bytes of a long stretch).
+    const auto zeros = static_cast<std::uint64_t>(std::count(input.begin(), input.end(), '\0'));
     if (c.bytes != prefix.size() + input.size() || c.frames > input.size() / kFrameEncodedBytes ||
-        c.malformed.total() > c.lines + 1 + input.size() / 16) {
+        c.malformed.total() > c.lines + 1 + zeros + input.size() / 16) {
         std::abort();
     }
     for (std::size_t i = 0; i + kFrameEncodedBytes <= input.size(); i += kFrameEncodedBytes) {
