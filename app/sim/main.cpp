@@ -358,10 +358,12 @@ Output serve(int master, sim::Board& board, const SimOptions& o, SentLog& log) {
 }
 
 // Waits, for at most `limit`, until the host has read what the pseudo-terminal still holds for
-// it (the slave's input queue, seen empty three times in a row; a queue that has not moved
-// for 2 s ends the wait): closing the master discards
-// those bytes, which a real board's last lines on the wire never are (2913 of 30000 lines were
-// lost so in a CI run whose recorder lagged behind a board at 10x).
+// it (the slave's input queue, seen empty for 200 ms; a queue that has not moved for 2 s ends
+// the wait): closing the master discards those bytes, which a real board's last lines on the
+// wire never are (2913 of 30000 lines were lost so in a CI run whose recorder lagged behind a
+// board at 10x). The queue counts only what the kernel's worker has moved from the master's
+// side to the slave's: a loaded machine delays that work, and 30 ms of an empty queue were once
+// too short (a damaged line among the last ones was never read, in a CI run at 10x).
 void waitForHostToRead(const std::string& slavePath, std::chrono::milliseconds limit) {
     const int slave = ::open(slavePath.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (slave < 0) {
@@ -372,7 +374,7 @@ void waitForHostToRead(const std::string& slavePath, std::chrono::milliseconds l
     int emptyChecks = 0;
     int last = -1;
     auto progressAt = Clock::now();
-    while (emptyChecks < 3 && Clock::now() < until) {
+    while (emptyChecks < 20 && Clock::now() < until) {
         int queued = 0;
         if (::ioctl(slave, FIONREAD, &queued) != 0) {
             break;

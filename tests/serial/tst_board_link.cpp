@@ -223,6 +223,20 @@ void TestBoardLink::corruptedLinesAreExactlyTheRowsLost() {
         }
     }
     QVERIFY(damaged.size() > 50); // 1 % of 10000
+    // Lines lost on the way (never read) say where, so that a failure tells a lost end of the
+    // stream from a miscounted line.
+    const io::TextTable rec = io::loadTextTable(path("rec.csv").toStdString());
+    const std::set<double> recorded(rec.columns[0].begin(), rec.columns[0].end());
+    QStringList lost;
+    for (std::size_t i = 0; i < log.rows; ++i) {
+        const double seq = log.columns[0][i];
+        if (damaged.count(seq) == 0 && recorded.count(seq) == 0 && lost.size() < 10) {
+            lost << QString::number(seq);
+        }
+    }
+    QVERIFY2(lost.isEmpty(), qPrintable(QString("undamaged lines not recorded: seq %1 (of %2 sent)")
+                                            .arg(lost.join(' '))
+                                            .arg(log.rows)));
     int malformed = 0;
     for (const QJsonValue v : s.json["malformed"].toObject()) {
         malformed += v.toInt();
@@ -231,7 +245,6 @@ void TestBoardLink::corruptedLinesAreExactlyTheRowsLost() {
     QCOMPARE(s.json["rows"].toInt(), int(log.rows - damaged.size()));
     QCOMPARE(s.json["missing"].toInt(), int(damaged.size()));
     // Nothing else is lost: every undamaged line is in the recording, unchanged.
-    const io::TextTable rec = io::loadTextTable(path("rec.csv").toStdString());
     std::size_t r = 0;
     for (std::size_t i = 0; i < log.rows; ++i) {
         if (damaged.count(log.columns[0][i]) != 0) {
