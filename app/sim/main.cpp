@@ -243,6 +243,7 @@ struct Output {
     std::uint64_t dropped = 0; // not sent: no host, or its output buffer full
     bool stalled = false;      // --stall-mid-line-after reached: nothing more is sent
     bool hostOpen = false;
+    bool dropping = false; // in an episode of lines not sent (each one's start is told)
 };
 
 // Reads what the host wrote and hands each command line to the board.
@@ -266,9 +267,16 @@ void readCommands(int master, sim::Board& board, std::string& command, std::stri
 void queueLines(const std::string& lines, std::vector<sim::SentSample>& sent,
                 std::int64_t stallAfter, SentLog& log, Output& out) {
     if (!out.hostOpen || out.pending.size() >= kMaxPendingBytes) {
+        if (!out.dropping && !sent.empty()) {
+            std::cerr << "imutester-sim: not sending from seq " << sent.front().seq << " (t "
+                      << static_cast<double>(sent.front().tUs) * 1e-6
+                      << " s): " << (out.hostOpen ? "the host does not read" : "no host") << '\n';
+        }
+        out.dropping = out.dropping || !sent.empty();
         out.dropped += sent.size();
         return;
     }
+    out.dropping = false;
     if (stallAfter >= 0 && out.dataLines + sent.size() > static_cast<std::uint64_t>(stallAfter)) {
         // Keep the first lines up to the stall point, then half of the next one.
         std::size_t keep = 0;

@@ -200,7 +200,10 @@ struct HourRow {
 
 // Holes in a store's device sequence, reading it in slices. fromZero: counted from 0 (the device
 // counts from 0: a row lost at the start is a hole too); else from the store's first row.
-std::size_t sequenceHoles(const store::SampleStore& history, bool fromZero) {
+// The holes in a history's device sequence; the first few described in `where` ("after seq S:
+// N missing") when it is given.
+std::size_t sequenceHoles(const store::SampleStore& history, bool fromZero,
+                          std::string* where = nullptr) {
     std::vector<std::int64_t> seq(1 << 20);
     std::int64_t expected = fromZero ? 0 : -1; // -1: the first row sets it
     std::size_t holes = 0;
@@ -209,7 +212,13 @@ std::size_t sequenceHoles(const store::SampleStore& history, bool fromZero) {
         const std::size_t n = std::min(seq.size(), rows - at);
         history.read(0, at, std::span<std::int64_t>(seq.data(), n));
         for (std::size_t i = 0; i < n; ++i) {
-            holes += expected >= 0 && seq[i] != expected ? 1 : 0;
+            if (expected >= 0 && seq[i] != expected) {
+                if (where != nullptr && ++holes <= 6) {
+                    *where += " after seq " + std::to_string(expected - 1) + ": " +
+                              std::to_string(seq[i] - expected) + " missing;";
+                }
+                holes += where == nullptr ? 1 : 0;
+            }
             expected = seq[i] + 1;
         }
     }
@@ -355,6 +364,9 @@ std::vector<std::unique_ptr<QProcess>> addBenchBoards(ui::BoardBenchPanel& panel
         if (sims) {
             auto sim = std::make_unique<QProcess>();
             s.port = dir + QStringLiteral("/board%1").arg(b);
+            // What each simulator says at its end (lines sent, lines not sent) is kept beside
+            // its link and printed after the run.
+            sim->setStandardErrorFile(s.port + QStringLiteral(".err"));
             sim->start(QStringLiteral(IMUTESTER_BIN_DIR "/imutester-sim"),
                        {"--link", s.port, "--poll-rate", QString::number(rate), "--accel-odr",
                         "800", "--gyro-odr", "800", "--mag-odr", "75", "--seed",
@@ -388,7 +400,8 @@ bool reportBoards(const ui::BoardBench& bench) {
         const ui::BenchBoard& board = *bench.board(b);
         const acquisition::SessionCounters& c = board.counters();
         const auto history = board.session() ? board.session()->history() : nullptr;
-        const std::size_t holes = history ? sequenceHoles(*history, false) : 0;
+        std::string where;
+        const std::size_t holes = history ? sequenceHoles(*history, false, &where) : 0;
         const bool ok = history && holes == 0 && c.decoder.gaps == 0 && c.decoder.missing == 0 &&
                         c.overflowBytes == 0 && c.storeError.empty() &&
                         c.recordedRows == c.storedRows && history->rows() == c.recordedRows &&
@@ -404,6 +417,9 @@ bool reportBoards(const ui::BoardBench& bench) {
                     static_cast<unsigned long long>(c.overflowBytes),
                     fileMiB(board.recordingPath().toStdString()), ok ? "" : "  NOT WHOLE",
                     c.storeError.empty() ? "" : c.storeError.c_str());
+        if (!where.empty()) {
+            std::printf("   holes:%s\n", where.c_str());
+        }
     }
     return whole;
 }
@@ -481,9 +497,13 @@ int runBench(const QStringList& args) {
         stalls.worst().cpuMs, cpu,
         sims ? " (the simulators not counted)" : " (the simulation included)");
     const bool whole = reportBoards(bench);
-    for (auto& p : processes) {
-        p->terminate();
-        p->waitForFinished(5000);
+    for (std::size_t b = 0; b < processes.size(); ++b) {
+        processes[b]->terminate();
+        processes[b]->waitForFinished(5000);
+        QFile err(temp.path() + QStringLiteral("/board%1.err").arg(b));
+        if (err.open(QIODevice::ReadOnly)) {
+            std::printf("  simulator %zu: %s", b + 1, err.readAll().constData());
+        }
     }
     return whole ? 0 : 1;
 }
