@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -818,21 +819,34 @@ void TestEmulatedBoard::unitNameInEepromSurvivesAReset() {
         lastSeq = d.seq;
     }
     // Closed and opened again: the board resets (its counter starts again) and reads the name
-    // back from its EEPROM. (Opening may flush what came first: the name is asked by ID.)
-    std::this_thread::sleep_for(300ms);
-    serial::TermiosTransport again({link.toStdString(), 115200});
+    // back from its EEPROM. (Opening may flush what came first: the name is asked by ID.) The
+    // emulator sees the port closed only when its loop next polls: on a loaded machine 300 ms
+    // may not be enough, so a port opened again before it saw the close (its counter going on)
+    // is closed and opened again, a few times.
+    std::optional<serial::TermiosTransport> again;
     std::string received;
     protocol::DataLine d;
-    // (The first may be cut by the opening.)
-    bool data = false;
-    for (int k = 0; k < 5 && !data; ++k) {
-        data = protocol::parseLine(lineStarting(again, received, "D,"), d).type ==
-               protocol::LineType::Data;
+    for (int attempt = 0; attempt < 5; ++attempt) {
+        again.reset();
+        std::this_thread::sleep_for(300ms);
+        again.emplace(serial::PortSettings{link.toStdString(), 115200});
+        received.clear();
+        // (The first may be cut by the opening.)
+        bool data = false;
+        for (int k = 0; k < 5 && !data; ++k) {
+            data = protocol::parseLine(lineStarting(*again, received, "D,"), d).type ==
+                   protocol::LineType::Data;
+        }
+        QVERIFY(data);
+        if (d.seq < lastSeq) {
+            break;
+        }
+        lastSeq = d.seq;
     }
-    QVERIFY(data);
     QVERIFY2(d.seq < lastSeq, QByteArray::number(d.seq) + " " + QByteArray::number(lastSeq));
-    again.write("ID\n", 100ms);
-    const std::string banner = lineStarting(again, received, "IMUTESTER,");
+    serial::TermiosTransport& reopened = *again;
+    reopened.write("ID\n", 100ms);
+    const std::string banner = lineStarting(reopened, received, "IMUTESTER,");
     QVERIFY2(banner.find(",name=Gy80-017,") != std::string::npos, banner.c_str());
 }
 
