@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <numeric>
+#include <optional>
 
 namespace imutester::analysis {
 namespace {
@@ -63,18 +64,12 @@ double blockNoise(const std::vector<double>& y, std::size_t from) {
 // the first differences (regressWithWalk), the walk's and the white noise's variances at their
 // greatest likelihood: the walk's start (the constant) drops out, and a walk that wanders more
 // than the temperature moves the bias widens the interval instead of biasing it unseen.
-// With `amplitude` (the transient's A at its fitted tau), one more column, A t / tau^2
-// exp(-t / tau): the transient's derivative by tau, so that the covariance is the nonlinear
-// fit's at its maximum (Gauss-Newton), tau's own uncertainty in the coefficient's sigma.
 WalkRegression coefficientRegression(const Blocks& b, std::size_t from, double ref,
-                                     const std::vector<double>& heating, double tau,
-                                     double amplitude = 0.0) {
+                                     const std::vector<double>& heating, double tau) {
     const std::size_t n = b.y.size() - from;
     const Eigen::Index hCol = heating.empty() ? -1 : 1;
     const Eigen::Index tauCol = tau > 0.0 ? (heating.empty() ? 1 : 2) : -1;
-    const Eigen::Index dCol = tau > 0.0 && amplitude != 0.0 ? tauCol + 1 : -1;
-    Eigen::MatrixXd x(static_cast<Eigen::Index>(n),
-                      1 + (hCol > 0 ? 1 : 0) + (tauCol > 0 ? 1 : 0) + (dCol > 0 ? 1 : 0));
+    Eigen::MatrixXd x(static_cast<Eigen::Index>(n), 1 + (hCol > 0 ? 1 : 0) + (tauCol > 0 ? 1 : 0));
     Eigen::VectorXd y(static_cast<Eigen::Index>(n));
     for (std::size_t k = 0; k < n; ++k) {
         const auto r = static_cast<Eigen::Index>(k);
@@ -85,13 +80,53 @@ WalkRegression coefficientRegression(const Blocks& b, std::size_t from, double r
         if (tauCol > 0) {
             x(r, tauCol) = std::exp(-b.t[from + k] / tau);
         }
-        if (dCol > 0) {
-            const double t = b.t[from + k];
-            x(r, dCol) = amplitude * t / (tau * tau) * std::exp(-t / tau);
-        }
         y(r) = b.y[from + k];
     }
     return regressWithWalk(x, y);
+}
+
+// One model of the coefficient's fit: its log-likelihood, the coefficient and its sigma under
+// it.
+struct Candidate {
+    double logLikelihood = 0.0;
+    double value = 0.0;
+    double sigma = 0.0;
+};
+
+struct ModelAverage {
+    double value = 0.0;
+    double sigma = 0.0;
+};
+
+// The coefficient averaged over the transient's time constants by their likelihoods (Bayesian
+// model averaging, a flat prior on log tau): the weighted mean of their coefficients, and a
+// variance that is the weighted mean of theirs plus their coefficients' spread. Where the
+// transient and the temperature's rise are nearly collinear, the likelihood hardly tells time
+// constants apart while the coefficients they give differ: the best one alone, even with tau's
+// Gauss-Newton share in its sigma, covered the truth within 2 sigma on 83 % of 120 axes of a
+// slow unflagged transient beside the board's walk (docs/benchmarks.md).
+std::optional<ModelAverage> modelAverage(const std::vector<Candidate>& candidates) {
+    if (candidates.empty()) {
+        return std::nullopt;
+    }
+    double top = -std::numeric_limits<double>::infinity();
+    for (const Candidate& m : candidates) {
+        top = std::max(top, m.logLikelihood);
+    }
+    double total = 0.0;
+    double mean = 0.0;
+    for (const Candidate& m : candidates) {
+        const double w = std::exp(m.logLikelihood - top);
+        total += w;
+        mean += w * m.value;
+    }
+    mean /= total;
+    double variance = 0.0;
+    for (const Candidate& m : candidates) {
+        const double w = std::exp(m.logLikelihood - top) / total;
+        variance += w * (m.sigma * m.sigma + (m.value - mean) * (m.value - mean));
+    }
+    return ModelAverage{mean, std::sqrt(variance)};
 }
 
 // The coefficient (and, where the temperature both rises and falls, the hysteresis) fitted on
@@ -132,35 +167,31 @@ void fitCoefficient(const Blocks& b, std::size_t from, bool transient, double bl
     const bool both = up >= n / 10 && down >= n / 10;
     WalkRegression fit =
         coefficientRegression(b, from, c.referenceC, both ? heating : std::vector<double>{}, 0.0);
-    double tauSigma = 0.0;
+    std::optional<ModelAverage> averaged;
     if (transient) {
         // A warm-up transient too faint to be found still leans on the coefficient where the
         // temperature rises with it: fitted beside it, its time constant on a grid (the one of
-        // greatest likelihood).
-        double bestLl = fit.ok ? fit.logLikelihood : -std::numeric_limits<double>::infinity();
-        double bestTau = 0.0;
+        // greatest likelihood for the fit reported, its hysteresis and walk), the coefficient
+        // and its sigma averaged over the grid by the likelihoods (modelAverage).
+        std::vector<Candidate> candidates;
+        double bestLl = -std::numeric_limits<double>::infinity();
         const double tauLow = std::max(30.0, 2.0 * blockS);
         const double tauHigh = std::min(b.t.back() / 4.0, 3.0 * 3600.0);
-        for (int step = 0; step <= 40 && tauHigh > tauLow; ++step) {
-            const double tau = tauLow * std::pow(tauHigh / tauLow, step / 40.0);
+        constexpr int kTauSteps = 40;
+        for (int step = 0; step <= kTauSteps && tauHigh > tauLow; ++step) {
+            const double tau = tauLow * std::pow(tauHigh / tauLow, step / double(kTauSteps));
             WalkRegression candidate = coefficientRegression(
                 b, from, c.referenceC, both ? heating : std::vector<double>{}, tau);
-            if (candidate.ok && candidate.logLikelihood > bestLl) {
+            if (!candidate.ok) {
+                continue;
+            }
+            candidates.push_back({candidate.logLikelihood, candidate.beta(0), candidate.sigma(0)});
+            if (candidate.logLikelihood > bestLl) {
                 bestLl = candidate.logLikelihood;
-                bestTau = tau;
                 fit = std::move(candidate);
             }
         }
-        if (bestTau > 0.0) {
-            // The sigma with tau's uncertainty (the estimate stays the one at the grid's best).
-            const Eigen::Index tauCol = both ? 2 : 1;
-            const WalkRegression withTau =
-                coefficientRegression(b, from, c.referenceC, both ? heating : std::vector<double>{},
-                                      bestTau, fit.beta(tauCol));
-            if (withTau.ok) {
-                tauSigma = withTau.sigma(0);
-            }
-        }
+        averaged = modelAverage(candidates);
     }
     if (!fit.ok) {
         c.why = "the fit is singular";
@@ -170,8 +201,8 @@ void fitCoefficient(const Blocks& b, std::size_t from, bool transient, double bl
     // From the start with the transient beside the coefficient: the joint model over the
     // warm-up (found or not) and the stationary part.
     c.fit = transient && from == 0 ? "joint" : "stationary";
-    c.value = fit.beta(0);
-    c.sigma = std::max(fit.sigma(0), tauSigma);
+    c.value = averaged ? averaged->value : fit.beta(0);
+    c.sigma = averaged ? averaged->sigma : fit.sigma(0);
     axis.biasWalk = std::sqrt(fit.noise.walk / blockS);
     if (both) {
         axis.hysteresis.valid = true;

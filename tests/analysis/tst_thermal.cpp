@@ -13,6 +13,8 @@
 #include <QTest>
 
 #include <cmath>
+#include <numbers>
+#include <vector>
 
 using namespace imutester;
 
@@ -77,6 +79,7 @@ private slots:
     void coefficientBesideABiasWalkCoveredByItsInterval();
     void driftAtAStillTemperatureIsNoWarmup();
     void jointFitAcrossTheWarmup();
+    void faintSlowTransientBesideAWalkCoveredByItsInterval();
 };
 
 // Five seeds, 2 h at 50 Hz with a warm-up and a 4 degC ambient cycle: every axis' coefficient
@@ -433,6 +436,54 @@ void TestThermal::jointFitAcrossTheWarmup() {
                      qPrintable(where + QString(": sigma %1 vs %2").arg(j.sigma).arg(s.sigma)));
         }
     }
+}
+
+// Issue 26: a warm-up transient too faint to be flagged (tau 300 s beside a fast rise of the
+// temperature, tau 120 s: nearly collinear) and a bias random walk, on 30 axes of 4 h at 1 Hz
+// written here (c (T - T0) + a exp(-t / 300) + walk + white, a 0.3 degC room cycle; 480 blocks
+// each). The coefficient is fitted from the start with a transient whose time constant the
+// likelihood hardly pins; its interval must still cover the truth as a 2-sigma interval
+// should. The best time constant alone (with its Gauss-Newton share in the sigma) gave 26 of 30
+// within 2 sigma and z rms 1.24 here (100 of 120 and 1.53 in bench-thermal's 8 h case);
+// averaged over the time constants, 30 of 30 and 0.89.
+void TestThermal::faintSlowTransientBesideAWalkCoveredByItsInterval() {
+    const double rateHz = 1.0;
+    const std::size_t rows = 4 * 3600;
+    random::RandomSource random(3002);
+    double sumZ2 = 0.0;
+    int covered = 0;
+    const int axes = 30;
+    for (int axis = 0; axis < axes; ++axis) {
+        std::vector<double> draws(4);
+        random.fillNormal(draws, 1.0);
+        const double c =
+            (draws[0] > 0.0 ? 1.0 : -1.0) * (0.01 + 0.02 * std::erf(std::fabs(draws[1])));
+        const double a = (draws[2] > 0.0 ? 1.0 : -1.0) * 0.08;
+        std::vector<double> white(rows);
+        std::vector<double> steps(rows);
+        random.fillNormal(white, 0.0466);  // 8.5 mdps over a 30 s block
+        random.fillNormal(steps, 0.00089); // 0.89 mdps/sqrt(s), the board's at 20 Hz
+        std::vector<double> values(rows);
+        std::vector<double> temperature(rows);
+        double walk = 0.0;
+        for (std::size_t i = 0; i < rows; ++i) {
+            const double t = static_cast<double>(i) / rateHz;
+            walk += steps[i];
+            temperature[i] = 24.0 + 4.0 * (1.0 - std::exp(-t / 120.0)) +
+                             0.3 * std::sin(2.0 * std::numbers::pi * t / 3600.0);
+            values[i] = c * (temperature[i] - 28.0) + a * std::exp(-t / 300.0) + walk + white[i];
+        }
+        const analysis::ThermalAxis fit = analysis::analyseThermalAxis(values, temperature, rateHz);
+        QVERIFY2(fit.coefficient.valid, fit.coefficient.why.c_str());
+        const double z = (fit.coefficient.value - c) / fit.coefficient.sigma;
+        sumZ2 += z * z;
+        covered += std::fabs(z) <= 2.0 ? 1 : 0;
+    }
+    const double zRms = std::sqrt(sumZ2 / axes);
+    qInfo("%d of %d within 2 sigma, z rms %.2f", covered, axes, zRms);
+    QVERIFY2(
+        covered >= 28 && zRms < 1.1,
+        qPrintable(QString("%1 of %2 within 2 sigma, z rms %3").arg(covered).arg(axes).arg(zRms)));
 }
 
 QTEST_APPLESS_MAIN(TestThermal)
