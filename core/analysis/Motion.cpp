@@ -79,17 +79,19 @@ std::vector<double> blockMeans(std::span<const double> samples, std::size_t bloc
     return out;
 }
 
-// Block means of a channel: its values, or its store column read 64 Ki rows at a time.
-std::vector<double> blockMeans(const Channel& c, std::size_t rows, std::size_t block) {
+// Block means of rows [first, end) of a channel: its values, or its store column read 64 Ki
+// rows at a time.
+std::vector<double> blockMeans(const Channel& c, std::size_t first, std::size_t end,
+                               std::size_t block) {
     if (c.values) {
-        return blockMeans(std::span<const double>(*c.values).first(rows), block);
+        return blockMeans(std::span<const double>(*c.values).subspan(first, end - first), block);
     }
     std::vector<double> out;
-    out.reserve(rows / block + 1);
+    out.reserve((end - first) / block + 1);
     const std::size_t piece = ((std::size_t{1} << 16) / block + 1) * block;
     std::vector<double> buffer;
-    for (std::size_t at = 0; at < rows; at += piece) {
-        buffer.resize(std::min(piece, rows - at));
+    for (std::size_t at = first; at < end; at += piece) {
+        buffer.resize(std::min(piece, end - at));
         c.store->read(static_cast<std::size_t>(c.column), at, std::span<double>(buffer));
         for (double& v : buffer) {
             v *= c.scale;
@@ -463,6 +465,10 @@ std::string seconds(double s) {
 
 } // namespace
 
+TimeSegment longestStillSegment(const std::vector<TimeSegment>& moving, double durationS) {
+    return longestStillOf(moving, durationS);
+}
+
 double MotionReport::movingSeconds() const noexcept {
     double sum = 0.0;
     for (const TimeSegment& s : moving) {
@@ -513,6 +519,12 @@ MotionReport findMotion(const MotionSensor& accel, const MotionSensor& gyro, dou
 }
 
 MotionReport findMotion(const DataSet& data, const MotionOptions& options) {
+    return findMotion(data, RowSpan{0, data.rows}, options);
+}
+
+MotionReport findMotion(const DataSet& data, RowSpan span, const MotionOptions& options) {
+    span.end = std::min(span.end, data.rows);
+    span.first = std::min(span.first, span.end);
     const std::size_t block = blockRows(data.sampleRateHz, options);
     BlockAxes accel;
     BlockAxes gyro;
@@ -523,10 +535,10 @@ MotionReport findMotion(const DataSet& data, const MotionOptions& options) {
         if (into == nullptr || into->axes.size() == 3 || (!c.values && !c.store)) {
             continue;
         }
-        into->axes.push_back(blockMeans(c, data.rows, block));
+        into->axes.push_back(blockMeans(c, span.first, span.end, block));
         into->noise.push_back(blockNoise(into->axes.back()));
     }
-    return detect(accel, gyro, data.rows, data.sampleRateHz, block, options);
+    return detect(accel, gyro, span.end - span.first, data.sampleRateHz, block, options);
 }
 
 RowSpan rowsBetween(double fromS, double toS, double rateHz, std::size_t rows,

@@ -44,6 +44,10 @@ struct MotionReport {
     [[nodiscard]] std::string summary(std::size_t listed = 4) const;
 };
 
+// The longest stretch of [0, durationS) between the moving segments (sorted, disjoint).
+[[nodiscard]] TimeSegment longestStillSegment(const std::vector<TimeSegment>& moving,
+                                              double durationS);
+
 // The samples of one sensor's axes (one to three) at rateHz, in any unit.
 struct MotionSensor {
     std::vector<std::span<const double>> axes;
@@ -59,13 +63,20 @@ struct MotionSensor {
 // read in pieces, reduced to block means: a big file costs no copy).
 [[nodiscard]] MotionReport findMotion(const DataSet& data, const MotionOptions& options = {});
 
-// Rows [first, end) of a recording of `rows` rows at rateHz between fromS and toS seconds; a
-// negative toS means the end. Throws io::InputError naming fromOption / toOption for from >= to,
-// a time outside the recording, or fewer than minRows rows.
+// Rows [first, end) of a recording of `rows` rows.
 struct RowSpan {
     std::size_t first = 0;
     std::size_t end = 0;
 };
+// The same over rows [span.first, span.end) of the data set only, as if they were the whole
+// recording: the report's times are seconds from row span.first, its still values and noise
+// those of the span (a live session's newest rows, ui/LiveMotion; clamped to data.rows).
+[[nodiscard]] MotionReport findMotion(const DataSet& data, RowSpan span,
+                                      const MotionOptions& options = {});
+
+// Rows [first, end) of a recording of `rows` rows at rateHz between fromS and toS seconds; a
+// negative toS means the end. Throws io::InputError naming fromOption / toOption for from >= to,
+// a time outside the recording, or fewer than minRows rows.
 [[nodiscard]] RowSpan rowsBetween(double fromS, double toS, double rateHz, std::size_t rows,
                                   const std::string& fromOption = "--from",
                                   const std::string& toOption = "--to", std::size_t minRows = 16);

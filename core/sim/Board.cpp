@@ -195,6 +195,20 @@ double Board::currentTimeS() const noexcept {
 }
 
 void Board::advanceTo(std::uint64_t nowUs, std::string& out, std::vector<SentSample>* log) {
+    // A planned handling due by now begins at its start's poll: the polls before it first.
+    while (nextHandling_ < config_.handling.size()) {
+        const PlannedHandling h = config_.handling[nextHandling_];
+        const auto startUs =
+            static_cast<std::uint64_t>(std::llround(std::max(0.0, h.startS) * 1e6));
+        if (startUs > nowUs) {
+            break;
+        }
+        while (nextPollUs() < startUs) {
+            poll(out, log);
+        }
+        ++nextHandling_;
+        handle(h.pose, h.seconds);
+    }
     while (nextPollUs() <= nowUs) {
         poll(out, log);
     }

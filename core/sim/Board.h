@@ -14,6 +14,22 @@
 
 namespace imutester::sim {
 
+// A board orientation: roll about x, then pitch about y, then yaw about z, in degrees
+// (R = Rz(yaw) Ry(pitch) Rx(roll), body to world).
+struct Pose {
+    double rollDeg = 0.0;
+    double pitchDeg = 0.0;
+    double yawDeg = 0.0;
+};
+
+// A handling planned ahead (issue 26): from startS of device time the board turns to pose over
+// seconds (Board::handle), as imutester-sim --handle START:END does on its pseudo-terminal.
+struct PlannedHandling {
+    double startS = 0.0;
+    double seconds = 1.0;
+    Pose pose{};
+};
+
 // The simulated board's settings at power-up.
 struct BoardConfig {
     double pollHz = 1000.0;    // how often the microcontroller reads the three sensors
@@ -29,14 +45,9 @@ struct BoardConfig {
     // biases follow it and the board sends a T line about once a simulated second.
     ThermalConfig thermal{};
     bool biasWalk = true; // the gyro's and accelerometer's bias random walk (false: none)
-};
-
-// A board orientation: roll about x, then pitch about y, then yaw about z, in degrees
-// (R = Rz(yaw) Ry(pitch) Rx(roll), body to world).
-struct Pose {
-    double rollDeg = 0.0;
-    double pitchDeg = 0.0;
-    double yawDeg = 0.0;
+    // Handlings in the order of their starts, done by advanceTo (the in-process board of the
+    // window's tests, serial::SimulatedTransport, is handled so; none by default).
+    std::vector<PlannedHandling> handling{};
 };
 
 // One data line as the board sent it, for the simulator's own log.
@@ -135,7 +146,8 @@ private:
     Eigen::Quaterniond to_ = Eigen::Quaterniond::Identity();
     double moveStartS_ = -1.0;
     ThermalModel thermal_;
-    std::uint64_t tempLines_ = 0; // T lines sent: the next reading's index
+    std::uint64_t tempLines_ = 0;  // T lines sent: the next reading's index
+    std::size_t nextHandling_ = 0; // the next of config_.handling to begin
 };
 
 } // namespace imutester::sim

@@ -3,6 +3,7 @@
 #include "analysis/AllanJob.h"
 #include "analysis/DataSet.h"
 #include "analysis/Motion.h"
+#include "analysis/MotionTracker.h"
 
 #include "../logs/LogWriters.h"
 #include "allan/Deviation.h"
@@ -107,6 +108,8 @@ private slots:
     void noSensorNoDetection();
     void movingMostOfTheTime();
     void handledPx4LogHasItsStillSegment();
+    void plannedHandlingIsHandle();
+    void growingRecordingIsSearchedInBoundedSpans();
     void rowRangeAnalysesTheSlice();
     void badRangesAreOneLineErrors_data();
     void badRangesAreOneLineErrors();
@@ -189,6 +192,79 @@ void TestMotion::movingMostOfTheTime() {
         QVERIFY(std::fabs(both.longestStill.startS - 32.0) <= 0.5);
         QCOMPARE(both.longestStill.endS, 40.0);
     }
+}
+
+// sim::BoardConfig::handling (the in-process board's, issue 26) sends the very lines that
+// Board::handle called at the start's poll does (imutester-sim --handle, simulate above).
+void TestMotion::plannedHandlingIsHandle() {
+    const std::vector<analysis::TimeSegment> handled{{1.0, 2.5}, {4.0, 4.5}};
+    const Recording byHand = simulate(6.0, 5, handled, 200.0);
+    sim::BoardConfig config;
+    config.seed = 5;
+    config.pollHz = 200.0;
+    config.handling = {{1.0, 1.5, sim::Pose{10.0, 35.0, 30.0}},
+                       {4.0, 0.5, sim::Pose{10.0, -20.0, 30.0}}};
+    sim::Board board(config);
+    std::string wire;
+    std::vector<sim::SentSample> log;
+    board.advanceTo(static_cast<std::uint64_t>(std::llround((6.0 - 0.5 / 200.0) * 1e6)), wire,
+                    &log);
+    QCOMPARE(log.size(), byHand.axes[0].size());
+    const protocol::ScaleFactors scale;
+    std::size_t differ = 0;
+    for (std::size_t i = 0; i < log.size(); ++i) {
+        for (int a = 0; a < 3; ++a) {
+            differ += log[i].data.counts[a] * scale.accelGPerLsb != byHand.axes[a][i];
+            differ += log[i].data.counts[3 + a] * scale.gyroDpsPerLsb != byHand.axes[3 + a][i];
+        }
+    }
+    QCOMPARE(differ, std::size_t{0});
+}
+
+// Issue 26, live: a recording that grows (300 s at 200 Hz, searched every 3 s as the window's
+// LiveMotion does) is searched in spans of at most the tracker's minute plus the rows since
+// the last search and two margins, however long it gets, and the merged segments are the true
+// turns within 0.5 s: one in the first minute, one that crosses a search's end, a late one.
+void TestMotion::growingRecordingIsSearchedInBoundedSpans() {
+    const std::vector<analysis::TimeSegment> handled{{20.0, 22.0}, {149.0, 151.5}, {280.0, 281.0}};
+    const Recording r = simulate(300.0, 8, handled, 200.0);
+    analysis::DataSet data;
+    data.sampleRateHz = r.rateHz;
+    data.rows = r.axes[0].size();
+    const char* names[6] = {"ax", "ay", "az", "gx", "gy", "gz"};
+    for (int a = 0; a < 6; ++a) {
+        analysis::Channel c;
+        c.name = names[a];
+        c.sensor = a < 3 ? analysis::Sensor::Accelerometer : analysis::Sensor::Gyroscope;
+        c.values = std::make_shared<const std::vector<double>>(r.axes[a]);
+        data.channels.push_back(std::move(c));
+    }
+    analysis::MotionTracker tracker(60.0, 1.0);
+    const std::size_t step = 600; // 3 s of rows a search
+    std::size_t longest = 0;
+    std::size_t searches = 0;
+    for (std::size_t rows = step; rows <= data.rows; rows += step) {
+        const analysis::RowSpan span = tracker.nextSpan(rows, r.rateHz);
+        QCOMPARE(span.end, rows);
+        longest = std::max(longest, span.end - span.first);
+        analysis::DataSet grown = data;
+        grown.rows = rows;
+        tracker.merge(analysis::findMotion(grown, span), span, rows, r.rateHz);
+        ++searches;
+    }
+    qInfo("%zu searches, the longest over %zu rows (%.1f s)", searches, longest,
+          static_cast<double>(longest) / r.rateHz);
+    QVERIFY(longest <= static_cast<std::size_t>((60.0 + 2.0) * r.rateHz) + step);
+    const analysis::MotionReport& m = tracker.report();
+    QVERIFY(m.examined);
+    QCOMPARE(m.durationS, 300.0);
+    compareSegments(m.moving, handled);
+    QVERIFY(std::fabs(m.longestStill.startS - 151.5) <= 0.5);
+    QVERIFY(m.summary().starts_with("the sensor moves in 3 segments ("));
+    // A new recording: nothing found, the next search from its first row.
+    tracker.clear();
+    QVERIFY(!tracker.report().examined && tracker.report().moving.empty());
+    QCOMPARE(tracker.nextSpan(step, r.rateHz).first, std::size_t{0});
 }
 
 void TestMotion::noSensorNoDetection() {
