@@ -8,6 +8,7 @@
 #include "BoardBenchPanel.h"
 #include "ConnectionBar.h"
 #include "InputErrorText.h"
+#include "LiveMotion.h"
 #include "LiveThermal.h"
 #include "MappingMemory.h"
 #include "PlotExporter.h"
@@ -109,6 +110,11 @@ void MainWindow::buildBench() {
     connect(bench_, &BoardBenchPanel::failed, this, &MainWindow::showError);
     // The shown bench board's temperature under the time series (issue 26), as LiveThermal's.
     new BenchThermal(bench_->views(), *temperature_, bench_);
+    // Motion while the window's board or the bench board shown streams (issue 26 item 0).
+    liveMotion_ =
+        std::make_unique<LiveMotion>(*live_, bench_->views(), *series_, buffer_, centralWidget());
+    auto* layout = static_cast<QVBoxLayout*>(centralWidget()->layout());
+    layout->insertWidget(layout->indexOf(range_->motionBanner()) + 1, liveMotion_->banner());
     // One board's views at a time: the bench's selected board, or the window's own session.
     connect(bench_->list()->selectionModel(), &QItemSelectionModel::currentRowChanged, this,
             [this](const QModelIndex& current) { live_->setViewsLent(current.isValid()); });
@@ -403,6 +409,7 @@ void MainWindow::showDataSet(std::shared_ptr<const analysis::DataSet> data) {
     series_->setPaused(false);
     series_->setBuffer(&buffer_);
     range_->showDataSet(data_);
+    liveMotion_->clear(); // the file's motion is RangeSelection's
     updateTitle();
     statusBar()->showMessage(tr("%1: %2 rows at %3 Hz")
                                  .arg(QString::fromStdString(data_->source))

@@ -35,6 +35,7 @@ class AllanView;
 class Banner;
 class BoardBenchPanel;
 class ConnectionBar;
+class LiveMotion;
 class LiveThermal;
 class TemperatureTrace;
 class ThermalView;
@@ -137,6 +138,8 @@ public:
     [[nodiscard]] ThermalController* thermal() const noexcept { return thermal_.get(); }
     // The live session's temperature strip and Thermal tab (issue 26 item 2).
     [[nodiscard]] LiveThermal* liveThermal() const noexcept { return liveThermal_.get(); }
+    // Motion while a board streams (issue 26 item 0, live).
+    [[nodiscard]] LiveMotion* liveMotion() const noexcept { return liveMotion_.get(); }
     // The error banner's text ("" when none is shown).
     [[nodiscard]] QString errorText() const;
     [[nodiscard]] QStringList recentFiles() const { return FileOpener::recentFiles(); }
@@ -226,6 +229,7 @@ private:
     ComparisonView* comparisonView_ = nullptr;
     std::unique_ptr<LiveSessionController> live_;
     std::unique_ptr<LiveThermal> liveThermal_; // holds live_ and thermal_: goes first
+    std::unique_ptr<LiveMotion> liveMotion_;   // holds live_: goes before it
     RangeSelection* range_ = nullptr;          // owned by the central widget
 };
 

@@ -73,7 +73,7 @@ void RangeSelection::showDataSet(std::shared_ptr<const analysis::DataSet> data) 
     range_.reset();
     committed_.reset();
     motion_.reset();
-    shades_.clear(); // the time series' rebuild deleted its items
+    shades_ = TimeShading{}; // the time series' rebuild deleted its items
     motionBanner_->hide();
     rangeBanner_->hide();
     allan_.setRowRange(0, 0);
@@ -95,7 +95,7 @@ void RangeSelection::clear() {
     range_.reset();
     committed_.reset();
     motion_.reset();
-    shades_.clear();
+    shades_ = TimeShading{};
     motionBanner_->hide();
     rangeBanner_->hide();
     allan_.setRowRange(0, 0);
@@ -193,38 +193,14 @@ void RangeSelection::showRangeBanner() {
 
 void RangeSelection::draw() {
     QCustomPlot* plot = series_.plot();
-    for (const QPointer<QCPItemRect>& s : shades_) {
-        if (s) {
-            plot->removeItem(s.data());
-        }
-    }
-    shades_.clear();
-    const auto add = [&](double from, double to, QColor colour) {
-        for (QCPAxisRect* rect : plot->axisRects()) {
-            auto* item = new QCPItemRect(plot);
-            item->setClipAxisRect(rect);
-            item->setLayer(QStringLiteral("grid"));
-            for (QCPItemPosition* p : {item->topLeft, item->bottomRight}) {
-                p->setAxes(rect->axis(QCPAxis::atBottom), rect->axis(QCPAxis::atLeft));
-                p->setAxisRect(rect);
-                p->setTypeX(QCPItemPosition::ptPlotCoords);
-                p->setTypeY(QCPItemPosition::ptAxisRectRatio);
-            }
-            item->topLeft->setCoords(from, 0.0);
-            item->bottomRight->setCoords(to, 1.0);
-            item->setPen(Qt::NoPen);
-            item->setBrush(colour);
-            item->setSelectable(false);
-            shades_.emplace_back(item);
-        }
-    };
+    shades_.clear(*plot);
     if (motion_) {
         for (const analysis::TimeSegment& m : motion_->moving) {
-            add(timeAt(m.startS), timeAt(m.endS), QColor(255, 140, 0, 60));
+            shades_.add(*plot, timeAt(m.startS), timeAt(m.endS), QColor(255, 140, 0, 60));
         }
     }
     if (range_) {
-        add(range_->first, range_->second, QColor(40, 110, 220, 45));
+        shades_.add(*plot, range_->first, range_->second, QColor(40, 110, 220, 45));
     }
     plot->replot(QCustomPlot::rpQueuedReplot);
 }

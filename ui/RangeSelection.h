@@ -1,6 +1,8 @@
 #pragma once
 
+#include "TimeShading.h"
 #include "analysis/DataSet.h"
+
 #include "analysis/Motion.h"
 
 #include <QFutureWatcher>
@@ -84,7 +86,7 @@ private:
     QFutureWatcher<analysis::MotionReport> watcher_;
     std::uint64_t generation_ = 0; // of the data shown
     std::uint64_t searching_ = 0;  // of the data the running search looks at
-    std::vector<QPointer<QCPItemRect>> shades_;
+    TimeShading shades_;
     std::optional<double> dragStart_;
 };
 

@@ -34,6 +34,7 @@ public:
 
     // The buffer to draw (owned by the caller, read on the GUI thread only). Rebuilds the axes.
     void setBuffer(const TimeSeriesBuffer* buffer);
+    [[nodiscard]] const TimeSeriesBuffer* buffer() const noexcept { return buffer_; }
     // Takes the buffer's new rows into the plots, unless paused. Cheap: decimated per pixel.
     void refresh();
 

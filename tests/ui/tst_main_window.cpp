@@ -2,6 +2,7 @@
 #include "AllanView.h"
 #include "Banner.h"
 #include "ConnectionBar.h"
+#include "LiveMotion.h"
 #include "LogOpenDialog.h"
 #include "MainWindow.h"
 #include "NoiseTermText.h"
@@ -15,6 +16,8 @@
 #include "logs/LogWriters.h"
 #include "noise/NoiseModelFit.h"
 #include "noise/NoiseUnits.h"
+#include "serial/SimulatedTransport.h"
+#include "store/SampleStore.h"
 #include "support/HandledRecording.h"
 
 #include <QApplication>
@@ -58,6 +61,8 @@ private slots:
     void recordingTimingFromItsDeviceClock();
     void draggedRangeIsAnalysedAndKept();
     void motionBannerSelectsTheLongestStillSegment();
+    void liveBoardHandledIsFoundMoving();
+    void liveStillBoardShowsNoMotion();
 };
 
 namespace {
@@ -728,6 +733,131 @@ void TestMainWindow::motionBannerSelectsTheLongestStillSegment() {
              direct.points.at(0).dev);
     shootWindow(window, QStringLiteral("motion-still-segment"));
     window.rangeSelection()->resetRange();
+}
+
+namespace {
+
+// The in-process board of the live tests: 200 Hz, 20 times faster than real time.
+constexpr double kLivePollHz = 200.0;
+constexpr double kLiveSpeed = 20.0;
+
+// Connects the window to the simulated board of config and waits for its first rows; returns
+// the device time of the first row recorded (seconds), negative on failure.
+double connectSimulated(ui::MainWindow& window, const sim::BoardConfig& config) {
+    window.setSimulatorConfig(config, kLiveSpeed);
+    window.connectToPort(QString::fromLatin1(serial::kSimulatedPortName), 115200);
+    std::shared_ptr<const store::SampleStore> store;
+    if (!QTest::qWaitFor(
+            [&] {
+                store = window.session() ? window.session()->history() : nullptr;
+                return store && store->rows() > 0;
+            },
+            10000)) {
+        return -1.0;
+    }
+    double t = 0.0;
+    store->read(static_cast<std::size_t>(store->columnIndex("t_us")), 0, std::span<double>(&t, 1));
+    return t * 1e-6;
+}
+
+// Waits until a search of the live motion has covered the device time up to untilS.
+bool searchedUntil(const ui::LiveMotion& motion, double firstRowS, double untilS) {
+    return QTest::qWaitFor([&] { return firstRowS + motion.motion().durationS >= untilS; }, 15000);
+}
+
+} // namespace
+
+// Issue 26 item 0, live: the window's own board, handled twice while it streams, is found
+// moving: the segments within 0.5 s of the true turns (in the recording's seconds and on the
+// time series' axis), the banner says them; the first turn stays shaded once it has left the
+// rows each search reads (a 4 s span here). Connecting to another board clears them. About
+// 1 s (12 s of device time at 20x).
+void TestMainWindow::liveBoardHandledIsFoundMoving() {
+    QTemporaryDir dir;
+    ui::MainWindow window;
+    window.setRecordingFolder(dir.path());
+    window.resize(1400, 900);
+    window.show();
+    ui::LiveMotion& motion = *window.liveMotion();
+    motion.setSearchInterval(150);
+    motion.setSearchSpan(4.0);
+    sim::BoardConfig config;
+    config.pollHz = kLivePollHz;
+    config.seed = 26;
+    const std::vector<analysis::TimeSegment> turns{{3.0, 4.5}, {7.5, 8.5}};
+    config.handling = {{turns[0].startS, turns[0].seconds(), sim::Pose{10.0, 35.0, 30.0}},
+                       {turns[1].startS, turns[1].seconds(), sim::Pose{10.0, -20.0, 30.0}}};
+    const double first = connectSimulated(window, config);
+    QVERIFY(first >= 0.0 && first < turns[0].startS - 1.0);
+    QVERIFY(searchedUntil(motion, first, 12.0));
+    const analysis::MotionReport& found = motion.motion();
+    QVERIFY(found.examined);
+    QCOMPARE(found.moving.size(), turns.size());
+    const std::size_t rects =
+        static_cast<std::size_t>(window.timeSeriesView()->plot()->axisRects().size());
+    const std::vector<std::pair<double, double>> shaded = motion.shadedSpans();
+    QCOMPARE(shaded.size(), turns.size() * rects);
+    for (std::size_t i = 0; i < turns.size(); ++i) {
+        const double start = turns[i].startS - first;
+        const double end = turns[i].endS - first;
+        const analysis::TimeSegment& m = found.moving[i];
+        const auto [from, to] = shaded[i * rects];
+        const QString said = QStringLiteral("turn %1: found %2-%3 s, shaded %4-%5 s, true %6-%7 s")
+                                 .arg(i)
+                                 .arg(m.startS)
+                                 .arg(m.endS)
+                                 .arg(from)
+                                 .arg(to)
+                                 .arg(start)
+                                 .arg(end);
+        qInfo("%s", qPrintable(said));
+        QVERIFY2(std::abs(m.startS - start) <= 0.5 && std::abs(m.endS - end) <= 0.5,
+                 qPrintable(said));
+        QVERIFY2(std::abs(from - start) <= 0.5 && std::abs(to - end) <= 0.5, qPrintable(said));
+    }
+    ui::Banner* banner = motion.banner();
+    QVERIFY(banner->isVisible());
+    QVERIFY2(banner->text().startsWith(QStringLiteral("The sensor moves in 2 segments (")),
+             qPrintable(banner->text()));
+    shootWindow(window, QStringLiteral("live-motion"));
+    // Another board (still): nothing of the first one stays, and nothing is found on it.
+    config.handling.clear();
+    config.seed = 27;
+    const double second = connectSimulated(window, config);
+    QVERIFY(second >= 0.0);
+    QVERIFY(motion.motion().moving.empty());
+    QVERIFY(motion.shadedSpans().empty());
+    QVERIFY(!banner->isVisible());
+    QVERIFY(searchedUntil(motion, second, second + 5.0));
+    QVERIFY(motion.motion().moving.empty());
+    QVERIFY(!banner->isVisible());
+    window.disconnectFromPort();
+}
+
+// Issue 26 item 0, live: a still board streaming for 10 s of device time (many searches) shows
+// no motion banner and no shading. About 0.6 s.
+void TestMainWindow::liveStillBoardShowsNoMotion() {
+    QTemporaryDir dir;
+    ui::MainWindow window;
+    window.setRecordingFolder(dir.path());
+    window.resize(1400, 900);
+    window.show();
+    ui::LiveMotion& motion = *window.liveMotion();
+    motion.setSearchInterval(150);
+    motion.setSearchSpan(4.0);
+    sim::BoardConfig config;
+    config.pollHz = kLivePollHz;
+    config.seed = 31;
+    const double first = connectSimulated(window, config);
+    QVERIFY(first >= 0.0);
+    QVERIFY(searchedUntil(motion, first, 10.0));
+    QVERIFY(motion.searches() >= 3);
+    QVERIFY(motion.motion().examined);
+    QVERIFY2(motion.motion().moving.empty(),
+             qPrintable(QString::fromStdString(motion.motion().summary())));
+    QVERIFY(motion.shadedSpans().empty());
+    QVERIFY(!motion.banner()->isVisible());
+    window.disconnectFromPort();
 }
 
 QTEST_MAIN(TestMainWindow)
