@@ -76,6 +76,7 @@ public:
     // The views show something else (a board of the bench): the session records on, its rows
     // and curves are not drawn until it is shown again (the next connect shows it).
     void setViewsLent(bool lent) noexcept { viewsLent_ = lent; }
+    [[nodiscard]] bool viewsLent() const noexcept { return viewsLent_; }
 
 signals:
     // A connection is being attempted: errors shown before are stale.

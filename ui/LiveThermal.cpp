@@ -45,7 +45,8 @@ LiveThermal::LiveThermal(LiveSessionController& live, ThermalController& thermal
             [this] {
                 std::shared_ptr<const analysis::DataSet> data = watcher_.result();
                 // A session that ended and gave the window to a file keeps the file's analysis.
-                if (data && live_.acquiring()) {
+                // Views lent to a bench board: its tab is BenchThermal's.
+                if (data && live_.acquiring() && !live_.viewsLent()) {
                     thermal_.show(std::move(data));
                     emit analysing();
                 }
@@ -91,8 +92,8 @@ void LiveThermal::tick() {
 
 bool LiveThermal::analyseSoFar() {
     const acquisition::AcquisitionSession* session = live_.session();
-    if (session == nullptr || !live_.acquiring()) {
-        return false;
+    if (session == nullptr || !live_.acquiring() || live_.viewsLent()) {
+        return false; // lent: the tab analyses the bench board shown (BenchThermal)
     }
     std::shared_ptr<const store::SampleStore> store = session->history();
     const double rate = rateHz();

@@ -109,7 +109,9 @@ void MainWindow::buildBench() {
     benchDock_->hide();
     connect(bench_, &BoardBenchPanel::failed, this, &MainWindow::showError);
     // The shown bench board's temperature under the time series (issue 26), as LiveThermal's.
-    new BenchThermal(bench_->views(), *temperature_, bench_);
+    // Its Thermal tab analyses that board (issue 26 item 2), not the window's own session.
+    auto* benchThermal = new BenchThermal(bench_->views(), *temperature_, bench_);
+    benchThermal->setThermalTab(*thermal_, *thermalView_, *allan_);
     // Motion while the window's board or the bench board shown streams (issue 26 item 0).
     liveMotion_ =
         std::make_unique<LiveMotion>(*live_, bench_->views(), *series_, buffer_, centralWidget());

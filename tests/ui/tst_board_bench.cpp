@@ -11,7 +11,10 @@
 #include "BoardBenchPanel.h"
 #include "BoardListModel.h"
 #include "MainWindow.h"
+#include "NoiseTermsTable.h"
 #include "TemperatureTrace.h"
+#include "ThermalController.h"
+#include "ThermalView.h"
 
 #include "io/TextTable.h"
 #include "serial/SimulatedTransport.h"
@@ -34,6 +37,7 @@
 #include <QTimer>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <memory>
@@ -66,6 +70,7 @@ private slots:
     void diskFillingStopsOneBoardOnce();
     void shownBoardShowsItsTemperature();
     void shownBoardIsWhatTheWindowExports();
+    void thermalTabFollowsTheShownBoard();
 
 private:
     // Starts imutester-sim on a pseudo-terminal linked at dir/<link>, logging to dir/<link>.log.
@@ -718,6 +723,115 @@ void TestBoardBench::shownBoardIsWhatTheWindowExports() {
     QCOMPARE(window.windowTitle(), QStringLiteral("IMUTester \u2014 nine_axes.csv"));
     QVERIFY(window.proposedExportName(QStringLiteral("png")).startsWith("nine_axes_"));
     QCOMPARE(panel.views().shown(), -1);
+}
+
+// Issue 26 item 2: the Thermal tab analyses the bench board shown, not the window's own
+// session: two in-process boards of the same seed at 10 Hz in a room cycling by +-2 degC every
+// 5 minutes (no bias walk) whose gyro temperature coefficients differ by a factor of 4; the
+// tab's fitted coefficient of each gyro axis is its board's within four sigmas, and follows
+// the board shown there and back; a board without a thermometer gets the tab's empty state.
+// 660 s of device time (the fit needs 20 blocks of 30 s) at 300x, about 3 s.
+void TestBoardBench::thermalTabFollowsTheShownBoard() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_->filePath("out"));
+    ui::BoardBenchPanel& panel = *window.boardBench();
+    ui::BoardBench& bench = panel.bench();
+    bench.setTickInterval(50);
+    window.resize(test::shotSize());
+    window.show();
+    window.findChild<QDockWidget*>(QStringLiteral("boardBenchDock"))->show();
+    std::vector<std::array<double, 3>> truth;
+    for (int b = 0; b < 3; ++b) {
+        ui::BenchBoardSettings s = port(QString::fromLatin1(serial::kSimulatedPortName));
+        s.simulator.pollHz = 10.0;
+        s.simulator.accelOdrHz = 100.0;
+        s.simulator.gyroOdrHz = 100.0;
+        s.simulator.seed = 5;
+        s.simulator.name = "GY80-20" + std::to_string(b + 1);
+        s.simulator.biasWalk = false;
+        s.simulator.thermal.ambient = b < 2; // the third has no thermometer read
+        s.simulator.thermal.ambientAmplitudeC = 2.0;
+        s.simulator.thermal.ambientPeriodS = 300.0;
+        s.simulator.thermal.coefficientScale = b == 0 ? 1.0 : 4.0;
+        s.simulatorSpeed = 300.0;
+        truth.push_back(sim::Board(s.simulator).thermal().gyroCoefficient());
+        QCOMPARE(bench.addBoard(s), QString());
+    }
+    panel.startAll();
+    QVERIFY(QTest::qWaitFor(
+        [&] {
+            for (int b = 0; b < 3; ++b) {
+                if (bench.board(b)->counters().recordedRows < 6600) {
+                    return false;
+                }
+            }
+            return true;
+        },
+        20000));
+    auto* tables = window.allanView()->findChild<ui::NoiseTermsTable*>();
+    QVERIFY(tables != nullptr);
+    QSignalSpy analysed(window.thermal(), &ui::ThermalController::analysed);
+    const auto fitted = [&](int board) {
+        const analysis::ThermalReport& report = window.thermal()->report();
+        QVERIFY(report.hasTemperature);
+        int checked = 0;
+        for (const analysis::ThermalAxis& axis : report.axes) {
+            const int k = axis.column == "gx"   ? 0
+                          : axis.column == "gy" ? 1
+                          : axis.column == "gz" ? 2
+                                                : -1;
+            if (k < 0) {
+                continue;
+            }
+            const QString said = QString("board %1 %2: %3 +- %4, truth %5 (the other's %6)")
+                                     .arg(board + 1)
+                                     .arg(QString::fromStdString(axis.column))
+                                     .arg(axis.coefficient.value)
+                                     .arg(axis.coefficient.sigma)
+                                     .arg(truth[board][k])
+                                     .arg(truth[1 - board][k]);
+            qInfo("%s", qPrintable(said));
+            QVERIFY2(axis.coefficient.valid, axis.coefficient.why.c_str());
+            QVERIFY2(std::abs(axis.coefficient.value - truth[board][k]) <
+                         4.0 * axis.coefficient.sigma,
+                     qPrintable(said));
+            QVERIFY2(std::abs(axis.coefficient.value - truth[1 - board][k]) >
+                         4.0 * axis.coefficient.sigma,
+                     qPrintable(said));
+            ++checked;
+        }
+        QCOMPARE(checked, 3);
+    };
+    // The tab chosen with board 1 shown, then board 2 shown, then board 1 again.
+    panel.list()->selectRow(0);
+    tables->setCurrentWidget(window.thermalView());
+    QVERIFY(analysed.wait(20000) || analysed.count() > 0);
+    fitted(0);
+    if (QTest::currentTestFailed()) {
+        return;
+    }
+    const auto* thermal = window.findChild<ui::BenchThermal*>();
+    QCOMPARE(thermal->analysed(), bench.board(0)->session()->history().get());
+    for (const int b : {1, 0}) {
+        analysed.clear();
+        panel.list()->selectRow(b);
+        QVERIFY(analysed.wait(20000));
+        QCOMPARE(thermal->analysed(), bench.board(b)->session()->history().get());
+        fitted(b);
+        if (QTest::currentTestFailed()) {
+            return;
+        }
+    }
+    test::shoot(window, QStringLiteral("bench-thermal-tab"));
+    // The board without a thermometer: the tab's empty state, not board 1's figures.
+    QSignalSpy handed(thermal, &ui::BenchThermal::analysing);
+    panel.list()->selectRow(2);
+    QVERIFY(handed.count() > 0 || handed.wait(5000));
+    QCOMPARE(thermal->analysed(), nullptr);
+    QVERIFY(!window.thermal()->report().hasTemperature);
+    QVERIFY(window.thermal()->report().axes.empty());
+    QCOMPARE(window.thermalView()->cellText(0, 0), QString());
+    panel.stopAll();
 }
 
 QTEST_MAIN(TestBoardBench)
