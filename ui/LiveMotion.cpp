@@ -56,13 +56,15 @@ LiveMotion::LiveMotion(LiveSessionController& live, BenchViewController& bench,
         if (bench_.shownBoard() != shownBoard_) {
             shownBoard_ = bench_.shownBoard();
             clear(); // another board, or none: nothing of the one before stays
+            tick();  // the one shown now: what was found in it, and a search
         }
     });
     // The time series rebuilds its axes (a session shown, a board's scale known) and deletes
-    // the shading with them: drawn again on the next display tick.
+    // the shading with them, or had not yet taken the rows of a segment's end: drawn again on
+    // the next display tick (which replots).
     const auto redraw = [this] {
-        if (!shades_.intact()) {
-            show();
+        if (!shades_.intact() || !complete_) {
+            show(/*replot=*/false);
         }
     };
     connect(&live_, &LiveSessionController::samplesDisplayed, this, redraw);
@@ -75,19 +77,40 @@ LiveMotion::~LiveMotion() {
 }
 
 void LiveMotion::setSearchSpan(double seconds) {
-    tracker_ = analysis::MotionTracker(seconds);
+    spanS_ = seconds;
     clear();
+    tracked_.clear(); // a running search's result finds no tracker and is dropped
 }
 
 void LiveMotion::clear() {
-    ++generation_;
-    tracker_.clear();
-    tracked_ = nullptr;
+    shown_ = nullptr;
     drawnOn_ = nullptr;
-    rows_ = 0;
     shownSegments_ = 0;
     shades_.clear(*series_.plot());
     banner_->hide();
+}
+
+const analysis::MotionReport& LiveMotion::motion() const noexcept {
+    static const analysis::MotionReport none;
+    return shown_ ? shown_->tracker.report() : none;
+}
+
+LiveMotion::Tracked& LiveMotion::trackedOf(const std::shared_ptr<const store::SampleStore>& store) {
+    std::erase_if(tracked_, [&](const auto& entry) {
+        return entry.second.store.expired() && &entry.second != shown_;
+    });
+    auto it = tracked_.find(store.get());
+    if (it != tracked_.end() && it->second.store.lock() != store) {
+        if (&it->second == shown_) {
+            clear();
+        }
+        tracked_.erase(it); // another store at a freed one's address
+        it = tracked_.end();
+    }
+    if (it == tracked_.end()) {
+        it = tracked_.emplace(store.get(), Tracked{store, analysis::MotionTracker(spanS_)}).first;
+    }
+    return it->second;
 }
 
 LiveMotion::Subject LiveMotion::subject() const {
@@ -148,53 +171,68 @@ void LiveMotion::tick() {
     if (!s.store) {
         return;
     }
-    if (s.store.get() != tracked_) {
-        clear(); // a new session (a reconnection to another board): its own segments only
-        tracked_ = s.store.get();
+    Tracked& t = trackedOf(s.store);
+    if (&t != shown_) {
+        // Another session on screen: nothing of the one before, what this one's showed.
+        clear();
+        shown_ = &t;
+        drawnOn_ = s.buffer;
+        show();
     }
+    drawnOn_ = s.buffer;
     if (watcher_.isRunning()) {
         ++skipped_; // never two at once: this tick's rows go to the next search
         return;
     }
     const std::size_t rows = s.store->rows();
-    if (!(s.rateHz > 0.0) || rows == 0 || rows == rows_) {
+    if (!(s.rateHz > 0.0) || rows == 0 || rows == t.searched) {
         return; // the rate not known yet, or nothing new
     }
-    rateHz_ = s.rateHz;
-    drawnOn_ = s.buffer;
+    t.searched = rows;
+    searching_ = s.store;
     rows_ = rows;
-    span_ = tracker_.nextSpan(rows, s.rateHz);
-    searching_ = generation_;
+    rateHz_ = s.rateHz;
+    span_ = t.tracker.nextSpan(rows, s.rateHz);
     ++searches_;
     watcher_.setFuture(QtConcurrent::run(
         [data = dataSet(s, rows), span = span_] { return analysis::findMotion(*data, span); }));
 }
 
 void LiveMotion::searchDone() {
-    if (searching_ != generation_) {
-        return; // another session came meanwhile
+    const std::shared_ptr<const store::SampleStore> store = std::move(searching_);
+    const auto it = tracked_.find(store.get());
+    if (!store || it == tracked_.end() || it->second.store.lock() != store) {
+        return; // forgotten meanwhile (setSearchSpan)
     }
-    tracker_.merge(watcher_.result(), span_, rows_, rateHz_);
-    show();
-    emit searched();
+    // Its tracker takes it even when another session is on screen now: shown again, that
+    // board's segments are all there.
+    Tracked& t = it->second;
+    t.tracker.merge(watcher_.result(), span_, rows_, rateHz_);
+    t.rateHz = rateHz_;
+    if (&t == shown_) {
+        show();
+        emit searched();
+    }
 }
 
 double LiveMotion::timeAt(double seconds) const {
     const std::size_t rows = drawnOn_ ? drawnOn_->size() : 0;
-    if (rows == 0 || !(rateHz_ > 0.0)) {
+    const double rate = shown_ ? shown_->rateHz : 0.0;
+    if (rows == 0 || !(rate > 0.0)) {
         return seconds;
     }
-    const double row = std::nearbyint(seconds * rateHz_);
+    const double row = std::nearbyint(seconds * rate);
     if (row >= static_cast<double>(rows)) {
-        return drawnOn_->lastTime() + 1.0 / rateHz_; // rows the plot has not taken yet
+        return drawnOn_->lastTime() + 1.0 / rate; // rows the plot has not taken yet
     }
     return drawnOn_->timeAt(static_cast<std::size_t>(std::max(0.0, row)));
 }
 
-void LiveMotion::show() {
+void LiveMotion::show(bool replot) {
     QCustomPlot* plot = series_.plot();
     shades_.clear(*plot);
-    const analysis::MotionReport& m = tracker_.report();
+    const analysis::MotionReport& m = motion();
+    complete_ = true;
     if (!m.moves()) {
         banner_->hide();
         return;
@@ -208,10 +246,15 @@ void LiveMotion::show() {
         banner_->show();
     }
     shownSegments_ = m.moving.size();
+    const double rate = shown_ ? shown_->rateHz : 0.0;
+    const std::size_t drawn = drawnOn_ ? drawnOn_->size() : 0;
     for (const analysis::TimeSegment& segment : m.moving) {
         shades_.add(*plot, timeAt(segment.startS), timeAt(segment.endS), kMovingColour);
+        complete_ = complete_ && segment.endS * rate <= static_cast<double>(drawn);
     }
-    plot->replot(QCustomPlot::rpQueuedReplot);
+    if (replot) {
+        plot->replot(QCustomPlot::rpQueuedReplot);
+    }
 }
 
 } // namespace imutester::ui

@@ -13,6 +13,7 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <map>
 #include <memory>
 
 namespace imutester::ui {
@@ -31,8 +32,9 @@ class TimeSeriesView;
 // last minute, or back to the last search's end when more came since), so it does not grow
 // with the history; the segments found before are kept, a board that stopped moving keeps its
 // past ones. The moving segments are shaded on the time series and the banner says how much
-// of the recording moves. Another session (a reconnection to another board, another bench
-// board shown, a file) clears them.
+// of the recording moves. Another session on screen (a reconnection to another board, another
+// bench board shown, a file) clears them; each store keeps its own tracker while it lives, so a
+// bench board shown again shows its segments and is searched from where its last search ended.
 class LiveMotion : public QObject {
     Q_OBJECT
 public:
@@ -44,13 +46,13 @@ public:
     // Milliseconds between searches (default 3000).
     void setSearchInterval(int ms) { timer_.setInterval(ms); }
     // The seconds of newest rows a search looks at (default 60; analysis::MotionTracker).
+    // Forgets what was found.
     void setSearchSpan(double seconds);
     // Nothing shown: a file replaced the session.
     void clear();
-    // The whole recording's motion so far (examined false before the first search).
-    [[nodiscard]] const analysis::MotionReport& motion() const noexcept {
-        return tracker_.report();
-    }
+    // The motion found so far in the recording on screen (examined false before its first
+    // search, or when none is on screen).
+    [[nodiscard]] const analysis::MotionReport& motion() const noexcept;
     // The shaded spans on the time series' axis (one per axis rect), for tests.
     [[nodiscard]] std::vector<std::pair<double, double>> shadedSpans() const {
         return shades_.spans();
@@ -71,10 +73,20 @@ private:
         protocol::ScaleFactors scale{};
         const TimeSeriesBuffer* buffer = nullptr;
     };
+    // A session's store and what was found in it.
+    struct Tracked {
+        std::weak_ptr<const store::SampleStore> store;
+        analysis::MotionTracker tracker;
+        double rateHz = 0.0;      // of its last search
+        std::size_t searched = 0; // the rows its last search started with
+    };
     [[nodiscard]] Subject subject() const;
+    // The tracker of store (made for a store not seen; those of stores gone are dropped).
+    Tracked& trackedOf(const std::shared_ptr<const store::SampleStore>& store);
     void tick();
     void searchDone();
-    void show();
+    // The banner and the shading of the motion of the store on screen.
+    void show(bool replot = true);
     [[nodiscard]] double timeAt(double seconds) const; // the plot's time of a segment's seconds
     // The store's rows [0, rows) as a data set over its columns (no copy): the six axes of the
     // accelerometer and the gyroscope in physical units.
@@ -87,16 +99,19 @@ private:
     const TimeSeriesBuffer& windowBuffer_;
     Banner* banner_ = nullptr;
     QTimer timer_;
-    analysis::MotionTracker tracker_;
-    const store::SampleStore* tracked_ = nullptr; // the store searched (compared, never read)
+    double spanS_ = 60.0;
+    // By store (the key compared, never read through; the weak pointer says it is the same).
+    std::map<const store::SampleStore*, Tracked> tracked_;
+    Tracked* shown_ = nullptr; // the tracker of the store on screen
     const TimeSeriesBuffer* drawnOn_ = nullptr;
-    double rateHz_ = 0.0;
     QFutureWatcher<analysis::MotionReport> watcher_;
-    std::uint64_t generation_ = 0; // of the store tracked
-    std::uint64_t searching_ = 0;  // of the store the running search reads
-    analysis::RowSpan span_{};     // the running search's
-    std::size_t rows_ = 0;         // the recording's rows when it started
+    // The running search's store (kept alive until its result is merged), span and rows.
+    std::shared_ptr<const store::SampleStore> searching_;
+    analysis::RowSpan span_{};
+    std::size_t rows_ = 0;
+    double rateHz_ = 0.0;
     TimeShading shades_;
+    bool complete_ = true;             // every segment's end was among the rows drawn
     std::size_t shownSegments_ = 0;    // the segments the banner said (closed: new ones)
     const void* shownBoard_ = nullptr; // the bench board shown (compared, never read)
     std::uint64_t searches_ = 0;

@@ -4,12 +4,14 @@
 // inputs (the same port twice, a port gone at connect, a board that sends nothing, a full disk).
 #include "AddBoardDialog.h"
 #include "AllanView.h"
+#include "Banner.h"
 #include "BenchBoard.h"
 #include "BenchThermal.h"
 #include "BenchViewController.h"
 #include "BoardBench.h"
 #include "BoardBenchPanel.h"
 #include "BoardListModel.h"
+#include "LiveMotion.h"
 #include "MainWindow.h"
 #include "NoiseTermsTable.h"
 #include "TemperatureTrace.h"
@@ -71,6 +73,7 @@ private slots:
     void shownBoardShowsItsTemperature();
     void shownBoardIsWhatTheWindowExports();
     void thermalTabFollowsTheShownBoard();
+    void shownBoardIsSearchedForMotion();
 
 private:
     // Starts imutester-sim on a pseudo-terminal linked at dir/<link>, logging to dir/<link>.log.
@@ -831,6 +834,89 @@ void TestBoardBench::thermalTabFollowsTheShownBoard() {
     QVERIFY(!window.thermal()->report().hasTemperature);
     QVERIFY(window.thermal()->report().axes.empty());
     QCOMPARE(window.thermalView()->cellText(0, 0), QString());
+    panel.stopAll();
+}
+
+// Issue 26 item 0, live: the bench board shown is searched for motion. Two in-process boards
+// at 200 Hz, 20 times faster than real time: the first turned twice (3-4.5 s, 7.5-8.5 s of its
+// time), the second still. Shown, the first has its two segments within 0.5 s of the turns and
+// the banner; the second shown clears them and shows none of its own; the first shown again
+// has its segments back (its tracker kept). About 1.5 s.
+void TestBoardBench::shownBoardIsSearchedForMotion() {
+    ui::MainWindow window;
+    window.setRecordingFolder(dir_->filePath("out"));
+    ui::BoardBenchPanel& panel = *window.boardBench();
+    ui::BoardBench& bench = panel.bench();
+    bench.setTickInterval(50);
+    window.resize(test::shotSize());
+    window.show();
+    ui::LiveMotion& motion = *window.liveMotion();
+    motion.setSearchInterval(150);
+    motion.setSearchSpan(4.0);
+    const std::vector<analysis::TimeSegment> turns{{3.0, 4.5}, {7.5, 8.5}};
+    for (int b = 0; b < 2; ++b) {
+        ui::BenchBoardSettings s = port(QString::fromLatin1(serial::kSimulatedPortName));
+        s.simulator.pollHz = 200.0;
+        s.simulator.seed = static_cast<std::uint64_t>(40 + b);
+        s.simulator.name = "GY80-30" + std::to_string(b + 1);
+        if (b == 0) {
+            s.simulator.handling = {
+                {turns[0].startS, turns[0].seconds(), sim::Pose{10.0, 35.0, 30.0}},
+                {turns[1].startS, turns[1].seconds(), sim::Pose{10.0, -20.0, 30.0}}};
+        }
+        s.simulatorSpeed = 20.0;
+        QCOMPARE(bench.addBoard(s), QString());
+    }
+    panel.startAll();
+    QVERIFY(
+        QTest::qWaitFor([&] { return bench.board(0)->session()->history() != nullptr; }, 10000));
+    const std::shared_ptr<const store::SampleStore> handled = bench.board(0)->session()->history();
+    QVERIFY(QTest::qWaitFor([&] { return handled->rows() > 0; }, 10000));
+    double firstUs = 0.0;
+    handled->read(static_cast<std::size_t>(handled->columnIndex("t_us")), 0,
+                  std::span<double>(&firstUs, 1));
+    const double first = firstUs * 1e-6;
+    QVERIFY(first < turns[0].startS - 1.0);
+    panel.list()->selectRow(0);
+    QVERIFY(QTest::qWaitFor([&] { return first + motion.motion().durationS >= 11.0; }, 15000));
+    const auto check = [&] {
+        const analysis::MotionReport& found = motion.motion();
+        QCOMPARE(found.moving.size(), turns.size());
+        for (std::size_t i = 0; i < turns.size(); ++i) {
+            const QString said = QString("turn %1: found %2-%3 s, true %4-%5 s")
+                                     .arg(i)
+                                     .arg(found.moving[i].startS)
+                                     .arg(found.moving[i].endS)
+                                     .arg(turns[i].startS - first)
+                                     .arg(turns[i].endS - first);
+            qInfo("%s", qPrintable(said));
+            QVERIFY2(std::abs(found.moving[i].startS - (turns[i].startS - first)) <= 0.5 &&
+                         std::abs(found.moving[i].endS - (turns[i].endS - first)) <= 0.5,
+                     qPrintable(said));
+        }
+        QVERIFY(motion.banner()->isVisible());
+        QVERIFY(!motion.shadedSpans().empty());
+    };
+    check();
+    if (QTest::currentTestFailed()) {
+        return;
+    }
+    test::shoot(window, QStringLiteral("bench-live-motion"));
+    // The still board: nothing of the first, nothing of its own.
+    panel.list()->selectRow(1);
+    QVERIFY(motion.motion().moving.empty());
+    QVERIFY(motion.shadedSpans().empty());
+    QVERIFY(!motion.banner()->isVisible());
+    const std::uint64_t searches = motion.searches();
+    QVERIFY(QTest::qWaitFor([&] { return motion.searches() >= searches + 3; }, 10000));
+    QVERIFY(QTest::qWaitFor([&] { return motion.motion().examined; }, 5000));
+    QVERIFY2(motion.motion().moving.empty(),
+             qPrintable(QString::fromStdString(motion.motion().summary())));
+    QVERIFY(motion.shadedSpans().empty());
+    QVERIFY(!motion.banner()->isVisible());
+    // The first again: its segments, though they lie before the span its next search reads.
+    panel.list()->selectRow(0);
+    check();
     panel.stopAll();
 }
 
