@@ -49,8 +49,7 @@ LiveMotion::LiveMotion(LiveSessionController& live, BenchViewController& bench,
     timer_.setInterval(kSearchIntervalMs);
     connect(&timer_, &QTimer::timeout, this, &LiveMotion::tick);
     timer_.start();
-    connect(&watcher_, &QFutureWatcher<analysis::MotionReport>::finished, this,
-            &LiveMotion::searchDone);
+    connect(&watcher_, &QFutureWatcher<Search>::finished, this, &LiveMotion::searchDone);
     connect(&live_, &LiveSessionController::replacingData, this, &LiveMotion::clear);
     connect(&bench_, &BenchViewController::shownChanged, this, [this] {
         if (bench_.shownBoard() != shownBoard_) {
@@ -185,8 +184,8 @@ void LiveMotion::tick() {
         return;
     }
     const std::size_t rows = s.store->rows();
-    if (!(s.rateHz > 0.0) || rows == 0 || rows == t.searched) {
-        return; // the rate not known yet, or nothing new
+    if (!(s.rateHz > 0.0) || rows == 0 || rows == t.searched || t.failed) {
+        return; // the rate not known yet, nothing new, or a store that cannot be read
     }
     t.searched = rows;
     searching_ = s.store;
@@ -194,8 +193,15 @@ void LiveMotion::tick() {
     rateHz_ = s.rateHz;
     span_ = t.tracker.nextSpan(rows, s.rateHz);
     ++searches_;
-    watcher_.setFuture(QtConcurrent::run(
-        [data = dataSet(s, rows), span = span_] { return analysis::findMotion(*data, span); }));
+    watcher_.setFuture(QtConcurrent::run([data = dataSet(s, rows), span = span_] {
+        Search search;
+        try {
+            search.report = analysis::findMotion(*data, span);
+        } catch (const std::exception& e) {
+            search.error = e.what(); // a store that failed (its session says so too)
+        }
+        return search;
+    }));
 }
 
 void LiveMotion::searchDone() {
@@ -207,7 +213,19 @@ void LiveMotion::searchDone() {
     // Its tracker takes it even when another session is on screen now: shown again, that
     // board's segments are all there.
     Tracked& t = it->second;
-    t.tracker.merge(watcher_.result(), span_, rows_, rateHz_);
+    const Search search = watcher_.result();
+    if (!search.error.empty()) {
+        // Said once; the segments found before stay shown.
+        t.failed = true;
+        if (&t == shown_) {
+            banner_->setText(tr("The motion search stopped: %1. The segments shaded were found "
+                                "before.")
+                                 .arg(QString::fromStdString(search.error)));
+            banner_->show();
+        }
+        return;
+    }
+    t.tracker.merge(search.report, span_, rows_, rateHz_);
     t.rateHz = rateHz_;
     if (&t == shown_) {
         show();

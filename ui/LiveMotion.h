@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <string>
 
 namespace imutester::ui {
 
@@ -79,6 +80,7 @@ private:
         analysis::MotionTracker tracker;
         double rateHz = 0.0;      // of its last search
         std::size_t searched = 0; // the rows its last search started with
+        bool failed = false;      // its store could not be read: not searched again
     };
     [[nodiscard]] Subject subject() const;
     // The tracker of store (made for a store not seen; those of stores gone are dropped).
@@ -104,7 +106,12 @@ private:
     std::map<const store::SampleStore*, Tracked> tracked_;
     Tracked* shown_ = nullptr; // the tracker of the store on screen
     const TimeSeriesBuffer* drawnOn_ = nullptr;
-    QFutureWatcher<analysis::MotionReport> watcher_;
+    // A search's result, or why it failed (the store could not be read).
+    struct Search {
+        analysis::MotionReport report;
+        std::string error;
+    };
+    QFutureWatcher<Search> watcher_;
     // The running search's store (kept alive until its result is merged), span and rows.
     std::shared_ptr<const store::SampleStore> searching_;
     analysis::RowSpan span_{};
