@@ -22,8 +22,9 @@ imutester_add_test(tst_text_mapping LABEL gui LIBS imutester_ui TIMEOUT 60)
 # Issue 25: File > Report... judges a batch against a spec, as imutester-cli report.
 imutester_add_test(tst_report_window LABEL gui LIBS imutester_ui TIMEOUT 120)
 # Issue 24 item 2: several boards in one window (imutester-sim on pseudo-terminals), 19-24 s
-# (the eight-board case 5-7 s: eight simulators at 1 kHz on two cores).
-imutester_add_test(tst_board_bench LABEL gui LIBS imutester_ui TIMEOUT 90 COST 24)
+# (the eight-board case 5-7 s: eight simulators at 1 kHz on two cores); issue 26's bench
+# Thermal tab and live motion add about 5 s (3.2 s and 1.6 s, in-process boards).
+imutester_add_test(tst_board_bench LABEL gui LIBS imutester_ui TIMEOUT 90 COST 29)
 add_dependencies(tst_board_bench imutester-sim)
 # Issue 26: the temperature strip, the warm-up banner and its trimmed curve, the Thermal tab.
 imutester_add_test(tst_thermal_window LABEL gui LIBS imutester_ui TIMEOUT 90)
