@@ -741,6 +741,18 @@ namespace {
 constexpr double kLivePollHz = 200.0;
 constexpr double kLiveSpeed = 20.0;
 
+// A window for the live motion tests: shown, recording into folder, its live search every
+// 150 ms over spans of 4 s.
+ui::LiveMotion& showForLiveMotion(ui::MainWindow& window, const QString& folder) {
+    window.setRecordingFolder(folder);
+    window.resize(1400, 900);
+    window.show();
+    ui::LiveMotion& motion = *window.liveMotion();
+    motion.setSearchInterval(150);
+    motion.setSearchSpan(4.0);
+    return motion;
+}
+
 // Connects the window to the simulated board of config and waits for its first rows; returns
 // the device time of the first row recorded (seconds), negative on failure.
 double connectSimulated(ui::MainWindow& window, const sim::BoardConfig& config) {
@@ -775,12 +787,7 @@ bool searchedUntil(const ui::LiveMotion& motion, double firstRowS, double untilS
 void TestMainWindow::liveBoardHandledIsFoundMoving() {
     QTemporaryDir dir;
     ui::MainWindow window;
-    window.setRecordingFolder(dir.path());
-    window.resize(1400, 900);
-    window.show();
-    ui::LiveMotion& motion = *window.liveMotion();
-    motion.setSearchInterval(150);
-    motion.setSearchSpan(4.0);
+    ui::LiveMotion& motion = showForLiveMotion(window, dir.path());
     sim::BoardConfig config;
     config.pollHz = kLivePollHz;
     config.seed = 26;
@@ -839,12 +846,7 @@ void TestMainWindow::liveBoardHandledIsFoundMoving() {
 void TestMainWindow::liveStillBoardShowsNoMotion() {
     QTemporaryDir dir;
     ui::MainWindow window;
-    window.setRecordingFolder(dir.path());
-    window.resize(1400, 900);
-    window.show();
-    ui::LiveMotion& motion = *window.liveMotion();
-    motion.setSearchInterval(150);
-    motion.setSearchSpan(4.0);
+    ui::LiveMotion& motion = showForLiveMotion(window, dir.path());
     sim::BoardConfig config;
     config.pollHz = kLivePollHz;
     config.seed = 31;
