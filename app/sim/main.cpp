@@ -370,8 +370,9 @@ Output serve(int master, sim::Board& board, const SimOptions& o, SentLog& log) {
 // the wait): closing the master discards those bytes, which a real board's last lines on the
 // wire never are (2913 of 30000 lines were lost so in a CI run whose recorder lagged behind a
 // board at 10x). The queue counts only what the kernel's worker has moved from the master's
-// side to the slave's: a loaded machine delays that work, and 30 ms of an empty queue were once
-// too short (a damaged line among the last ones was never read, in a CI run at 10x).
+// side to the slave's: a loaded machine delays that work, and 30 ms of an empty queue were
+// probably too short once (110 malformed lines for 111 damaged in a CI run at 10x; not
+// reproduced, so the cause is not shown).
 void waitForHostToRead(const std::string& slavePath, std::chrono::milliseconds limit) {
     const int slave = ::open(slavePath.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
     if (slave < 0) {
