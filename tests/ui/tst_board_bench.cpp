@@ -85,6 +85,15 @@ private:
         s.port = path;
         return s;
     }
+    // The window's Board Bench as the shown-board tests use it: recording into `folder`, its
+    // rows taken every 50 ms, the window at the screenshots' size.
+    static ui::BoardBench& arrangeBench(ui::MainWindow& window, const QString& folder) {
+        window.setRecordingFolder(folder);
+        ui::BoardBench& bench = window.boardBench()->bench();
+        bench.setTickInterval(50);
+        window.resize(test::shotSize());
+        return bench;
+    }
     // The recording's rows equal the log's from the recording's first row on, seq without hole.
     static void compareWithLog(const QString& recording, const QString& log);
     // The list's cell text.
@@ -659,11 +668,8 @@ void TestBoardBench::shownBoardShowsItsTemperature() {
 // recording's name. Two in-process boards, GY80-101 at 250 Hz and GY80-102 at 500 Hz; about 1.5 s.
 void TestBoardBench::shownBoardIsWhatTheWindowExports() {
     ui::MainWindow window;
-    window.setRecordingFolder(dir_->filePath("out"));
     ui::BoardBenchPanel& panel = *window.boardBench();
-    ui::BoardBench& bench = panel.bench();
-    bench.setTickInterval(50);
-    window.resize(test::shotSize());
+    ui::BoardBench& bench = arrangeBench(window, dir_->filePath("out"));
     const QStringList units{QStringLiteral("GY80-101"), QStringLiteral("GY80-102")};
     for (int b = 0; b < 2; ++b) {
         ui::BenchBoardSettings s = port(QString::fromLatin1(serial::kSimulatedPortName));
@@ -736,11 +742,8 @@ void TestBoardBench::shownBoardIsWhatTheWindowExports() {
 // 660 s of device time (the fit needs 20 blocks of 30 s) at 300x, about 3 s.
 void TestBoardBench::thermalTabFollowsTheShownBoard() {
     ui::MainWindow window;
-    window.setRecordingFolder(dir_->filePath("out"));
     ui::BoardBenchPanel& panel = *window.boardBench();
-    ui::BoardBench& bench = panel.bench();
-    bench.setTickInterval(50);
-    window.resize(test::shotSize());
+    ui::BoardBench& bench = arrangeBench(window, dir_->filePath("out"));
     window.show();
     window.findChild<QDockWidget*>(QStringLiteral("boardBenchDock"))->show();
     std::vector<std::array<double, 3>> truth;
@@ -844,11 +847,8 @@ void TestBoardBench::thermalTabFollowsTheShownBoard() {
 // has its segments back (its tracker kept). About 1.5 s.
 void TestBoardBench::shownBoardIsSearchedForMotion() {
     ui::MainWindow window;
-    window.setRecordingFolder(dir_->filePath("out"));
     ui::BoardBenchPanel& panel = *window.boardBench();
-    ui::BoardBench& bench = panel.bench();
-    bench.setTickInterval(50);
-    window.resize(test::shotSize());
+    ui::BoardBench& bench = arrangeBench(window, dir_->filePath("out"));
     window.show();
     ui::LiveMotion& motion = *window.liveMotion();
     motion.setSearchInterval(150);
