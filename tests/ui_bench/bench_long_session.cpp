@@ -213,11 +213,11 @@ std::size_t sequenceHoles(const store::SampleStore& history, bool fromZero,
         history.read(0, at, std::span<std::int64_t>(seq.data(), n));
         for (std::size_t i = 0; i < n; ++i) {
             if (expected >= 0 && seq[i] != expected) {
-                if (where != nullptr && ++holes <= 6) {
+                ++holes;
+                if (where != nullptr && holes <= 6) {
                     *where += " after seq " + std::to_string(expected - 1) + ": " +
                               std::to_string(seq[i] - expected) + " missing;";
                 }
-                holes += where == nullptr ? 1 : 0;
             }
             expected = seq[i] + 1;
         }
